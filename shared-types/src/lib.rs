@@ -1,0 +1,14 @@
+//! Everything the sinsd processes must agree on, written once:
+//!
+//! * [`conventions`]: frames, axes, Euler angles and their signs, time and units;
+//! * [`earth`]: the WGS-84 Earth model (radii, normal gravity, Earth and transport rate);
+//! * [`units`]: conversions between the units people write in files (deg, deg/h) and SI.
+//!
+//! Every other crate converts to SI and to these conventions at its boundary and
+//! nowhere else.
+
+pub mod conventions;
+pub mod earth;
+pub mod units;
+
+pub use nalgebra::{Matrix3, UnitQuaternion, Vector3};
