@@ -1,0 +1,32 @@
+//! One `Integrator::step` at 100 Hz on a stationary IMU at 59.9° N (the work per
+//! step does not depend on the motion: every term is computed every step).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use integrator::{ImuIncrement, Integrator, IntegratorConfig};
+use nalgebra::{Matrix3, Vector3};
+use shared_types::conventions::Attitude;
+use shared_types::earth;
+use std::hint::black_box;
+
+fn bench_step(c: &mut Criterion) {
+    let lat = 59.9_f64.to_radians();
+    let att = Attitude::from_degrees(30.0, 1.0, -2.0);
+    let mut nav =
+        Integrator::from_ship_attitude(IntegratorConfig::default(), 0.0, lat, 0.5, 0.0, Vector3::zeros(), &att);
+    let c_n_b: Matrix3<f64> = nav.c_b_n().transpose();
+    let dt = 0.01;
+    let dtheta_b = c_n_b * earth::earth_rate_n(lat) * dt + Vector3::new(1e-5, -2e-5, 3e-5);
+    let dv_b = c_n_b * Vector3::new(0.0, 0.0, earth::gravity(lat, 0.0)) * dt;
+    let mut t = 0.0;
+    c.bench_function("integrator_step_100hz", |b| {
+        b.iter(|| {
+            t += dt;
+            let imu = ImuIncrement { t, dtheta_b, dv_b };
+            black_box(nav.step(black_box(&imu))).ok();
+        });
+    });
+    black_box(nav.solution());
+}
+
+criterion_group!(benches, bench_step);
+criterion_main!(benches);
