@@ -1,0 +1,128 @@
+//! Line splitting for the CSV readers: one reused buffer, no allocation per
+//! line, physical line numbers, comments / blank lines / CR / BOM handled here
+//! so the field parser only ever sees content lines.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+
+use crate::error::RecordingError;
+
+/// Capacity of the reader's buffer: large reads keep the system-call cost per
+/// row negligible next to number parsing.
+const BUFFER_BYTES: usize = 256 * 1024;
+
+/// Longest accepted line. Real rows are ~150 bytes; the limit only exists so
+/// that a file without newlines (garbage, a binary) fails instead of being
+/// buffered whole into memory.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// The UTF-8 byte-order mark some spreadsheet programs put at the start.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// Yields the content lines of a file (comments, blank lines, the line break
+/// and a leading BOM removed) with their 1-based physical line numbers.
+#[derive(Debug)]
+pub(crate) struct LineSource<R> {
+    reader: BufReader<R>,
+    buf: Vec<u8>,
+    file: PathBuf,
+    line: u64,
+}
+
+impl<R: Read> LineSource<R> {
+    /// Wraps `reader`; `file` is the name used in errors.
+    pub(crate) fn new(file: PathBuf, reader: R) -> Self {
+        Self { reader: BufReader::with_capacity(BUFFER_BYTES, reader), buf: Vec::with_capacity(256), file, line: 0 }
+    }
+
+    /// The file name used in errors.
+    pub(crate) fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// Physical number of the line returned last (0 before the first).
+    pub(crate) fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// The next content line, or `None` at the end of the file.
+    pub(crate) fn next_line(&mut self) -> Result<Option<&[u8]>, RecordingError> {
+        loop {
+            self.buf.clear();
+            self.line += 1;
+            // `take` bounds how much one line may buffer; +1 so that a line of
+            // exactly MAX_LINE_BYTES followed by '\n' still fits.
+            let limit = MAX_LINE_BYTES as u64 + 1;
+            let n = (&mut self.reader)
+                .take(limit)
+                .read_until(b'\n', &mut self.buf)
+                .map_err(|source| RecordingError::Read { file: self.file.clone(), line: self.line, source })?;
+            if n == 0 {
+                return Ok(None);
+            }
+            let mut end = self.buf.len();
+            if self.buf[end - 1] == b'\n' {
+                end -= 1;
+            } else if n as u64 == limit {
+                return Err(RecordingError::LineTooLong { file: self.file.clone(), line: self.line, limit: MAX_LINE_BYTES });
+            }
+            if end > 0 && self.buf[end - 1] == b'\r' {
+                end -= 1;
+            }
+            let start = if self.line == 1 && self.buf[..end].starts_with(BOM) { BOM.len() } else { 0 };
+            let content = &self.buf[start..end];
+            if is_skipped(content) {
+                continue;
+            }
+            return Ok(Some(&self.buf[start..end]));
+        }
+    }
+}
+
+/// A whole-line comment (first non-blank byte is `#`) or a blank line.
+fn is_skipped(line: &[u8]) -> bool {
+    match line.iter().find(|&&b| b != b' ' && b != b'\t') {
+        None => true,
+        Some(&b) => b == b'#',
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(input: &[u8]) -> Vec<(u64, Vec<u8>)> {
+        let mut src = LineSource::new("t.csv".into(), input);
+        let mut out = Vec::new();
+        while let Ok(Some(l)) = src.next_line() {
+            let l = l.to_vec();
+            out.push((src.line(), l));
+        }
+        out
+    }
+
+    #[test]
+    fn comments_blank_crlf_bom_and_numbering() {
+        // Expected values written by hand from the input.
+        let got = lines(b"\xEF\xBB\xBFa,b\r\n# c\n\n  \t\n1,2\r\n  # indented comment\n3,4");
+        assert_eq!(got, vec![(1, b"a,b".to_vec()), (5, b"1,2".to_vec()), (7, b"3,4".to_vec())]);
+    }
+
+    #[test]
+    fn too_long_line_is_an_error_not_a_buffer() {
+        let mut data = vec![b'1'; MAX_LINE_BYTES + 10];
+        data.push(b'\n');
+        let mut src = LineSource::new("t.csv".into(), &data[..]);
+        let err = src.next_line().err();
+        assert!(matches!(err, Some(RecordingError::LineTooLong { line: 1, .. })), "{err:?}");
+    }
+
+    #[test]
+    fn line_of_exactly_the_limit_is_accepted() {
+        let mut data = vec![b'1'; MAX_LINE_BYTES];
+        data.push(b'\n');
+        let mut src = LineSource::new("t.csv".into(), &data[..]);
+        let got = src.next_line().ok().flatten().map(<[u8]>::len);
+        assert_eq!(got, Some(MAX_LINE_BYTES));
+    }
+}
