@@ -1,0 +1,320 @@
+//! The estimation schedule ("freezing", method.md "Estimation schedule"): which
+//! sensor-error states the Kalman filter may correct at each step.
+//!
+//! # Rules
+//!
+//! * **Observation mode** while GNSS is present and `t < observation_until_s`
+//!   (default 0.3 h): every drift and bias is estimated, including the azimuth drift
+//!   dw_zb — the only time it is (method.md: "estimate it in observation mode only").
+//! * **Autonomous mode** (log) otherwise. The drift/bias states are FROZEN (zero gain,
+//!   covariance still propagated — the estimator's job) except inside a window: from
+//!   the detected start of a turn to `window_after_turn_s` (default 3 h) after its
+//!   estimated end. A turn detected while a window is open extends it (open-ended
+//!   until that turn ends, then its own end + 3 h). The window end uses the
+//!   detector's estimate of the true end (method.md: "for 3 h after the turn ends");
+//!   it precedes the end's detection by the cascade delay (≈ 1.5–2.5 min, ≪ 3 h).
+//! * Inside a window: gyro drifts x, y and accelerometer biases x, y **and z**
+//!   (IMU axes, IMU z near the deck normal) are estimated; the azimuth drift z is not
+//!   (non-orthogonality and the azimuth gyro's scale factor corrupt it, method.md).
+//!   The vertical bias da_zb is estimated with the horizontal ones and frozen with
+//!   them: none of the reasons to exclude dw_zb applies to it (it is observed through
+//!   the height measurement eq. 4, not the log, so the current's model error does not
+//!   alias into it), and freezing it outside windows follows the paper's rule that
+//!   "the drift and bias estimates are frozen" on straight legs.
+//! * **Current** (V_TE, V_TN) is always estimated: it is the log's error, so it must
+//!   track whenever the log is used, and in observation mode GNSS-minus-log makes it
+//!   observable, which hands the autonomous phase a good starting current (when the
+//!   log is not used in observation mode its gain is zero anyway).
+//! * Turns are tracked in observation mode too: a turn shortly before the switch to
+//!   the log keeps its window after the switch.
+//! * With `freeze = false` ([`Policy::NeverFreeze`]) the window mask applies all
+//!   through autonomous mode; with `maneuver_estimation = false`
+//!   ([`Policy::AlwaysFrozen`]) no window ever opens. Windows are tracked only under
+//!   [`Policy::Maneuver`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::detector::TurnEvent;
+use crate::error::{ConfigError, InputError};
+use crate::schedule_config::{EstimationConfig, Policy, ScheduleConfig};
+
+/// Navigation mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    /// GNSS velocity/position measurements.
+    Observation,
+    /// Relative log (and height) measurements only.
+    Autonomous,
+}
+
+/// Which sensor-error states the filter may correct. Indices are IMU axes x, y, z.
+/// Same field names as the estimator's `EstimationMask`, so the conversion is a
+/// field-by-field copy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Mask {
+    /// dw_xb, dw_yb, dw_zb.
+    pub gyro_drift: [bool; 3],
+    /// da_xb, da_yb, da_zb.
+    pub accel_bias: [bool; 3],
+    /// V_TE, V_TN (sea current).
+    pub current: bool,
+}
+
+impl Mask {
+    /// Observation mode: everything estimated.
+    pub const OBSERVATION: Self = Self { gyro_drift: [true; 3], accel_bias: [true; 3], current: true };
+    /// Log mode, inside a window (or never-freeze): no azimuth drift.
+    pub const LOG_ESTIMATION: Self =
+        Self { gyro_drift: [true, true, false], accel_bias: [true; 3], current: true };
+    /// Log mode, frozen: only the current.
+    pub const FROZEN: Self = Self { gyro_drift: [false; 3], accel_bias: [false; 3], current: true };
+
+    /// True when no drift or bias may be corrected.
+    #[must_use]
+    pub fn sensor_errors_frozen(&self) -> bool {
+        !self.gyro_drift.iter().chain(self.accel_bias.iter()).any(|&b| b)
+    }
+}
+
+/// The schedule's answer for one step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// Which measurements to use.
+    pub mode: Mode,
+    /// Which sensor-error states may be corrected.
+    pub mask: Mask,
+    /// Is a maneuver estimation window open?
+    pub window_open: bool,
+    /// When it will close (s); None while closed or while the turn is still going on.
+    pub window_end_s: Option<f64>,
+}
+
+/// Why the mode changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModeChangeReason {
+    /// `t` reached `observation_until_s`.
+    ObservationPeriodOver,
+    /// GNSS became unavailable during the observation period.
+    GnssLost,
+    /// GNSS came back during the observation period.
+    GnssRegained,
+}
+
+/// What happened, for the log. Times in seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum ScheduleEvent {
+    /// First step: the initial plan.
+    Started {
+        /// Time.
+        t: f64,
+        /// Initial mode.
+        mode: Mode,
+        /// Initial mask.
+        mask: Mask,
+    },
+    /// Observation ↔ autonomous.
+    ModeChanged {
+        /// Time.
+        t: f64,
+        /// Old mode.
+        from: Mode,
+        /// New mode.
+        to: Mode,
+        /// Why.
+        reason: ModeChangeReason,
+    },
+    /// A turn opened a window.
+    WindowOpened {
+        /// Time (the turn's detection).
+        t: f64,
+        /// Estimated true start of the turn.
+        turn_start: f64,
+    },
+    /// A turn was detected while a window was open; it stays open until this turn's end + window.
+    WindowExtended {
+        /// Time (the turn's detection).
+        t: f64,
+        /// Estimated true start of the new turn.
+        turn_start: f64,
+    },
+    /// A turn ended; the window now has an end.
+    WindowEndSet {
+        /// Time (the end's detection).
+        t: f64,
+        /// Estimated true end of the turn.
+        turn_end: f64,
+        /// `turn_end + window_after_turn_s`.
+        window_end: f64,
+    },
+    /// The window closed.
+    WindowClosed {
+        /// Time (first step at or after the window end).
+        t: f64,
+    },
+    /// The drift/bias states became frozen.
+    Frozen {
+        /// Time.
+        t: f64,
+    },
+    /// The drift/bias states are estimated again.
+    Unfrozen {
+        /// Time.
+        t: f64,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Window {
+    Closed,
+    /// Open; `end` is None while a turn is in progress.
+    Open { end: Option<f64> },
+}
+
+/// The schedule state machine. Call [`Schedule::update`] at every filter step (any rate).
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    schedule: ScheduleConfig,
+    estimation: EstimationConfig,
+    policy: Policy,
+    window: Window,
+    last: Option<(f64, Plan)>,
+    events: Vec<ScheduleEvent>,
+}
+
+impl Schedule {
+    /// A schedule that has not seen any step yet.
+    pub fn new(schedule: ScheduleConfig, estimation: EstimationConfig) -> Result<Self, ConfigError> {
+        schedule.validate()?;
+        estimation.validate()?;
+        Ok(Self {
+            schedule,
+            estimation,
+            policy: estimation.policy(),
+            window: Window::Closed,
+            last: None,
+            events: Vec::new(),
+        })
+    }
+
+    /// The resolved autonomous-mode policy.
+    #[must_use]
+    pub fn policy(&self) -> Policy {
+        self.policy
+    }
+
+    /// One step at time `t` (s, non-decreasing), with GNSS availability and the turn
+    /// events the detector produced since the previous call (in order).
+    pub fn update(&mut self, t: f64, gnss_available: bool, turns: &[TurnEvent]) -> Result<Plan, InputError> {
+        if !t.is_finite() {
+            return Err(InputError::NonFinite { what: "t", value: t, t });
+        }
+        if let Some((tp, _)) = self.last
+            && t < tp
+        {
+            return Err(InputError::TimeNotIncreasing { t, previous: tp });
+        }
+        let mode = if gnss_available && t < self.schedule.observation_until_s {
+            Mode::Observation
+        } else {
+            Mode::Autonomous
+        };
+        if let Some((_, prev)) = self.last
+            && prev.mode != mode
+        {
+            let reason = match (prev.mode, gnss_available) {
+                (Mode::Observation, _) if t >= self.schedule.observation_until_s => {
+                    ModeChangeReason::ObservationPeriodOver
+                }
+                (Mode::Observation, _) => ModeChangeReason::GnssLost,
+                (Mode::Autonomous, _) => ModeChangeReason::GnssRegained,
+            };
+            self.events.push(ScheduleEvent::ModeChanged { t, from: prev.mode, to: mode, reason });
+        }
+        if self.policy == Policy::Maneuver {
+            for turn in turns {
+                self.apply_turn(turn);
+            }
+            if let Window::Open { end: Some(end) } = self.window
+                && t >= end
+            {
+                self.window = Window::Closed;
+                self.events.push(ScheduleEvent::WindowClosed { t });
+            }
+        }
+        let window_open = matches!(self.window, Window::Open { .. });
+        let mask = match (mode, self.policy) {
+            (Mode::Observation, _) => Mask::OBSERVATION,
+            (Mode::Autonomous, Policy::NeverFreeze) => Mask::LOG_ESTIMATION,
+            (Mode::Autonomous, Policy::AlwaysFrozen) => Mask::FROZEN,
+            (Mode::Autonomous, Policy::Maneuver) => {
+                if window_open {
+                    Mask::LOG_ESTIMATION
+                } else {
+                    Mask::FROZEN
+                }
+            }
+        };
+        let window_end_s = match self.window {
+            Window::Open { end } => end,
+            Window::Closed => None,
+        };
+        let plan = Plan { mode, mask, window_open, window_end_s };
+        match self.last {
+            None => self.events.push(ScheduleEvent::Started { t, mode, mask }),
+            Some((_, prev)) => {
+                match (prev.mask.sensor_errors_frozen(), mask.sensor_errors_frozen()) {
+                    (false, true) => self.events.push(ScheduleEvent::Frozen { t }),
+                    (true, false) => self.events.push(ScheduleEvent::Unfrozen { t }),
+                    _ => {}
+                }
+            }
+        }
+        self.last = Some((t, plan));
+        Ok(plan)
+    }
+
+    fn apply_turn(&mut self, turn: &TurnEvent) {
+        let detected = match *turn {
+            TurnEvent::Started { detected_s, .. } | TurnEvent::Ended { detected_s, .. } => detected_s,
+        };
+        // Several events in one call: a window that ran out before this turn closes first.
+        if let Window::Open { end: Some(end) } = self.window
+            && detected >= end
+        {
+            self.window = Window::Closed;
+            self.events.push(ScheduleEvent::WindowClosed { t: detected });
+        }
+        match *turn {
+            TurnEvent::Started { detected_s, start_estimate_s, .. } => {
+                self.events.push(match self.window {
+                    Window::Closed => ScheduleEvent::WindowOpened { t: detected_s, turn_start: start_estimate_s },
+                    Window::Open { .. } => {
+                        ScheduleEvent::WindowExtended { t: detected_s, turn_start: start_estimate_s }
+                    }
+                });
+                self.window = Window::Open { end: None };
+            }
+            TurnEvent::Ended { detected_s, end_estimate_s, .. } => {
+                // An end without a start (the detector was fed before the schedule
+                // existed) still opens the window for its remainder.
+                let window_end = end_estimate_s + self.estimation.window_after_turn_s;
+                if self.window == Window::Closed {
+                    self.events.push(ScheduleEvent::WindowOpened { t: detected_s, turn_start: end_estimate_s });
+                }
+                self.window = Window::Open { end: Some(window_end) };
+                self.events.push(ScheduleEvent::WindowEndSet { t: detected_s, turn_end: end_estimate_s, window_end });
+            }
+        }
+    }
+
+    /// Take the events produced so far (the caller logs them).
+    pub fn drain_events(&mut self) -> std::vec::Drain<'_, ScheduleEvent> {
+        self.events.drain(..)
+    }
+
+    /// The last plan, if any step was seen.
+    #[must_use]
+    pub fn plan(&self) -> Option<Plan> {
+        self.last.map(|(_, p)| p)
+    }
+}
