@@ -12,12 +12,19 @@
 //!   crosses 0.05 °/s after 30 s, a 0.1 °/s turn after 70 s), which is not known at
 //!   the crossing, so it is read off the cascade itself: after a step of any size r
 //!   at time t₀ stage k holds `r P(k, (t − t₀)/T)` (Erlang CDF, [`crate::erlang`]),
-//!   so the ratio of the last stage to stage m = N − 2 is `P(N, x)/P(m, x)`, a
+//!   so the ratio of the last stage to stage m = N − 1 is `P(N, x)/P(m, x)`, a
 //!   function of the elapsed `x = (t − t₀)/T` alone (increasing, since Gamma(N)
 //!   dominates Gamma(m) in likelihood ratio). Inverting it gives t₀ whatever r is.
 //!   At the end, after a long turn stage k holds `r Q(k, x)` (survival) and the
 //!   ratio is `Q(N, x)/Q(m, x)`. A ramp-limited step behaves like a step at the
-//!   middle of the ramp; a short turn like an impulse at its middle. For N ≤ 2 the
+//!   middle of the ramp. A short turn acts as an impulse at its middle: the start
+//!   estimate lands near it, the end estimate late by ≈ 1.4 T (the impulse's ratio
+//!   x/(N−1) read as a step's decay), which only lengthens a 3 h window by ≈ 20 s.
+//!   Stage N − 1 is
+//!   the reference because it is the best-smoothed one after the last: the yaw ripple
+//!   left on stage k is 0.419 °/s · 0.157^k (0.0016 °/s on stage 3, 0.00026 °/s on
+//!   stage 4), and at the end of a 0.15 °/s turn stage 3 has decayed to 0.004 °/s,
+//!   where its ripple moved the end estimate by 30 s (stage 4: ≈ 3 s). For N = 1 the
 //!   start uses the raw input (m = 0) and the end uses `Q(N, x) = |y|/peak`.
 //!
 //! The estimates are clamped to `[previous end, crossing]` (start) and
@@ -198,7 +205,7 @@ impl TurnDetector {
 
     /// Stage compared with the last one for the delay estimates (see the module doc).
     fn reference_stage(&self) -> usize {
-        self.cascade.count().saturating_sub(2)
+        self.cascade.count().saturating_sub(1)
     }
 
     /// Elapsed time since an equivalent step, in units of T: solves

@@ -318,3 +318,123 @@ impl Schedule {
         self.last.map(|(_, p)| p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::detector::TurnDirection;
+
+    fn started(t: f64, start: f64) -> TurnEvent {
+        TurnEvent::Started { detected_s: t, crossing_s: t - 1.0, start_estimate_s: start, direction: TurnDirection::Port }
+    }
+    fn ended(t: f64, end: f64) -> TurnEvent {
+        TurnEvent::Ended {
+            detected_s: t,
+            crossing_s: t - 5.0,
+            end_estimate_s: end,
+            start_estimate_s: 0.0,
+            direction: TurnDirection::Port,
+            peak_smoothed_rate: 0.01,
+        }
+    }
+    fn schedule(estimation: EstimationConfig) -> Schedule {
+        Schedule::new(ScheduleConfig::default(), estimation).unwrap()
+    }
+
+    #[test]
+    fn masks_are_what_the_method_says() {
+        // method.md: all in observation; log mode: horizontal drifts + biases, never dw_zb.
+        assert!(Mask::OBSERVATION.gyro_drift[2]);
+        assert_eq!(Mask::LOG_ESTIMATION.gyro_drift, [true, true, false]);
+        assert!(Mask::FROZEN.sensor_errors_frozen() && Mask::FROZEN.current);
+        assert!(!Mask::LOG_ESTIMATION.sensor_errors_frozen());
+    }
+
+    #[test]
+    fn second_turn_extends_the_window() {
+        let mut s = schedule(EstimationConfig::default());
+        s.update(0.0, true, &[]).unwrap();
+        s.update(2000.0, false, &[started(2000.0, 1970.0)]).unwrap();
+        let p = s.update(2200.0, false, &[ended(2200.0, 2100.0)]).unwrap();
+        assert_eq!(p.window_end_s, Some(2100.0 + 10800.0));
+        // A second turn 2 h later: open-ended, then its own end + 3 h.
+        let p = s.update(9400.0, false, &[started(9400.0, 9370.0)]).unwrap();
+        assert!(p.window_open && p.window_end_s.is_none());
+        let p = s.update(9600.0, false, &[ended(9600.0, 9500.0)]).unwrap();
+        assert_eq!(p.window_end_s, Some(9500.0 + 10800.0));
+        // Still open past the first window's end, closed at the second's.
+        assert_eq!(s.update(12_901.0, false, &[]).unwrap().mask, Mask::LOG_ESTIMATION);
+        assert_eq!(s.update(20_299.9, false, &[]).unwrap().mask, Mask::LOG_ESTIMATION);
+        let p = s.update(20_300.0, false, &[]).unwrap();
+        assert!(!p.window_open && p.mask == Mask::FROZEN);
+        let ev: Vec<_> = s.drain_events().collect();
+        let opened = ev.iter().filter(|e| matches!(e, ScheduleEvent::WindowOpened { .. })).count();
+        let extended = ev.iter().filter(|e| matches!(e, ScheduleEvent::WindowExtended { .. })).count();
+        let closed: Vec<_> = ev.iter().filter(|e| matches!(e, ScheduleEvent::WindowClosed { .. })).collect();
+        assert_eq!((opened, extended), (1, 1), "{ev:?}");
+        assert_eq!(closed, [&ScheduleEvent::WindowClosed { t: 20_300.0 }]);
+        assert_eq!(ev.last(), Some(&ScheduleEvent::Frozen { t: 20_300.0 }));
+    }
+
+    #[test]
+    fn maneuver_estimation_false_keeps_frozen() {
+        let cfg = EstimationConfig { maneuver_estimation: false, ..Default::default() };
+        let mut s = schedule(cfg);
+        assert_eq!(s.policy(), Policy::AlwaysFrozen);
+        assert_eq!(s.update(0.0, true, &[]).unwrap().mask, Mask::OBSERVATION);
+        for (t, turns) in [(1080.0, vec![]), (7230.0, vec![started(7230.0, 7200.0)]), (7500.0, vec![ended(7500.0, 7290.0)])]
+        {
+            let p = s.update(t, false, &turns).unwrap();
+            assert_eq!(p.mask, Mask::FROZEN, "t = {t}");
+            assert!(!p.window_open);
+        }
+    }
+
+    #[test]
+    fn never_freeze_keeps_estimating() {
+        let cfg = EstimationConfig { freeze: false, ..Default::default() };
+        let mut s = schedule(cfg);
+        assert_eq!(s.policy(), Policy::NeverFreeze);
+        s.update(0.0, true, &[]).unwrap();
+        for t in [1080.0, 5000.0, 50_000.0] {
+            assert_eq!(s.update(t, false, &[]).unwrap().mask, Mask::LOG_ESTIMATION, "t = {t}");
+        }
+        assert!(s.drain_events().all(|e| !matches!(e, ScheduleEvent::Frozen { .. })));
+    }
+
+    #[test]
+    fn gnss_outage_during_observation_switches_to_log_and_back() {
+        let mut s = schedule(EstimationConfig::default());
+        assert_eq!(s.update(0.0, false, &[]).unwrap().mode, Mode::Autonomous);
+        assert_eq!(s.update(10.0, true, &[]).unwrap().mode, Mode::Observation);
+        assert_eq!(s.update(20.0, false, &[]).unwrap().mask, Mask::FROZEN);
+        assert_eq!(s.update(30.0, true, &[]).unwrap().mode, Mode::Observation);
+        // Past observation_until_s GNSS no longer matters.
+        assert_eq!(s.update(1080.0, true, &[]).unwrap().mode, Mode::Autonomous);
+        let reasons: Vec<_> = s
+            .drain_events()
+            .filter_map(|e| if let ScheduleEvent::ModeChanged { reason, .. } = e { Some(reason) } else { None })
+            .collect();
+        use ModeChangeReason::*;
+        assert_eq!(reasons, [GnssRegained, GnssLost, GnssRegained, ObservationPeriodOver]);
+    }
+
+    #[test]
+    fn window_opened_in_observation_mode_carries_over() {
+        let mut s = schedule(EstimationConfig::default());
+        s.update(0.0, true, &[]).unwrap();
+        s.update(600.0, true, &[started(600.0, 570.0)]).unwrap();
+        s.update(900.0, true, &[ended(900.0, 700.0)]).unwrap();
+        let p = s.update(1080.0, true, &[]).unwrap();
+        assert_eq!((p.mode, p.mask, p.window_end_s), (Mode::Autonomous, Mask::LOG_ESTIMATION, Some(11_500.0)));
+    }
+
+    #[test]
+    fn bad_times_are_rejected() {
+        let mut s = schedule(EstimationConfig::default());
+        s.update(5.0, true, &[]).unwrap();
+        s.update(5.0, true, &[]).unwrap(); // equal times are fine
+        assert!(matches!(s.update(4.0, true, &[]), Err(InputError::TimeNotIncreasing { .. })));
+        assert!(matches!(s.update(f64::NAN, true, &[]), Err(InputError::NonFinite { .. })));
+    }
+}
