@@ -1,0 +1,146 @@
+//! Linearized SINS error model (φ-angle form, ENU, errors computed − true) and its
+//! discretization. Derivation and the sign of every coupling: docs/error-model.md;
+//! equation numbers (E1…E9) below refer to that document.
+
+use crate::config::ProcessNoise;
+use crate::nav::NavSnapshot;
+use crate::state::{ATT, BIAS, CUR, DRIFT, POS, StateMatrix, VEL};
+use nalgebra::{Matrix3, Vector3};
+use shared_types::conventions::skew;
+use shared_types::earth::{self, A, E2, F as FLATTENING, GAMMA_E, M, OMEGA_E, SOMIGLIANA_K};
+
+/// Partial derivatives of normal gravity γ(φ, h) (earth.rs, TR8350.2 eq. 4-1/4-3):
+/// `(∂γ/∂φ [m/s²/rad], ∂γ/∂h [1/s²])`.
+#[must_use]
+pub fn gravity_partials(lat: f64, h: f64) -> (f64, f64) {
+    let u = lat.sin().powi(2);
+    let w2 = 1.0 - E2 * u;
+    let g0 = GAMMA_E * (1.0 + SOMIGLIANA_K * u) / w2.sqrt();
+    let dg0_du = GAMMA_E * (SOMIGLIANA_K / w2.sqrt() + (1.0 + SOMIGLIANA_K * u) * 0.5 * E2 / (w2 * w2.sqrt()));
+    let height_factor = 1.0 - 2.0 / A * (1.0 + FLATTENING + M - 2.0 * FLATTENING * u) * h + 3.0 / (A * A) * h * h;
+    let dg_du = dg0_du * height_factor + g0 * 4.0 * FLATTENING * h / A;
+    let dg_dlat = dg_du * (2.0 * lat).sin();
+    let dg_dh = g0 * (-2.0 / A * (1.0 + FLATTENING + M - 2.0 * FLATTENING * u) + 6.0 * h / (A * A));
+    (dg_dlat, dg_dh)
+}
+
+/// Derivatives of the radii of curvature with respect to latitude,
+/// `(dR_M/dφ, dR_N/dφ)` [m/rad]: from `R_N = a/W`, `R_M = a(1−e²)/W³`,
+/// `W² = 1 − e² sin²φ`.
+#[must_use]
+pub fn radii_lat_derivatives(lat: f64) -> (f64, f64) {
+    let r = earth::radii(lat);
+    let (s, c) = lat.sin_cos();
+    let w2 = 1.0 - E2 * s * s;
+    (3.0 * r.meridian * E2 * s * c / w2, r.prime_vertical * E2 * s * c / w2)
+}
+
+/// The continuous-time system matrix F (ẋ = F x + G w) at the computed state `nav`,
+/// filled block by block (docs/error-model.md eq. E1–E9).
+#[must_use]
+#[allow(non_snake_case)]
+pub fn system_matrix(nav: &NavSnapshot) -> StateMatrix {
+    let lat = nav.lat;
+    let (s, c) = lat.sin_cos();
+    let t = s / c;
+    let r = earth::radii(lat);
+    let rm = r.meridian + nav.h;
+    let rn = r.prime_vertical + nav.h;
+    let (drm, drn) = radii_lat_derivatives(lat);
+    let (ve, vn, vu) = (nav.v_n.x, nav.v_n.y, nav.v_n.z);
+
+    let w_ie_n = earth::earth_rate_n(lat);
+    let w_en_n = earth::transport_rate_n(lat, nav.h, &nav.v_n);
+    let w_in_n = w_ie_n + w_en_n;
+
+    // ∂ω_en/∂δv (E3): δω_en = [−δv_N/rm, δv_E/rn, δv_E tanφ/rn] + position terms.
+    let dwen_dv = Matrix3::new(0.0, -1.0 / rm, 0.0, 1.0 / rn, 0.0, 0.0, t / rn, 0.0, 0.0);
+    // ∂ω_ie/∂δr (E2): δω_ie = [0, −Ω sinφ, Ω cosφ] δφ, δφ = δr_N/rm.
+    let dwie_dr = Matrix3::new(0.0, 0.0, 0.0, 0.0, -OMEGA_E * s / rm, 0.0, 0.0, OMEGA_E * c / rm, 0.0);
+    // ∂ω_en/∂δr (E3), columns δr_E (none), δr_N (= rm δφ), δr_U (= δh).
+    let dwen_dr = Matrix3::new(
+        0.0,
+        vn * drm / (rm * rm * rm),
+        vn / (rm * rm),
+        0.0,
+        -ve * drn / (rn * rn * rm),
+        -ve / (rn * rn),
+        0.0,
+        ve / (c * c * rn * rm) - ve * t * drn / (rn * rn * rm),
+        -ve * t / (rn * rn),
+    );
+    // ∂g/∂δr (E6): g_n = [0, 0, −γ(φ, h)].
+    let (dg_dlat, dg_dh) = gravity_partials(lat, nav.h);
+    let dg_dr = Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -dg_dlat / rm, -dg_dh);
+
+    let mut f = StateMatrix::zeros();
+    // Attitude (E1): φ̇ = −ω_in×φ + δω_in − C_b^n δω_ib.
+    f.fixed_view_mut::<3, 3>(ATT.idx, ATT.idx).copy_from(&(-skew(&w_in_n)));
+    f.fixed_view_mut::<3, 3>(ATT.idx, VEL.idx).copy_from(&dwen_dv);
+    f.fixed_view_mut::<3, 3>(ATT.idx, POS.idx).copy_from(&(dwie_dr + dwen_dr));
+    f.fixed_view_mut::<3, 3>(ATT.idx, DRIFT.idx).copy_from(&(-nav.c_b_n));
+    // Velocity (E5): δv̇ = f_n×φ + C δf − (2ω_ie+ω_en)×δv + v×(2δω_ie+δω_en) + δg.
+    f.fixed_view_mut::<3, 3>(VEL.idx, ATT.idx).copy_from(&skew(&nav.f_n));
+    let sv = skew(&nav.v_n);
+    f.fixed_view_mut::<3, 3>(VEL.idx, VEL.idx).copy_from(&(-skew(&(2.0 * w_ie_n + w_en_n)) + sv * dwen_dv));
+    f.fixed_view_mut::<3, 3>(VEL.idx, POS.idx).copy_from(&(sv * (2.0 * dwie_dr + dwen_dr) + dg_dr));
+    f.fixed_view_mut::<3, 3>(VEL.idx, BIAS.idx).copy_from(&nav.c_b_n);
+    // Position in local metres (E8, E9).
+    f.fixed_view_mut::<3, 3>(POS.idx, VEL.idx).copy_from(&Matrix3::identity());
+    let dr_dr = Matrix3::new(
+        drn * vn / (rm * rn) + vu / rn - t * vn / rm,
+        ve * t / rm - ve * drn / (rn * rm),
+        -ve / rn,
+        0.0,
+        vu / rm,
+        -vn / rm,
+        0.0,
+        0.0,
+        0.0,
+    );
+    f.fixed_view_mut::<3, 3>(POS.idx, POS.idx).copy_from(&dr_dr);
+    // Drift, bias, current: random walks, no deterministic dynamics.
+    f
+}
+
+/// Continuous process-noise covariance `G Q_w Gᵀ` (per unit time): sensor white
+/// noise mapped to n axes by `C_b^n` (attitude: −C, velocity: +C, E1/E5), random-walk
+/// PSDs on the sensor-error and current states.
+#[must_use]
+pub fn continuous_noise(nav: &NavSnapshot, q: &ProcessNoise) -> StateMatrix {
+    let c = &nav.c_b_n;
+    let mut qc = StateMatrix::zeros();
+    qc.fixed_view_mut::<3, 3>(ATT.idx, ATT.idx)
+        .copy_from(&(c * Matrix3::from_diagonal(&q.gyro_arw_psd) * c.transpose()));
+    qc.fixed_view_mut::<3, 3>(VEL.idx, VEL.idx)
+        .copy_from(&(c * Matrix3::from_diagonal(&q.accel_vrw_psd) * c.transpose()));
+    for i in 0..DRIFT.dof {
+        qc[(DRIFT.at(i), DRIFT.at(i))] = q.gyro_drift_rw_psd;
+    }
+    for i in 0..BIAS.dof {
+        qc[(BIAS.at(i), BIAS.at(i))] = q.accel_bias_rw_psd;
+    }
+    for i in 0..CUR.dof {
+        qc[(CUR.at(i), CUR.at(i))] = q.current_rw_psd;
+    }
+    qc
+}
+
+/// Discrete transition and noise for one step `dt` (docs/error-model.md §4):
+/// `Φ = I + FΔt + ½(FΔt)²` and the trapezoid (second-order Van Loan)
+/// `Q = ½(Φ Q_c Φᵀ + Q_c) Δt`.
+#[must_use]
+#[allow(non_snake_case)]
+pub fn discretize(F: &StateMatrix, Qc: &StateMatrix, dt: f64) -> (StateMatrix, StateMatrix) {
+    let fdt = F * dt;
+    let phi = StateMatrix::identity() + fdt + 0.5 * fdt * fdt;
+    let q = 0.5 * (phi * Qc * phi.transpose() + Qc) * dt;
+    (phi, q)
+}
+
+/// Rate of the navigation frame, `ω_in^n = ω_ie^n + ω_en^n` [rad/s] (used by callers
+/// that want the Schuler/Earth-rate terms without the whole F).
+#[must_use]
+pub fn nav_frame_rate(nav: &NavSnapshot) -> Vector3<f64> {
+    earth::earth_rate_n(nav.lat) + earth::transport_rate_n(nav.lat, nav.h, &nav.v_n)
+}
