@@ -10,22 +10,30 @@
 //! * `start_estimate_s` / `end_estimate_s`: the true start/end, i.e. the detection
 //!   minus the cascade's delay. That delay depends on the turn rate (a 1 °/s turn
 //!   crosses 0.05 °/s after 30 s, a 0.1 °/s turn after 70 s), which is not known at
-//!   the crossing, so it is read off the cascade itself: after a step of any size r
-//!   at time t₀ stage k holds `r P(k, (t − t₀)/T)` (Erlang CDF, [`crate::erlang`]),
-//!   so the ratio of the last stage to stage m = N − 1 is `P(N, x)/P(m, x)`, a
-//!   function of the elapsed `x = (t − t₀)/T` alone (increasing, since Gamma(N)
-//!   dominates Gamma(m) in likelihood ratio). Inverting it gives t₀ whatever r is.
-//!   At the end, after a long turn stage k holds `r Q(k, x)` (survival) and the
-//!   ratio is `Q(N, x)/Q(m, x)`. A ramp-limited step behaves like a step at the
-//!   middle of the ramp. A short turn acts as an impulse at its middle: the start
-//!   estimate lands near it, the end estimate late by ≈ 1.4 T (the impulse's ratio
-//!   x/(N−1) read as a step's decay), which only lengthens a 3 h window by ≈ 20 s.
-//!   Stage N − 1 is
-//!   the reference because it is the best-smoothed one after the last: the yaw ripple
-//!   left on stage k is 0.419 °/s · 0.157^k (0.0016 °/s on stage 3, 0.00026 °/s on
-//!   stage 4), and at the end of a 0.15 °/s turn stage 3 has decayed to 0.004 °/s,
-//!   where its ripple moved the end estimate by 30 s (stage 4: ≈ 3 s). For N = 1 the
-//!   start uses the raw input (m = 0) and the end uses `Q(N, x) = |y|/peak`.
+//!   the crossing, so it is read off the cascade itself.
+//!
+//! **Start.** After a step of any size r at t₀, stage k holds `r P(k, (t − t₀)/T)`
+//! (Erlang CDF, [`crate::erlang`]), so the ratio of the last stage to stage
+//! m = N − 1 is `P(N, x)/P(m, x)`, a function of the elapsed `x = (t − t₀)/T` alone
+//! (increasing: Gamma(N) dominates Gamma(m) in likelihood ratio). Inverting it at the
+//! on-crossing gives t₀ whatever r is. A ramp-limited step acts as a step at the
+//! middle of its ramp.
+//!
+//! **End.** The turn is modelled as a rectangle of rate r from the start estimate s
+//! to the unknown end e: stage k holds `r (Q(k, b) − Q(k, a))`, a = (t − s)/T,
+//! b = (t − e)/T. The ratio of stage N to stage N − 1 is then
+//! `∫_b^a g_N / ∫_b^a g_{N−1}` (g the Gamma densities, `g_N/g_{N−1} = v/(N−1)`
+//! increasing), increasing in b, and is inverted for e. It is evaluated when
+//! |smoothed K̇| first falls below half its peak during the turn (not at the
+//! off-crossing) because the reference stage must stand well above the yaw ripple
+//! it still carries, 0.419 °/s · 0.157^{N−1} = 2.6e-4 °/s for N = 5: at the
+//! off-crossing of a 1 °/s turn stage 4 is down to 0.009 °/s and the ripple moves
+//! the estimate by ≈ 5 s; at half-peak it is ≈ 0.3 °/s. The rectangle model holds
+//! for short turns (impulses) and long ones alike.
+//!
+//! Stage N − 1 is the reference because it is the best-smoothed one after the last
+//! (stage 3 carries 0.0016 °/s of yaw ripple). For N = 1 the start uses the raw
+//! input (m = 0) and the end uses the single-lag decay `Q(1, x) = |y|/peak`.
 //!
 //! The estimates are clamped to `[previous end, crossing]` (start) and
 //! `[start estimate, crossing]` (end).
@@ -91,7 +99,14 @@ struct Pending {
 #[derive(Debug, Clone, Copy)]
 enum Phase {
     Straight { pending: Option<Pending> },
-    Turning { start_estimate_s: f64, direction: TurnDirection, peak: f64, pending: Option<Pending> },
+    Turning {
+        start_estimate_s: f64,
+        direction: TurnDirection,
+        peak: f64,
+        /// End estimate made when |y| fell below peak/2 (None while above).
+        end_candidate: Option<f64>,
+        pending: Option<Pending>,
+    },
 }
 
 /// The turn detector. Feed it every IMU step (or any lower, uneven rate).
@@ -162,8 +177,13 @@ impl TurnDetector {
                 });
                 if t - p.crossing_s >= self.config.min_turn_duration_s {
                     let direction = TurnDirection::of(y);
-                    self.phase =
-                        Phase::Turning { start_estimate_s: p.estimate_s, direction, peak: y.abs(), pending: None };
+                    self.phase = Phase::Turning {
+                        start_estimate_s: p.estimate_s,
+                        direction,
+                        peak: y.abs(),
+                        end_candidate: None,
+                        pending: None,
+                    };
                     return Ok(Some(TurnEvent::Started {
                         detected_s: t,
                         crossing_s: p.crossing_s,
@@ -174,15 +194,20 @@ impl TurnDetector {
                 self.phase = Phase::Straight { pending: Some(p) };
                 Ok(None)
             }
-            Phase::Turning { start_estimate_s, direction, peak, pending } => {
+            Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending } => {
                 let peak = peak.max(y.abs());
+                let end_candidate = if y.abs() >= 0.5 * peak {
+                    None
+                } else {
+                    Some(end_candidate.unwrap_or_else(|| self.end_estimate(t, start_estimate_s, peak)))
+                };
                 if y.abs() >= off {
-                    self.phase = Phase::Turning { start_estimate_s, direction, peak, pending: None };
+                    self.phase = Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: None };
                     return Ok(None);
                 }
                 let p = pending.unwrap_or_else(|| {
                     let crossing_s = cross(off);
-                    let est = t - self.cascade.time_constant_s() * self.elapsed_since_fall(peak);
+                    let est = end_candidate.unwrap_or_else(|| self.end_estimate(t, start_estimate_s, peak));
                     Pending { crossing_s, estimate_s: est.clamp(start_estimate_s.min(crossing_s), crossing_s) }
                 });
                 if t - p.crossing_s >= self.config.min_straight_duration_s {
@@ -197,7 +222,7 @@ impl TurnDetector {
                         peak_smoothed_rate: peak,
                     }));
                 }
-                self.phase = Phase::Turning { start_estimate_s, direction, peak, pending: Some(p) };
+                self.phase = Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: Some(p) };
                 Ok(None)
             }
         }
@@ -216,17 +241,19 @@ impl TurnDetector {
         invert_increasing(|x| step_response(n, x) / step_response(m, x), ratio, x_cap(n))
     }
 
-    /// Elapsed time since the end of a long turn, in units of T: solves
-    /// `Q(N, x)/Q(m, x) = y_N/y_m`, or `Q(N, x) = |y_N|/peak` when m = 0.
-    fn elapsed_since_fall(&self, peak: f64) -> f64 {
+    /// End of a rectangle of rate that started at `start_s` (module doc, "End").
+    fn end_estimate(&self, t: f64, start_s: f64, peak: f64) -> f64 {
         let (n, m) = (self.cascade.count(), self.reference_stage());
+        let t_c = self.cascade.time_constant_s();
         let y = self.cascade.output();
         if m == 0 {
             let q = if peak > 0.0 { y.abs() / peak } else { 1.0 };
-            return invert_increasing(|x| -survival(n, x), -q, x_cap(n));
+            return t - t_c * invert_increasing(|x| -survival(n, x), -q, x_cap(n));
         }
+        let a = ((t - start_s) / t_c).max(0.0);
         let ratio = y / self.cascade.stage(m);
-        invert_increasing(|x| survival(n, x) / survival(m, x), ratio, x_cap(n))
+        let model = |b: f64| (survival(n, b) - survival(n, a)) / (survival(m, b) - survival(m, a));
+        t - t_c * invert_increasing(model, ratio, a)
     }
 
     /// Is the turn flag up?

@@ -60,10 +60,10 @@ fn detects_a_slow_turn_at_the_erlang_delay() {
     assert!((start_estimate_s - (turn.start_s + 2.5)).abs() < 1.0, "start estimate {start_estimate_s}");
     let TurnEvent::Ended { detected_s: end_det, end_estimate_s, .. } = events[1] else { panic!() };
     assert!(end_det > turn.end_s(), "end reported after the turn");
-    // The yaw ripple left on stage 4 (2.6e-4 °/s, 2 % of its 0.012 °/s at the off-crossing)
-    // moves the ratio Q(5,x)/Q(4,x) (slope 0.24 per unit x near x = 7) by ±0.04,
-    // i.e. the estimate by ±0.18 T = ±2.7 s: tolerance 3 s.
-    assert!((end_estimate_s - (turn.end_s() - 2.5)).abs() < 3.0, "end estimate {end_estimate_s}");
+    // End estimate (rectangle model at half-peak): the middle of the ramp-out. The yaw
+    // ripple left on stage 4 (2.6e-4 °/s) is 0.6 % of its ≈ 0.045 °/s there, moving the
+    // estimate by ≈ 0.5 s: tolerance 1 s.
+    assert!((end_estimate_s - (turn.end_s() - 2.5)).abs() < 1.0, "end estimate {end_estimate_s}");
 }
 
 #[test]
@@ -83,15 +83,12 @@ fn detects_a_ten_degree_turn_at_one_degree_per_second() {
         panic!()
     };
     assert!(end_det > turn.end_s());
-    // A short turn is an impulse at its middle. Start: the step model puts it within
-    // the turn's length of the middle. End: the impulse response crosses 0.025 °/s when
-    // 10°·x⁴e^{−x}/(4! T) = 0.025 °/s, x = 8.8 after the middle, where the stage ratio
-    // is x/4 = 2.2; the long-turn model Q(5,x)/Q(4,x) = 2.2 gives x = 7.4: late by
-    // 1.4 T ≈ 21 s. Asserted: 0 ≤ late ≤ 2 T.
-    let mid = turn.start_s + turn.duration_s / 2.0;
-    assert!((start_estimate_s - mid).abs() < turn.duration_s, "start estimate {start_estimate_s}, middle {mid}");
-    let late = end_estimate_s - mid;
-    assert!((0.0..=30.0).contains(&late), "end estimate {end_estimate_s}, middle {mid}");
+    // A short turn is nearly an impulse, so the cascade cannot resolve its length:
+    // the estimated interval must contain the turn (ramp middles 3001 s and 3011 s)
+    // and lie within 10 s of it (observed: 2994.6 s – 3016.1 s).
+    let (ramp_in_mid, ramp_out_mid) = (turn.start_s + 1.0, turn.end_s() - 1.0);
+    assert!(start_estimate_s <= ramp_in_mid && start_estimate_s > ramp_in_mid - 10.0, "{start_estimate_s}");
+    assert!(end_estimate_s >= ramp_out_mid && end_estimate_s < ramp_out_mid + 10.0, "{end_estimate_s}");
     assert!(end_estimate_s >= start_estimate_s);
 }
 
