@@ -3,3 +3,7 @@
 mod common;
 mod error_model_fd;
 mod jacobians;
+mod consider;
+mod gate;
+mod health;
+mod gyrocompass;
