@@ -9,6 +9,8 @@
 
 pub mod conventions;
 pub mod earth;
+pub mod messages;
+pub mod services;
 pub mod units;
 
 pub use nalgebra::{Matrix3, UnitQuaternion, Vector3};

@@ -1,0 +1,63 @@
+//! The fixed-layout messages the sinsd daemons exchange over iceoryx2 shared
+//! memory (service names in [`crate::services`]).
+//!
+//! | message | size [B] | publisher → consumers | rate | content |
+//! |---|---|---|---|---|
+//! | [`Header`] | 32 | (first field of every message) | | publish time, sensor time, sequence, reset counter, flags |
+//! | [`ImuSample`] | 88 | IMU source → integrator | 100 Hz | angle / velocity increments over `(t_prev, t]`, IMU axes |
+//! | [`GnssFix`] | 136 | GNSS source → estimator | 1 Hz | lat, lon, h, v ENU, 1σ, fix quality, satellites |
+//! | [`LogSpeed`] | 48 | log source → estimator | 1 Hz | speed through water, ship axes (long., trans.) |
+//! | [`NavState`] | 248 | integrator → estimator, supervisor, monitors | 100 Hz | position, velocity, `q_b_n`, heading/pitch/roll, rates, 1σ, mode |
+//! | [`Correction`] | 160 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias |
+//! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
+//! | [`ManeuverState`] | 72 | supervisor → estimator, monitors | 1–100 Hz | turn flag, smoothed K̇, turn and window times, mode |
+//! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
+//!
+//! # Rules common to all messages
+//!
+//! * `#[repr(C)]`, `Copy`, fields sorted by decreasing alignment with explicit
+//!   `_pad` bytes (always zero), no pointers; each file checks its size, alignment,
+//!   offsets and the absence of implicit padding at compile time
+//!   ([`layout`]). With the `ipc` feature each derives iceoryx2's `ZeroCopySend`
+//!   with the type name `sinsd.<Name>.v1` (its `TYPE_NAME`).
+//! * Units are SI, angles in radians, times in integer nanoseconds; the frames are
+//!   those of [`crate::conventions`] (ENU navigation frame n, ship axes o, IMU
+//!   axes b). Every field's doc states `[unit] [@frame ..] [@invalid ..]`.
+//! * A float with no value is NaN; an integer time with no value is
+//!   [`TIME_NONE_NS`]. Bits in `header.flags` state conditions (a set bit means
+//!   the named condition holds) and are defined per message as associated
+//!   constants; readers ignore unknown bits.
+//! * Enumerations are stored as raw `u8` and read through accessors returning
+//!   `Result<_, InvalidEnum>`: a `#[repr(u8)]` enum read from shared memory with
+//!   an unknown value would be undefined behaviour.
+//! * Changing a layout means a new type name (`.v2`) and a new `LAYOUT_HASH`.
+
+mod aiding_mode;
+mod correction;
+mod estimates;
+mod gnss_fix;
+mod header;
+mod health;
+mod imu_sample;
+pub mod layout;
+mod log_speed;
+mod maneuver_state;
+mod nav_state;
+mod raw_enum;
+mod text;
+
+pub use aiding_mode::AidingMode;
+pub use correction::Correction;
+pub use estimates::{Estimates, N_STATES};
+pub use gnss_fix::{FixQuality, GnssFix};
+pub use header::{Header, TIME_NONE_NS};
+pub use health::{DAEMON_NAME_LEN, ERROR_TEXT_LEN, Health};
+pub use imu_sample::ImuSample;
+pub use log_speed::LogSpeed;
+pub use maneuver_state::ManeuverState;
+pub use nav_state::{NavMode, NavState};
+pub use raw_enum::InvalidEnum;
+pub use text::{TextNotUtf8, TextTooLong};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,106 @@
+//! The iceoryx2 service names, in one place.
+//!
+//! Each message type travels on one publish-subscribe service; each has a
+//! companion event service on which the publisher notifies after sending, because
+//! iceoryx2 publish-subscribe has no wake-up of its own (`docs/iceoryx2-notes.md`:
+//! create the listener before the subscriber). The names carry the message
+//! version, as do the payload type names (`sinsd.<Name>.v1`).
+
+use crate::messages::{Correction, Estimates, GnssFix, Health, ImuSample, LogSpeed, ManeuverState, NavState};
+
+/// [`ImuSample`] publish-subscribe service.
+pub const IMU: &str = "sinsd/imu/v1";
+/// [`GnssFix`] publish-subscribe service.
+pub const GNSS: &str = "sinsd/gnss/v1";
+/// [`LogSpeed`] publish-subscribe service.
+pub const LOG: &str = "sinsd/log/v1";
+/// [`NavState`] publish-subscribe service.
+pub const NAV_STATE: &str = "sinsd/nav_state/v1";
+/// [`Correction`] publish-subscribe service.
+pub const CORRECTION: &str = "sinsd/correction/v1";
+/// [`Estimates`] publish-subscribe service.
+pub const ESTIMATES: &str = "sinsd/estimates/v1";
+/// [`ManeuverState`] publish-subscribe service.
+pub const MANEUVER: &str = "sinsd/maneuver/v1";
+/// [`Health`] publish-subscribe service (all daemons publish on it).
+pub const HEALTH: &str = "sinsd/health/v1";
+
+/// Event service notified after each [`IMU`] sample.
+pub const IMU_EVENT: &str = "sinsd/imu/v1/event";
+/// Event service notified after each [`GNSS`] fix.
+pub const GNSS_EVENT: &str = "sinsd/gnss/v1/event";
+/// Event service notified after each [`LOG`] sample.
+pub const LOG_EVENT: &str = "sinsd/log/v1/event";
+/// Event service notified after each [`NAV_STATE`].
+pub const NAV_STATE_EVENT: &str = "sinsd/nav_state/v1/event";
+/// Event service notified after each [`CORRECTION`].
+pub const CORRECTION_EVENT: &str = "sinsd/correction/v1/event";
+/// Event service notified after each [`ESTIMATES`].
+pub const ESTIMATES_EVENT: &str = "sinsd/estimates/v1/event";
+/// Event service notified after each [`MANEUVER`] state.
+pub const MANEUVER_EVENT: &str = "sinsd/maneuver/v1/event";
+/// Event service notified after each [`HEALTH`] report.
+pub const HEALTH_EVENT: &str = "sinsd/health/v1/event";
+
+/// One topic: its services and its payload's identity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Topic {
+    /// Publish-subscribe service name.
+    pub service: &'static str,
+    /// Companion event service name.
+    pub event: &'static str,
+    /// iceoryx2 payload type name (`sinsd.<Name>.v1`).
+    pub type_name: &'static str,
+    /// Payload size in bytes.
+    pub size: usize,
+    /// Payload `LAYOUT_HASH` (see [`crate::messages::layout`]); publishers can set
+    /// it as a service attribute and subscribers compare it when opening.
+    pub layout_hash: u64,
+}
+
+macro_rules! topic {
+    ($service:ident, $event:ident, $t:ident) => {
+        Topic {
+            service: $service,
+            event: $event,
+            type_name: $t::TYPE_NAME,
+            size: core::mem::size_of::<$t>(),
+            layout_hash: $t::LAYOUT_HASH,
+        }
+    };
+}
+
+/// Every topic of the system (for `sinsctl status` and for tests).
+pub const TOPICS: [Topic; 8] = [
+    topic!(IMU, IMU_EVENT, ImuSample),
+    topic!(GNSS, GNSS_EVENT, GnssFix),
+    topic!(LOG, LOG_EVENT, LogSpeed),
+    topic!(NAV_STATE, NAV_STATE_EVENT, NavState),
+    topic!(CORRECTION, CORRECTION_EVENT, Correction),
+    topic!(ESTIMATES, ESTIMATES_EVENT, Estimates),
+    topic!(MANEUVER, MANEUVER_EVENT, ManeuverState),
+    topic!(HEALTH, HEALTH_EVENT, Health),
+];
+
+/// Name of the service attribute that carries the payload's layout hash (as
+/// 16 lower-case hex digits).
+pub const LAYOUT_HASH_ATTRIBUTE: &str = "sinsd.layout_hash";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_versioned_and_paired() {
+        let mut all: Vec<&str> = TOPICS.iter().flat_map(|t| [t.service, t.event]).collect();
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n, "duplicate service name");
+        for t in TOPICS {
+            assert!(t.service.starts_with("sinsd/") && t.service.ends_with("/v1"), "{}", t.service);
+            assert_eq!(t.event, format!("{}/event", t.service));
+            assert!(t.type_name.starts_with("sinsd.") && t.type_name.ends_with(".v1"));
+        }
+    }
+}
