@@ -38,6 +38,7 @@ impl SupervisorConfig {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use crate::schedule_config::Policy;
@@ -81,9 +82,12 @@ mod tests {
             let e = SupervisorConfig::from_toml_str(text, Some("sup.toml")).unwrap_err().to_string();
             assert!(e.contains(key), "`{e}` should name `{key}`");
         }
-        let e = SupervisorConfig::from_toml_str("[estimation]\nfreeze = false\nmaneuver_estimation = false\n", None)
-            .unwrap_err()
-            .to_string();
+        let e = SupervisorConfig::from_toml_str(
+            "[estimation]\nfreeze = false\nmaneuver_estimation = false\n",
+            None,
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("estimation.maneuver_estimation"), "{e}");
     }
 }

@@ -98,7 +98,9 @@ struct Pending {
 
 #[derive(Debug, Clone, Copy)]
 enum Phase {
-    Straight { pending: Option<Pending> },
+    Straight {
+        pending: Option<Pending>,
+    },
     Turning {
         start_estimate_s: f64,
         direction: TurnDirection,
@@ -173,7 +175,10 @@ impl TurnDetector {
                 let p = pending.unwrap_or_else(|| {
                     let crossing_s = cross(on);
                     let est = t - self.cascade.time_constant_s() * self.elapsed_since_rise();
-                    Pending { crossing_s, estimate_s: est.clamp(self.last_end_estimate_s.min(crossing_s), crossing_s) }
+                    Pending {
+                        crossing_s,
+                        estimate_s: est.clamp(self.last_end_estimate_s.min(crossing_s), crossing_s),
+                    }
                 });
                 if t - p.crossing_s >= self.config.min_turn_duration_s {
                     let direction = TurnDirection::of(y);
@@ -202,13 +207,17 @@ impl TurnDetector {
                     Some(end_candidate.unwrap_or_else(|| self.end_estimate(t, start_estimate_s, peak)))
                 };
                 if y.abs() >= off {
-                    self.phase = Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: None };
+                    self.phase =
+                        Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: None };
                     return Ok(None);
                 }
                 let p = pending.unwrap_or_else(|| {
                     let crossing_s = cross(off);
                     let est = end_candidate.unwrap_or_else(|| self.end_estimate(t, start_estimate_s, peak));
-                    Pending { crossing_s, estimate_s: est.clamp(start_estimate_s.min(crossing_s), crossing_s) }
+                    Pending {
+                        crossing_s,
+                        estimate_s: est.clamp(start_estimate_s.min(crossing_s), crossing_s),
+                    }
                 });
                 if t - p.crossing_s >= self.config.min_straight_duration_s {
                     self.phase = Phase::Straight { pending: None };
@@ -222,7 +231,8 @@ impl TurnDetector {
                         peak_smoothed_rate: peak,
                     }));
                 }
-                self.phase = Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: Some(p) };
+                self.phase =
+                    Phase::Turning { start_estimate_s, direction, peak, end_candidate, pending: Some(p) };
                 Ok(None)
             }
         }
@@ -303,6 +313,7 @@ fn invert_increasing(f: impl Fn(f64) -> f64, target: f64, cap: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use shared_types::units::DEG_PER_S;
@@ -348,7 +359,10 @@ mod tests {
             };
             assert_eq!(direction, TurnDirection::Starboard);
             let expected = t0 - h + h / 2.0;
-            assert!((start_estimate_s - expected).abs() < 0.05, "{rate_dps} °/s: {start_estimate_s} vs {expected}");
+            assert!(
+                (start_estimate_s - expected).abs() < 0.05,
+                "{rate_dps} °/s: {start_estimate_s} vs {expected}"
+            );
         }
     }
 
@@ -358,7 +372,13 @@ mod tests {
         // the "long turn" model neglects the start's trace, P(5, 600/15) ≈ 1 − 1e-13).
         let h = 0.05;
         let mut det = TurnDetector::new(DetectorConfig::default()).unwrap();
-        let ev = run(&mut det, 1.0 / h, 1200.0, |t| if (50.0..650.0).contains(&t) { -0.5 * DEG_PER_S } else { 0.0 });
+        let ev =
+            run(
+                &mut det,
+                1.0 / h,
+                1200.0,
+                |t| if (50.0..650.0).contains(&t) { -0.5 * DEG_PER_S } else { 0.0 },
+            );
         assert_eq!(ev.len(), 2, "{ev:?}");
         let TurnEvent::Ended { end_estimate_s, detected_s, direction, crossing_s, .. } = ev[1] else {
             panic!("{ev:?}")
@@ -382,9 +402,8 @@ mod tests {
         let cfg = DetectorConfig::default();
         let (t0, ramp, r) = (500.0, 10.0, 1.0 * DEG_PER_S);
         let plateau_end = t0 + ramp + 80.0; // 5° in each ramp + 80° at full rate = 90°
-        let k_dot = |t: f64| {
-            r * (((t - t0) / ramp).clamp(0.0, 1.0) - ((t - plateau_end) / ramp).clamp(0.0, 1.0))
-        };
+        let k_dot =
+            |t: f64| r * (((t - t0) / ramp).clamp(0.0, 1.0) - ((t - plateau_end) / ramp).clamp(0.0, 1.0));
         let y_exact = |t: f64| {
             let n = 2000;
             let hq = ramp / n as f64;
@@ -407,12 +426,17 @@ mod tests {
             let ev = run(&mut det, hz, 1500.0, k_dot);
             let TurnEvent::Started { detected_s, start_estimate_s, .. } = ev[0] else { panic!("{ev:?}") };
             let late = detected_s - expected_detection;
-            assert!((-1e-6..=dt + 1e-6).contains(&late), "{hz} Hz: detected {detected_s}, expected {expected_detection}");
+            assert!(
+                (-1e-6..=dt + 1e-6).contains(&late),
+                "{hz} Hz: detected {detected_s}, expected {expected_detection}"
+            );
             // The delay is about 30 s (Gamma(5) 5 % quantile 1.97 T, plus half the ramp).
             assert!((expected_detection - t0 - 35.6).abs() < 1.0, "{expected_detection}");
             // A ramp acts as a step at its middle: start estimate within 1 s of t0 + R/2.
             assert!((start_estimate_s - (t0 + ramp / 2.0)).abs() < 1.0, "{start_estimate_s}");
-            let TurnEvent::Ended { detected_s: end_detected, end_estimate_s, .. } = ev[1] else { panic!("{ev:?}") };
+            let TurnEvent::Ended { detected_s: end_detected, end_estimate_s, .. } = ev[1] else {
+                panic!("{ev:?}")
+            };
             let true_end = plateau_end + ramp; // rate back to zero
             assert!(end_detected > true_end, "end reported after the turn");
             assert!((end_estimate_s - (plateau_end + ramp / 2.0)).abs() < 1.5, "{end_estimate_s}");
@@ -426,7 +450,13 @@ mod tests {
         // 0.0456 °/s < 0.05: no turn. ΔK = 4.2° peaks at 0.0547 °/s: a turn.
         for (dk, expect_turn) in [(3.5, false), (4.2, true)] {
             let mut det = TurnDetector::new(DetectorConfig::default()).unwrap();
-            let ev = run(&mut det, 20.0, 600.0, |t| if (100.0..101.0).contains(&t) { dk * DEG_PER_S } else { 0.0 });
+            let ev =
+                run(
+                    &mut det,
+                    20.0,
+                    600.0,
+                    |t| if (100.0..101.0).contains(&t) { dk * DEG_PER_S } else { 0.0 },
+                );
             assert_eq!(!ev.is_empty(), expect_turn, "ΔK = {dk}°: {ev:?}");
         }
     }

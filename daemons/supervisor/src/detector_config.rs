@@ -115,7 +115,10 @@ pub(crate) fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::Invalid { key: key.to_owned(), reason: format!("must be finite and > 0, got {value}") })
+        Err(ConfigError::Invalid {
+            key: key.to_owned(),
+            reason: format!("must be finite and > 0, got {value}"),
+        })
     }
 }
 
@@ -124,11 +127,15 @@ pub(crate) fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::Invalid { key: key.to_owned(), reason: format!("must be finite and ≥ 0, got {value}") })
+        Err(ConfigError::Invalid {
+            key: key.to_owned(),
+            reason: format!("must be finite and ≥ 0, got {value}"),
+        })
     }
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use crate::lag_cascade::gain_at;
@@ -151,10 +158,19 @@ mod tests {
     fn errors_name_the_key() {
         let cases: [(DetectorConfig, &str); 6] = [
             (DetectorConfig { lag_count: 0, ..Default::default() }, "maneuver.lag_count"),
-            (DetectorConfig { lag_time_constant_s: -1.0, ..Default::default() }, "maneuver.lag_time_constant_s"),
-            (DetectorConfig { on_threshold_dps: f64::NAN, ..Default::default() }, "maneuver.on_threshold_dps"),
+            (
+                DetectorConfig { lag_time_constant_s: -1.0, ..Default::default() },
+                "maneuver.lag_time_constant_s",
+            ),
+            (
+                DetectorConfig { on_threshold_dps: f64::NAN, ..Default::default() },
+                "maneuver.on_threshold_dps",
+            ),
             (DetectorConfig { off_threshold_dps: 0.2, ..Default::default() }, "maneuver.off_threshold_dps"),
-            (DetectorConfig { min_turn_duration_s: -0.5, ..Default::default() }, "maneuver.min_turn_duration_s"),
+            (
+                DetectorConfig { min_turn_duration_s: -0.5, ..Default::default() },
+                "maneuver.min_turn_duration_s",
+            ),
             (
                 DetectorConfig { min_straight_duration_s: f64::INFINITY, ..Default::default() },
                 "maneuver.min_straight_duration_s",

@@ -33,6 +33,7 @@ pub fn heading_rate(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use shared_types::conventions::{Mounting, rot_z};
@@ -47,12 +48,7 @@ mod tests {
             + w_in_n.z
     }
 
-    fn gyro_for(
-        w_no_n: &Vector3<f64>,
-        w_in_n: &Vector3<f64>,
-        a: &Attitude,
-        m: &Mounting,
-    ) -> Vector3<f64> {
+    fn gyro_for(w_no_n: &Vector3<f64>, w_in_n: &Vector3<f64>, a: &Attitude, m: &Mounting) -> Vector3<f64> {
         // w_ib_b = C_n^b (w_in_n + w_nb_n); w_nb_n = w_no_n (the IMU is fixed to the ship).
         let c_b_n = m.c_b_n(&a.c_o_n());
         c_b_n.transpose() * (w_in_n + w_no_n)
@@ -102,7 +98,8 @@ mod tests {
         // Expected value: eq. 1 as printed, with ω_o = C_b^o ω_b and ω_h = w_in_n.
         let lat = -33.0 * DEG;
         let m = Mounting::from_angles(-0.03, 0.02, 0.01);
-        for (i, (hdg, p, r)) in [(30.0, 5.0, -4.0), (200.0, -3.0, 12.0), (359.0, 1.0, 25.0)].into_iter().enumerate()
+        for (i, (hdg, p, r)) in
+            [(30.0, 5.0, -4.0), (200.0, -3.0, 12.0), (359.0, 1.0, 25.0)].into_iter().enumerate()
         {
             let a = Attitude::from_degrees(hdg, p, r);
             let v_n = Vector3::new(7.0, -3.0, 0.1);

@@ -140,6 +140,7 @@ pub fn gain_at(count: usize, time_constant_s: f64, omega: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use std::f64::consts::TAU;
@@ -231,7 +232,9 @@ mod tests {
         let mut c100 = LagCascade::new(5, 15.0);
         let mut worst: f64 = 0.0;
         let mut peak: f64 = 0.0;
-        let v = |t: f64| 0.0174 * ((t - 100.0) / 10.0).clamp(0.0, 1.0) - 0.0174 * ((t - 190.0) / 7.5).clamp(0.0, 1.0);
+        let v = |t: f64| {
+            0.0174 * ((t - 100.0) / 10.0).clamp(0.0, 1.0) - 0.0174 * ((t - 190.0) / 7.5).clamp(0.0, 1.0)
+        };
         for i in 0..=(400 * 100) {
             let t = f64::from(i) * 0.01;
             c100.update(t, v(t));

@@ -167,7 +167,9 @@ pub enum ScheduleEvent {
 enum Window {
     Closed,
     /// Open; `end` is None while a turn is in progress.
-    Open { end: Option<f64> },
+    Open {
+        end: Option<f64>,
+    },
 }
 
 /// The schedule state machine. Call [`Schedule::update`] at every filter step (any rate).
@@ -261,13 +263,11 @@ impl Schedule {
         let plan = Plan { mode, mask, window_open, window_end_s };
         match self.last {
             None => self.events.push(ScheduleEvent::Started { t, mode, mask }),
-            Some((_, prev)) => {
-                match (prev.mask.sensor_errors_frozen(), mask.sensor_errors_frozen()) {
-                    (false, true) => self.events.push(ScheduleEvent::Frozen { t }),
-                    (true, false) => self.events.push(ScheduleEvent::Unfrozen { t }),
-                    _ => {}
-                }
-            }
+            Some((_, prev)) => match (prev.mask.sensor_errors_frozen(), mask.sensor_errors_frozen()) {
+                (false, true) => self.events.push(ScheduleEvent::Frozen { t }),
+                (true, false) => self.events.push(ScheduleEvent::Unfrozen { t }),
+                _ => {}
+            },
         }
         self.last = Some((t, plan));
         Ok(plan)
@@ -287,7 +287,9 @@ impl Schedule {
         match *turn {
             TurnEvent::Started { detected_s, start_estimate_s, .. } => {
                 self.events.push(match self.window {
-                    Window::Closed => ScheduleEvent::WindowOpened { t: detected_s, turn_start: start_estimate_s },
+                    Window::Closed => {
+                        ScheduleEvent::WindowOpened { t: detected_s, turn_start: start_estimate_s }
+                    }
                     Window::Open { .. } => {
                         ScheduleEvent::WindowExtended { t: detected_s, turn_start: start_estimate_s }
                     }
@@ -299,10 +301,15 @@ impl Schedule {
                 // existed) still opens the window for its remainder.
                 let window_end = end_estimate_s + self.estimation.window_after_turn_s;
                 if self.window == Window::Closed {
-                    self.events.push(ScheduleEvent::WindowOpened { t: detected_s, turn_start: end_estimate_s });
+                    self.events
+                        .push(ScheduleEvent::WindowOpened { t: detected_s, turn_start: end_estimate_s });
                 }
                 self.window = Window::Open { end: Some(window_end) };
-                self.events.push(ScheduleEvent::WindowEndSet { t: detected_s, turn_end: end_estimate_s, window_end });
+                self.events.push(ScheduleEvent::WindowEndSet {
+                    t: detected_s,
+                    turn_end: end_estimate_s,
+                    window_end,
+                });
             }
         }
     }
@@ -320,12 +327,18 @@ impl Schedule {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use crate::detector::TurnDirection;
 
     fn started(t: f64, start: f64) -> TurnEvent {
-        TurnEvent::Started { detected_s: t, crossing_s: t - 1.0, start_estimate_s: start, direction: TurnDirection::Port }
+        TurnEvent::Started {
+            detected_s: t,
+            crossing_s: t - 1.0,
+            start_estimate_s: start,
+            direction: TurnDirection::Port,
+        }
     }
     fn ended(t: f64, end: f64) -> TurnEvent {
         TurnEvent::Ended {
@@ -382,7 +395,8 @@ mod tests {
         let mut s = schedule(cfg);
         assert_eq!(s.policy(), Policy::AlwaysFrozen);
         assert_eq!(s.update(0.0, true, &[]).unwrap().mask, Mask::OBSERVATION);
-        for (t, turns) in [(1080.0, vec![]), (7230.0, vec![started(7230.0, 7200.0)]), (7500.0, vec![ended(7500.0, 7290.0)])]
+        for (t, turns) in
+            [(1080.0, vec![]), (7230.0, vec![started(7230.0, 7200.0)]), (7500.0, vec![ended(7500.0, 7290.0)])]
         {
             let p = s.update(t, false, &turns).unwrap();
             assert_eq!(p.mask, Mask::FROZEN, "t = {t}");
@@ -413,7 +427,9 @@ mod tests {
         assert_eq!(s.update(1080.0, true, &[]).unwrap().mode, Mode::Autonomous);
         let reasons: Vec<_> = s
             .drain_events()
-            .filter_map(|e| if let ScheduleEvent::ModeChanged { reason, .. } = e { Some(reason) } else { None })
+            .filter_map(
+                |e| if let ScheduleEvent::ModeChanged { reason, .. } = e { Some(reason) } else { None },
+            )
             .collect();
         use ModeChangeReason::*;
         assert_eq!(reasons, [GnssRegained, GnssLost, GnssRegained, ObservationPeriodOver]);
@@ -426,7 +442,10 @@ mod tests {
         s.update(600.0, true, &[started(600.0, 570.0)]).unwrap();
         s.update(900.0, true, &[ended(900.0, 700.0)]).unwrap();
         let p = s.update(1080.0, true, &[]).unwrap();
-        assert_eq!((p.mode, p.mask, p.window_end_s), (Mode::Autonomous, Mask::LOG_ESTIMATION, Some(11_500.0)));
+        assert_eq!(
+            (p.mode, p.mask, p.window_end_s),
+            (Mode::Autonomous, Mask::LOG_ESTIMATION, Some(11_500.0))
+        );
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! The turn detector on the paper's simulated ship (method.md "Simulation case").
 
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
 mod common;
 
 use common::{Ship, Turn, ramp_in_crossing};

@@ -3,6 +3,8 @@
 //! drifts frozen before it, estimated from its detected start to 3 h after its end,
 //! frozen again after. Detector at 20 Hz (the sea-trial IMU rate), schedule at 1 Hz.
 
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
 mod common;
 
 use common::{Ship, Turn, ramp_in_crossing};

@@ -5,6 +5,7 @@
 //! a tilted mounting and the paper's constant drifts; the detector's input K̇ is then
 //! computed from it with `supervisor::heading_rate`, as the daemon will.
 
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
 #![allow(dead_code)]
 
 use nalgebra::Vector3;
@@ -121,11 +122,8 @@ impl Ship {
         let (st, ct) = a.roll.sin_cos();
         let (sp, cp) = a.pitch.sin_cos();
         // Inverse of Attitude::euler_rates (shared_types::conventions doc).
-        let w_no_o = Vector3::new(
-            k_dot * st * cp + p_dot * ct,
-            -k_dot * sp + r_dot,
-            -k_dot * ct * cp + p_dot * st,
-        );
+        let w_no_o =
+            Vector3::new(k_dot * st * cp + p_dot * ct, -k_dot * sp + r_dot, -k_dot * ct * cp + p_dot * st);
         let w_io_o = w_no_o + a.c_o_n().transpose() * self.w_in_n(&a);
         (self.mounting.c_b_o.transpose() * w_io_o + self.drift_b, a)
     }
