@@ -1,0 +1,187 @@
+//! Reading the run and truth directories into typed series (file units), and
+//! interpolating the truth to the run's times with errors that name the row.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::ReportError;
+use crate::interp::bracket;
+use crate::nav_error::{NavState, interpolate_state};
+use crate::sensors::{SENSOR_STATES, SIGMA_SUFFIX};
+use crate::table::Table;
+
+/// The first ten columns of nav.csv and truth.csv (the file contract).
+pub const NAV_COLUMNS: [&str; 10] =
+    ["t_s", "lat_deg", "lon_deg", "h_m", "ve_mps", "vn_mps", "vu_mps", "heading_deg", "pitch_deg", "roll_deg"];
+
+/// nav.csv column with the navigation mode (0 free inertial, 1 GNSS, 2 log).
+pub const MODE_COLUMN: &str = "mode";
+/// nav.csv column with the turn flag (0/1).
+pub const TURN_COLUMN: &str = "turn";
+
+/// A nav or truth file: states plus, for nav.csv, the optional mode and turn flags.
+#[derive(Debug)]
+pub(crate) struct NavFile {
+    pub(crate) table: Table,
+    pub(crate) states: Vec<NavState>,
+    pub(crate) mode: Option<Vec<f64>>,
+    pub(crate) turn: Option<Vec<f64>>,
+}
+
+/// Reads nav.csv or truth.csv by column name (extra columns tolerated).
+pub(crate) fn read_nav_file(path: &Path) -> Result<NavFile, ReportError> {
+    let table = Table::read(path, &NAV_COLUMNS)?;
+    let cols: Vec<Vec<f64>> = NAV_COLUMNS.iter().map(|c| table.column(c)).collect::<Result<_, _>>()?;
+    let states = (0..table.len())
+        .map(|i| NavState {
+            t_s: cols[0][i],
+            lat_deg: cols[1][i],
+            lon_deg: cols[2][i],
+            h_m: cols[3][i],
+            vel_enu_mps: [cols[4][i], cols[5][i], cols[6][i]],
+            heading_deg: cols[7][i],
+            pitch_deg: cols[8][i],
+            roll_deg: cols[9][i],
+        })
+        .collect();
+    let mode = table.optional_column(MODE_COLUMN)?;
+    let turn = table.optional_column(TURN_COLUMN)?;
+    Ok(NavFile { table, states, mode, turn })
+}
+
+/// The truth interpolated at every nav time; the first nav row outside the
+/// truth span is an error naming nav.csv, its line and `t_s`.
+pub(crate) fn truth_at_nav_times(nav: &NavFile, truth: &NavFile) -> Result<Vec<NavState>, ReportError> {
+    let times = truth.table.time();
+    nav.states
+        .iter()
+        .enumerate()
+        .map(|(i, s)| match bracket(times, s.t_s) {
+            Some(b) => Ok(interpolate_state(&truth.states, &b)),
+            None => Err(outside(&nav.table, i, &truth.table)),
+        })
+        .collect()
+}
+
+/// The error for row `i` of `file` lying outside the span of `reference`.
+fn outside(file: &Table, i: usize, reference: &Table) -> ReportError {
+    let t = reference.time();
+    ReportError::OutsideTruthSpan {
+        file: file.file().to_path_buf(),
+        line: file.line(i),
+        time: file.time()[i],
+        reference: reference.file().to_path_buf(),
+        start: t[0],
+        end: t[t.len() - 1],
+    }
+}
+
+/// Sensor estimates (estimates.csv) with the truth at the same times.
+#[derive(Debug)]
+pub(crate) struct SensorComparison {
+    pub(crate) estimates_file: PathBuf,
+    pub(crate) truth_file: PathBuf,
+    /// Estimate times [s].
+    pub(crate) t_s: Vec<f64>,
+    /// Per state of [`SENSOR_STATES`]: the estimates.
+    pub(crate) estimate: Vec<Vec<f64>>,
+    /// Per state: the truth interpolated linearly at the estimate times.
+    pub(crate) truth: Vec<Vec<f64>>,
+    /// Per state: the 1σ column, if the file has it.
+    pub(crate) sigma: Vec<Option<Vec<f64>>>,
+}
+
+/// Reads estimates.csv and truth_sensors.csv and puts the truth at the
+/// estimate times (linear interpolation; exact at matching times).
+pub(crate) fn read_sensor_comparison(estimates: &Path, truth: &Path) -> Result<SensorComparison, ReportError> {
+    let names: Vec<&str> = SENSOR_STATES.iter().map(|s| s.column).collect();
+    let est = Table::read(estimates, &names)?;
+    let tru = Table::read(truth, &names)?;
+    let mut estimate = Vec::new();
+    let mut truth_values = Vec::new();
+    let mut sigma = Vec::new();
+    let brackets = est
+        .time()
+        .iter()
+        .enumerate()
+        .map(|(i, &t)| bracket(tru.time(), t).ok_or_else(|| outside(&est, i, &tru)))
+        .collect::<Result<Vec<_>, _>>()?;
+    for s in &SENSOR_STATES {
+        estimate.push(est.column(s.column)?);
+        let tc = tru.column(s.column)?;
+        truth_values.push(brackets.iter().map(|b| b.linear(&tc)).collect());
+        sigma.push(est.optional_column(&format!("{}{SIGMA_SUFFIX}", s.column))?);
+    }
+    Ok(SensorComparison {
+        estimates_file: estimates.to_path_buf(),
+        truth_file: truth.to_path_buf(),
+        t_s: est.time().to_vec(),
+        estimate,
+        truth: truth_values,
+        sigma,
+    })
+}
+
+/// One row of events.csv.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Time [s].
+    pub t_s: f64,
+    /// Event kind (e.g. `turn_start`, `turn_end`, `mode`).
+    pub kind: String,
+    /// Free text.
+    pub detail: String,
+}
+
+/// Reads events.csv (`t_s,kind,detail`; `detail` optional).
+pub(crate) fn read_events(path: &Path) -> Result<Vec<Event>, ReportError> {
+    let table = Table::read(path, &["kind"])?;
+    let kinds = table.text_column("kind")?;
+    let details = if table.has("detail") { table.text_column("detail")? } else { vec![""; table.len()] };
+    Ok(table
+        .time()
+        .iter()
+        .zip(kinds)
+        .zip(details)
+        .map(|((&t_s, kind), detail)| Event { t_s, kind: kind.to_owned(), detail: detail.to_owned() })
+        .collect())
+}
+
+/// Turn intervals from events: a `*turn*start*` event opens one, the next
+/// `*turn*end*` closes it; a turn still open at the end closes at `t_end`.
+#[must_use]
+pub fn turns_from_events(events: &[Event], t_end: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut open: Option<f64> = None;
+    for e in events {
+        let k = e.kind.to_ascii_lowercase();
+        if !k.contains("turn") {
+            continue;
+        }
+        if k.contains("start") || k.contains("begin") {
+            open.get_or_insert(e.t_s);
+        } else if k.contains("end") || k.contains("stop") {
+            if let Some(s) = open.take() {
+                out.push((s, e.t_s));
+            }
+        }
+    }
+    if let Some(s) = open {
+        out.push((s, t_end));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ev(t: f64, kind: &str) -> Event {
+        Event { t_s: t, kind: kind.to_owned(), detail: String::new() }
+    }
+
+    #[test]
+    fn turns_pair_start_and_end_events() {
+        let e = [ev(1.0, "mode"), ev(2.0, "turn_start"), ev(5.0, "turn_end"), ev(7.0, "TURN_START")];
+        assert_eq!(turns_from_events(&e, 9.0), vec![(2.0, 5.0), (7.0, 9.0)]);
+    }
+}
