@@ -258,7 +258,9 @@ impl RecordingError {
             | Self::TimeNotIncreasing { line, .. }
             | Self::WrongRowLength { line, .. }
             | Self::BadValue { line, .. } => Some(*line),
-            Self::Open { .. } | Self::MissingFile { .. } | Self::Write { .. } | Self::BadHeader { .. } => None,
+            Self::Open { .. } | Self::MissingFile { .. } | Self::Write { .. } | Self::BadHeader { .. } => {
+                None
+            }
         }
     }
 

@@ -12,8 +12,8 @@ pub mod error;
 pub mod kinds;
 mod lines;
 pub mod reader;
-pub mod records;
 pub mod recording;
+pub mod records;
 pub mod table;
 pub mod writer;
 
@@ -21,7 +21,7 @@ pub use error::RecordingError;
 pub use kinds::{RowKind, SENSOR_COLUMNS, estimates_columns};
 pub use lines::MAX_LINE_BYTES;
 pub use reader::{GnssReader, ImuReader, LogReader, NavReader, RowLocator, RowReader, SensorTruthReader};
-pub use records::*;
 pub use recording::{FileKind, Recording};
+pub use records::*;
 pub use table::{Column, TIME_COLUMN, TableReader};
 pub use writer::{CsvWriter, GnssWriter, ImuWriter, LogWriter, NavWriter, RowWriter, SensorTruthWriter};

@@ -32,7 +32,12 @@ pub(crate) struct LineSource<R> {
 impl<R: Read> LineSource<R> {
     /// Wraps `reader`; `file` is the name used in errors.
     pub(crate) fn new(file: PathBuf, reader: R) -> Self {
-        Self { reader: BufReader::with_capacity(BUFFER_BYTES, reader), buf: Vec::with_capacity(256), file, line: 0 }
+        Self {
+            reader: BufReader::with_capacity(BUFFER_BYTES, reader),
+            buf: Vec::with_capacity(256),
+            file,
+            line: 0,
+        }
     }
 
     /// The file name used in errors.
@@ -53,10 +58,9 @@ impl<R: Read> LineSource<R> {
             // `take` bounds how much one line may buffer; +1 so that a line of
             // exactly MAX_LINE_BYTES followed by '\n' still fits.
             let limit = MAX_LINE_BYTES as u64 + 1;
-            let n = (&mut self.reader)
-                .take(limit)
-                .read_until(b'\n', &mut self.buf)
-                .map_err(|source| RecordingError::Read { file: self.file.clone(), line: self.line, source })?;
+            let n = (&mut self.reader).take(limit).read_until(b'\n', &mut self.buf).map_err(|source| {
+                RecordingError::Read { file: self.file.clone(), line: self.line, source }
+            })?;
             if n == 0 {
                 return Ok(None);
             }
@@ -64,7 +68,11 @@ impl<R: Read> LineSource<R> {
             if self.buf[end - 1] == b'\n' {
                 end -= 1;
             } else if n as u64 == limit {
-                return Err(RecordingError::LineTooLong { file: self.file.clone(), line: self.line, limit: MAX_LINE_BYTES });
+                return Err(RecordingError::LineTooLong {
+                    file: self.file.clone(),
+                    line: self.line,
+                    limit: MAX_LINE_BYTES,
+                });
             }
             if end > 0 && self.buf[end - 1] == b'\r' {
                 end -= 1;

@@ -41,7 +41,8 @@ impl<K: RowKind> RowReader<K, File> {
     /// The file cannot be opened, or its header is invalid or lacks a required column.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, RecordingError> {
         let path = path.as_ref();
-        let file = File::open(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
+        let file =
+            File::open(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
         Self::from_reader(path, file)
     }
 }

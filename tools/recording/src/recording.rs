@@ -63,7 +63,8 @@ impl Recording {
         if !dir.is_dir() {
             return Err(RecordingError::MissingFile { file: dir });
         }
-        let present: Vec<FileKind> = FileKind::ALL.into_iter().filter(|k| dir.join(k.file_name()).is_file()).collect();
+        let present: Vec<FileKind> =
+            FileKind::ALL.into_iter().filter(|k| dir.join(k.file_name()).is_file()).collect();
         if !present.contains(&FileKind::Imu) {
             return Err(RecordingError::MissingFile { file: dir.join(FileKind::Imu.file_name()) });
         }

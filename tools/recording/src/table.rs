@@ -94,7 +94,9 @@ impl<R: Read> Engine<R> {
         let first = src.next_line()?;
         let header = match first {
             Some(h) => h.to_vec(),
-            None => return Err(RecordingError::NoHeader { file: src.file().to_path_buf(), line: src.line() }),
+            None => {
+                return Err(RecordingError::NoHeader { file: src.file().to_path_buf(), line: src.line() });
+            }
         };
         let header_line = src.line();
         let layout = Layout::new(src.file(), header_line, &header, wanted)?;
@@ -187,7 +189,9 @@ impl<R: Read> Engine<R> {
             Fault::NotFinite { column, text } => {
                 RecordingError::NotFinite { file, line, column: names[column].clone(), text }
             }
-            Fault::Blank { column } => RecordingError::BlankField { file, line, column: names[column].clone() },
+            Fault::Blank { column } => {
+                RecordingError::BlankField { file, line, column: names[column].clone() }
+            }
         }
     }
 }
@@ -201,10 +205,18 @@ impl Layout {
         for (i, raw) in text.split(',').enumerate() {
             let name = raw.trim_matches([' ', '\t']);
             if name.is_empty() {
-                return Err(RecordingError::EmptyColumnName { file: file.to_path_buf(), line, position: i + 1 });
+                return Err(RecordingError::EmptyColumnName {
+                    file: file.to_path_buf(),
+                    line,
+                    position: i + 1,
+                });
             }
             if index.insert(name, i).is_some() {
-                return Err(RecordingError::DuplicateColumn { file: file.to_path_buf(), line, column: name.to_owned() });
+                return Err(RecordingError::DuplicateColumn {
+                    file: file.to_path_buf(),
+                    line,
+                    column: name.to_owned(),
+                });
             }
             names.push(name.to_owned());
         }
@@ -242,7 +254,8 @@ impl Layout {
                 ((0..n).collect(), required, n, time_slot)
             }
         };
-        let ignored = names.iter().zip(&slot_of).filter(|&(_, &s)| s == IGNORED).map(|(n, _)| n.clone()).collect();
+        let ignored =
+            names.iter().zip(&slot_of).filter(|&(_, &s)| s == IGNORED).map(|(n, _)| n.clone()).collect();
         Ok(Self { names, slot_of, required, ignored, time_slot, n_slots })
     }
 
@@ -252,13 +265,9 @@ impl Layout {
         let n = self.slot_of.len();
         let mut rest = line;
         for col in 0..n {
-            let comma = rest.iter().position(|&b| b == b',');
-            let field = match comma {
-                Some(i) => &rest[..i],
-                None => rest,
-            };
-            let last = col + 1 == n;
-            match (comma, last) {
+            let slot = self.slot_of[col];
+            let (field, next) = if slot == IGNORED { (None, split_field(rest).1) } else { take_number(rest) };
+            match (next, col + 1 == n) {
                 (None, false) => return Err(Fault::TooFew { column: col + 1, found: col + 1 }),
                 (Some(_), true) => {
                     let found = line.iter().filter(|&&b| b == b',').count() + 1;
@@ -266,27 +275,82 @@ impl Layout {
                 }
                 _ => {}
             }
-            let slot = self.slot_of[col];
-            if slot != IGNORED {
-                let f = trim(field);
-                if f.is_empty() {
-                    if self.required[col] {
-                        return Err(Fault::Blank { column: col });
-                    }
-                } else {
-                    match fast_float2::parse::<f64, _>(f) {
-                        Ok(v) if v.is_finite() => slots[slot] = v,
-                        Ok(_) => return Err(Fault::NotFinite { column: col, text: error_text(f) }),
-                        Err(_) => return Err(Fault::NotANumber { column: col, text: error_text(f) }),
-                    }
+            match field {
+                None => {}
+                Some(Field::Value(v)) => slots[slot] = v,
+                Some(Field::Blank) if self.required[col] => return Err(Fault::Blank { column: col }),
+                Some(Field::Blank) => {}
+                Some(Field::NotANumber(t)) => {
+                    return Err(Fault::NotANumber { column: col, text: error_text(t) });
+                }
+                Some(Field::NotFinite(t)) => {
+                    return Err(Fault::NotFinite { column: col, text: error_text(t) });
                 }
             }
-            if let Some(i) = comma {
-                rest = &rest[i + 1..];
+            if let Some(next) = next {
+                rest = next;
             }
         }
         Ok(())
     }
+}
+
+/// One parsed field.
+enum Field<'a> {
+    Value(f64),
+    Blank,
+    NotANumber(&'a [u8]),
+    NotFinite(&'a [u8]),
+}
+
+/// Parses the number at the start of `rest`; also returns what follows its
+/// comma (`None` if the line ends). Fast path: one pass, the parser itself
+/// finds the end of the number and only a comma or the line end may follow
+/// (after blanks) — exactly the fields a whole-field parse would accept.
+/// Anything else (blank, malformed) goes through the slow path that splits
+/// the field first, so that the error can quote it.
+fn take_number(rest: &[u8]) -> (Option<Field<'_>>, Option<&[u8]>) {
+    let s = skip_blanks(rest);
+    if let Ok((v, used)) = fast_float2::parse_partial::<f64, _>(s) {
+        let after = skip_blanks(&s[used..]);
+        let next = match after.split_first() {
+            None => Some(None),
+            Some((b',', tail)) => Some(Some(tail)),
+            Some(_) => None,
+        };
+        if let Some(next) = next {
+            let field = if v.is_finite() { Field::Value(v) } else { Field::NotFinite(&s[..used]) };
+            return (Some(field), next);
+        }
+    }
+    let (field, next) = split_field(rest);
+    let f = trim(field);
+    let parsed = if f.is_empty() {
+        Field::Blank
+    } else {
+        match fast_float2::parse::<f64, _>(f) {
+            Ok(v) if v.is_finite() => Field::Value(v),
+            Ok(_) => Field::NotFinite(f),
+            Err(_) => Field::NotANumber(f),
+        }
+    };
+    (Some(parsed), next)
+}
+
+/// The field at the start of `rest` and what follows its comma (`None` at the line end).
+fn split_field(rest: &[u8]) -> (&[u8], Option<&[u8]>) {
+    match rest.iter().position(|&b| b == b',') {
+        Some(i) => (&rest[..i], Some(&rest[i + 1..])),
+        None => (rest, None),
+    }
+}
+
+/// Skips leading spaces and tabs.
+fn skip_blanks(mut f: &[u8]) -> &[u8] {
+    while let [b' ' | b'\t', tail @ ..] = f {
+        f = tail;
+    }
+    f
 }
 
 /// Strips spaces and tabs around a field.
@@ -330,7 +394,11 @@ impl<R: Read> TableReader<R> {
     ///
     /// # Errors
     /// The header is missing or invalid, or lacks a required column.
-    pub fn from_reader(file: impl Into<PathBuf>, reader: R, required: &[&str]) -> Result<Self, RecordingError> {
+    pub fn from_reader(
+        file: impl Into<PathBuf>,
+        reader: R,
+        required: &[&str],
+    ) -> Result<Self, RecordingError> {
         let engine = Engine::new(file.into(), reader, &Wanted::All { required })?;
         let index = engine.names().iter().enumerate().map(|(i, n)| (n.clone(), i)).collect();
         let values = vec![f64::NAN; engine.n_slots()];

@@ -40,7 +40,8 @@ impl CsvWriter<File> {
     /// The file cannot be created, the header is invalid, or writing fails.
     pub fn create<S: AsRef<str>>(path: impl AsRef<Path>, columns: &[S]) -> Result<Self, RecordingError> {
         let path = path.as_ref();
-        let file = File::create(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
+        let file =
+            File::create(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
         Self::from_writer(path, file, columns)
     }
 }
@@ -158,10 +159,9 @@ impl<W: Write> CsvWriter<W> {
             }
             if let Some(v) = v {
                 let text = fmt.format_finite(v);
-                self.out.write_all(text.as_bytes()).map_err(|source| RecordingError::Write {
-                    file: self.file.clone(),
-                    source,
-                })?;
+                self.out
+                    .write_all(text.as_bytes())
+                    .map_err(|source| RecordingError::Write { file: self.file.clone(), source })?;
             }
         }
         self.put(b"\n")?;
@@ -241,9 +241,13 @@ impl<K: RowKind> RowWriter<K, File> {
     ///
     /// # Errors
     /// As [`CsvWriter::create`].
-    pub fn create<S: AsRef<str>>(path: impl AsRef<Path>, extra_columns: &[S]) -> Result<Self, RecordingError> {
+    pub fn create<S: AsRef<str>>(
+        path: impl AsRef<Path>,
+        extra_columns: &[S],
+    ) -> Result<Self, RecordingError> {
         let path = path.as_ref();
-        let file = File::create(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
+        let file =
+            File::create(path).map_err(|source| RecordingError::Open { file: path.to_path_buf(), source })?;
         Self::from_writer(path, file, extra_columns)
     }
 }
@@ -288,7 +292,10 @@ impl<K: RowKind, W: Write> RowWriter<K, W> {
         // A NaN slot is an absent optional value → blank field; in a required
         // column it stays Some(NaN) and is refused as not finite.
         self.fields.extend(
-            self.slots.iter().zip(K::COLUMNS).map(|(&v, c)| if v.is_nan() && !c.required { None } else { Some(v) }),
+            self.slots
+                .iter()
+                .zip(K::COLUMNS)
+                .map(|(&v, c)| if v.is_nan() && !c.required { None } else { Some(v) }),
         );
         // A wrong number of extras is reported by the generic writer's length check.
         self.fields.extend(extras.iter().map(|&v| Some(v)));

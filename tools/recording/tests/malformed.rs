@@ -56,22 +56,42 @@ fn malformed_imu_cases() {
         case(
             "bad number",
             with_header("0,0,0,0,0,0,0\n1,0,0,0,1.2.3,0,0\n"),
-            E { rows: 1, line: 3, column: Some("dv_x_mps"), kind: |e| matches!(e, RecordingError::NotANumber { .. }) },
+            E {
+                rows: 1,
+                line: 3,
+                column: Some("dv_x_mps"),
+                kind: |e| matches!(e, RecordingError::NotANumber { .. }),
+            },
         ),
         case(
             "NaN",
             with_header("0,0,NaN,0,0,0,0\n"),
-            E { rows: 0, line: 2, column: Some("dtheta_y_rad"), kind: |e| matches!(e, RecordingError::NotFinite { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dtheta_y_rad"),
+                kind: |e| matches!(e, RecordingError::NotFinite { .. }),
+            },
         ),
         case(
             "inf",
             with_header("0,0,0,0,0,-inf,0\n"),
-            E { rows: 0, line: 2, column: Some("dv_y_mps"), kind: |e| matches!(e, RecordingError::NotFinite { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dv_y_mps"),
+                kind: |e| matches!(e, RecordingError::NotFinite { .. }),
+            },
         ),
         case(
             "overflow to inf",
             with_header("0,1e999,0,0,0,0,0\n"),
-            E { rows: 0, line: 2, column: Some("dtheta_x_rad"), kind: |e| matches!(e, RecordingError::NotFinite { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dtheta_x_rad"),
+                kind: |e| matches!(e, RecordingError::NotFinite { .. }),
+            },
         ),
         case(
             "time going backwards",
@@ -86,22 +106,42 @@ fn malformed_imu_cases() {
         case(
             "equal times",
             with_header("0.01,0,0,0,0,0,0\n0.01,0,0,0,0,0,0\n"),
-            E { rows: 1, line: 3, column: Some("t_s"), kind: |e| matches!(e, RecordingError::TimeNotIncreasing { .. }) },
+            E {
+                rows: 1,
+                line: 3,
+                column: Some("t_s"),
+                kind: |e| matches!(e, RecordingError::TimeNotIncreasing { .. }),
+            },
         ),
         case(
             "missing column",
             "t_s,dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps\n0,0,0,0,0,0\n",
-            E { rows: 0, line: 1, column: Some("dv_z_mps"), kind: |e| matches!(e, RecordingError::MissingColumn { .. }) },
+            E {
+                rows: 0,
+                line: 1,
+                column: Some("dv_z_mps"),
+                kind: |e| matches!(e, RecordingError::MissingColumn { .. }),
+            },
         ),
         case(
             "missing time column",
             "dtheta_x_rad,dtheta_y_rad,dtheta_z_rad,dv_x_mps,dv_y_mps,dv_z_mps\n",
-            E { rows: 0, line: 1, column: Some("t_s"), kind: |e| matches!(e, RecordingError::MissingColumn { .. }) },
+            E {
+                rows: 0,
+                line: 1,
+                column: Some("t_s"),
+                kind: |e| matches!(e, RecordingError::MissingColumn { .. }),
+            },
         ),
         case(
             "duplicate column",
             format!("# c\n{}", H.replace("dv_z_mps", "dv_z_mps,dv_y_mps")),
-            E { rows: 0, line: 2, column: Some("dv_y_mps"), kind: |e| matches!(e, RecordingError::DuplicateColumn { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dv_y_mps"),
+                kind: |e| matches!(e, RecordingError::DuplicateColumn { .. }),
+            },
         ),
         case(
             "empty column name",
@@ -133,7 +173,11 @@ fn malformed_imu_cases() {
                 kind: |e| matches!(e, RecordingError::TooManyFields { expected: 7, found: 8, .. }),
             },
         ),
-        case("empty file", "", E { rows: 0, line: 1, column: None, kind: |e| matches!(e, RecordingError::NoHeader { .. }) }),
+        case(
+            "empty file",
+            "",
+            E { rows: 0, line: 1, column: None, kind: |e| matches!(e, RecordingError::NoHeader { .. }) },
+        ),
         case(
             "only comments",
             "# a\n\n# b\n",
@@ -146,34 +190,63 @@ fn malformed_imu_cases() {
         case(
             "comments and blank lines count in line numbers",
             format!("# sim v1\n{H}\n# mid\n  # indented\n0,0,0,0,0,0,0\n\n1,0,0,0,0,x,0\n"),
-            E { rows: 1, line: 8, column: Some("dv_y_mps"), kind: |e| matches!(e, RecordingError::NotANumber { .. }) },
+            E {
+                rows: 1,
+                line: 8,
+                column: Some("dv_y_mps"),
+                kind: |e| matches!(e, RecordingError::NotANumber { .. }),
+            },
         ),
         case(
             "blank required field",
             with_header("0,0,,0,0,0,0\n"),
-            E { rows: 0, line: 2, column: Some("dtheta_y_rad"), kind: |e| matches!(e, RecordingError::BlankField { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dtheta_y_rad"),
+                kind: |e| matches!(e, RecordingError::BlankField { .. }),
+            },
         ),
         case(
             "whitespace-only required field",
             with_header("0,0,0, \t,0,0,0\n"),
-            E { rows: 0, line: 2, column: Some("dtheta_z_rad"), kind: |e| matches!(e, RecordingError::BlankField { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dtheta_z_rad"),
+                kind: |e| matches!(e, RecordingError::BlankField { .. }),
+            },
         ),
         case(
             "blank time",
             with_header(",0,0,0,0,0,0\n"),
-            E { rows: 0, line: 2, column: Some("t_s"), kind: |e| matches!(e, RecordingError::BlankField { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("t_s"),
+                kind: |e| matches!(e, RecordingError::BlankField { .. }),
+            },
         ),
         case(
             "non-UTF-8 bytes in a field",
             [H.as_bytes(), b"0,0,\xff\xfe,0,0,0,0\n"].concat(),
-            E { rows: 0, line: 2, column: Some("dtheta_y_rad"), kind: |e| matches!(e, RecordingError::NotANumber { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dtheta_y_rad"),
+                kind: |e| matches!(e, RecordingError::NotANumber { .. }),
+            },
         ),
         case(
             "non-UTF-8 bytes in the header",
             [b"t_s\xff,", &H.as_bytes()[4..]].concat(),
             E { rows: 0, line: 1, column: None, kind: |e| matches!(e, RecordingError::HeaderNotUtf8 { .. }) },
         ),
-        case("non-UTF-8 bytes in a comment are fine", [H.as_bytes(), b"# \xff\xfe\n0,0,0,0,0,0,0\n"].concat(), K(1)),
+        case(
+            "non-UTF-8 bytes in a comment are fine",
+            [H.as_bytes(), b"# \xff\xfe\n0,0,0,0,0,0,0\n"].concat(),
+            K(1),
+        ),
         case(
             "line too long",
             with_header(&format!("0,0,0,0,0,0,{}\n", "1".repeat(recording::MAX_LINE_BYTES))),
@@ -182,9 +255,18 @@ fn malformed_imu_cases() {
         case(
             "number with trailing garbage",
             with_header("0,0,0,0,0,0,1e-3x\n"),
-            E { rows: 0, line: 2, column: Some("dv_z_mps"), kind: |e| matches!(e, RecordingError::NotANumber { .. }) },
+            E {
+                rows: 0,
+                line: 2,
+                column: Some("dv_z_mps"),
+                kind: |e| matches!(e, RecordingError::NotANumber { .. }),
+            },
         ),
-        case("unknown extra column with text in it", H.replace('\n', ",note\n") + "0,0,0,0,0,0,0,hello\n", K(1)),
+        case(
+            "unknown extra column with text in it",
+            H.replace('\n', ",note\n") + "0,0,0,0,0,0,0,hello\n",
+            K(1),
+        ),
     ];
     assert!(cases.len() >= 15);
     for c in &cases {
@@ -231,7 +313,8 @@ fn gnss_optional_columns() {
     let header = "t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps,vu_mps,sigma_pos_m,sigma_vel_mps\n";
     // Present but empty → None; present → Some.
     let input = format!("{header}1,59.9,30.3,0,1,2,0,,0.05\n2,59.9,30.3,0,1,2,0,2.5,\n");
-    let rows: Result<Vec<_>, _> = GnssReader::from_reader("gnss.csv", input.as_bytes()).expect("header").collect();
+    let rows: Result<Vec<_>, _> =
+        GnssReader::from_reader("gnss.csv", input.as_bytes()).expect("header").collect();
     let rows = rows.expect("valid rows");
     assert_eq!((rows[0].sigma_pos_m, rows[0].sigma_vel_mps), (None, Some(0.05)));
     assert_eq!((rows[1].sigma_pos_m, rows[1].sigma_vel_mps), (Some(2.5), None));
