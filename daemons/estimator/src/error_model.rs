@@ -16,8 +16,10 @@ pub fn gravity_partials(lat: f64, h: f64) -> (f64, f64) {
     let u = lat.sin().powi(2);
     let w2 = 1.0 - E2 * u;
     let g0 = GAMMA_E * (1.0 + SOMIGLIANA_K * u) / w2.sqrt();
-    let dg0_du = GAMMA_E * (SOMIGLIANA_K / w2.sqrt() + (1.0 + SOMIGLIANA_K * u) * 0.5 * E2 / (w2 * w2.sqrt()));
-    let height_factor = 1.0 - 2.0 / A * (1.0 + FLATTENING + M - 2.0 * FLATTENING * u) * h + 3.0 / (A * A) * h * h;
+    let dg0_du =
+        GAMMA_E * (SOMIGLIANA_K / w2.sqrt() + (1.0 + SOMIGLIANA_K * u) * 0.5 * E2 / (w2 * w2.sqrt()));
+    let height_factor =
+        1.0 - 2.0 / A * (1.0 + FLATTENING + M - 2.0 * FLATTENING * u) * h + 3.0 / (A * A) * h * h;
     let dg_du = dg0_du * height_factor + g0 * 4.0 * FLATTENING * h / A;
     let dg_dlat = dg_du * (2.0 * lat).sin();
     let dg_dh = g0 * (-2.0 / A * (1.0 + FLATTENING + M - 2.0 * FLATTENING * u) + 6.0 * h / (A * A));
@@ -143,4 +145,42 @@ pub fn discretize(F: &StateMatrix, Qc: &StateMatrix, dt: f64) -> (StateMatrix, S
 #[must_use]
 pub fn nav_frame_rate(nav: &NavSnapshot) -> Vector3<f64> {
     earth::earth_rate_n(nav.lat) + earth::transport_rate_n(nav.lat, nav.h, &nav.v_n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gravity_partials_match_central_differences_of_earth_gravity() {
+        // Expected: central differences of earth::gravity (the model F linearizes).
+        for &(lat, h) in &[(0.0, 0.0), (0.5, 100.0), (1.05, -20.0), (-0.9, 3000.0)] {
+            let (dl, dh) = gravity_partials(lat, h);
+            let e = 1e-5;
+            let fl = (earth::gravity(lat + e, h) - earth::gravity(lat - e, h)) / (2.0 * e);
+            let fh = (earth::gravity(lat, h + 1.0) - earth::gravity(lat, h - 1.0)) / 2.0;
+            assert!((dl - fl).abs() < 1e-8, "∂γ/∂φ {dl} vs {fl}");
+            assert!((dh - fh).abs() < 1e-11, "∂γ/∂h {dh} vs {fh}");
+        }
+    }
+
+    #[test]
+    fn radii_derivatives_match_central_differences() {
+        for &lat in &[0.0, 0.4, 1.0, -1.2] {
+            let (dm, dn) = radii_lat_derivatives(lat);
+            let e = 1e-6;
+            let (rp, rm) = (earth::radii(lat + e), earth::radii(lat - e));
+            assert!((dm - (rp.meridian - rm.meridian) / (2.0 * e)).abs() < 1e-3);
+            assert!((dn - (rp.prime_vertical - rm.prime_vertical) / (2.0 * e)).abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn discretization_of_a_scalar_matches_exp_to_second_order() {
+        // Φ = 1 + aΔt + (aΔt)²/2: error vs e^{aΔt} is (aΔt)³/6.
+        let mut f = StateMatrix::zeros();
+        f[(0, 0)] = -1e-3;
+        let (phi, _) = discretize(&f, &StateMatrix::zeros(), 1.0);
+        assert!((phi[(0, 0)] - (-1e-3f64).exp()).abs() < 2e-10);
+    }
 }

@@ -309,20 +309,18 @@ impl Estimator {
             l
         };
         let result = match *meas {
-            Measurement::GnssPosition { lat, lon, h, sigma_m } => measurement::gnss_position(
-                nav,
-                x,
-                (lat, lon, h),
-                sigma_m,
-                noise,
-            )
-            .map(|l| self.apply(&scale3(l), mask, g.gnss_position)),
+            Measurement::GnssPosition { lat, lon, h, sigma_m } => {
+                measurement::gnss_position(nav, x, (lat, lon, h), sigma_m, noise)
+                    .map(|l| self.apply(&scale3(l), mask, g.gnss_position))
+            }
             Measurement::GnssVelocity { v_n, sigma_mps } => {
                 measurement::gnss_velocity(nav, x, &v_n, sigma_mps, noise)
                     .map(|l| self.apply(&scale3(l), mask, g.gnss_velocity))
             }
-            Measurement::LogOneComponent { v_long } => measurement::log_one_component(nav, x, v_long, cfg, r_scale)
-                .map(|l| self.apply(&l, mask, g.log_one_component)),
+            Measurement::LogOneComponent { v_long } => {
+                measurement::log_one_component(nav, x, v_long, cfg, r_scale)
+                    .map(|l| self.apply(&l, mask, g.log_one_component))
+            }
             Measurement::LogTwoComponent { v_long, v_trans } => {
                 measurement::log_two_component(nav, x, (v_long, v_trans), cfg, r_scale)
                     .map(|l| self.apply(&l, mask, g.log_two_component))
@@ -343,7 +341,12 @@ impl Estimator {
     /// covariance of the gain actually used (Simon, "Optimal State Estimation",
     /// eq. 5.19; Brown & Hwang §7.x on the Schmidt–Kalman filter).
     #[allow(non_snake_case)]
-    fn apply<const M: usize>(&mut self, lin: &Linearized<M>, mask: &EstimationMask, threshold: f64) -> UpdateOutcome {
+    fn apply<const M: usize>(
+        &mut self,
+        lin: &Linearized<M>,
+        mask: &EstimationMask,
+        threshold: f64,
+    ) -> UpdateOutcome {
         let H = &lin.H;
         let P = &self.p;
         let S: SMatrix<f64, M, M> = H * P * H.transpose() + lin.R;

@@ -195,7 +195,11 @@ pub fn log_one_component(
     finite(&[v_long])?;
     let (pred, row) = log_component(nav, x, &config.c_b_o, &Vector3::y());
     let s = config.measurement_noise.log_long_mps;
-    Ok(Linearized { nu: SVector::<f64, 1>::new(pred - v_long), H: row, R: SMatrix::<f64, 1, 1>::new(s * s * r_scale) })
+    Ok(Linearized {
+        nu: SVector::<f64, 1>::new(pred - v_long),
+        H: row,
+        R: SMatrix::<f64, 1, 1>::new(s * s * r_scale),
+    })
 }
 
 /// Two-component log: bow (`y_o`) and starboard (`x_o`) components.
@@ -213,7 +217,12 @@ pub fn log_two_component(
     hm.set_row(0, &row_long);
     hm.set_row(1, &row_trans);
     let n = &config.measurement_noise;
-    let r = SMatrix::<f64, 2, 2>::new(n.log_long_mps.powi(2) * r_scale, 0.0, 0.0, n.log_trans_mps.powi(2) * r_scale);
+    let r = SMatrix::<f64, 2, 2>::new(
+        n.log_long_mps.powi(2) * r_scale,
+        0.0,
+        0.0,
+        n.log_trans_mps.powi(2) * r_scale,
+    );
     Ok(Linearized { nu: SVector::<f64, 2>::new(p_long - v_long, p_trans - v_trans), H: hm, R: r })
 }
 

@@ -34,7 +34,13 @@ fn deriv(s: &Nav, w_ib_b: &Vector3<f64>, f_b: &Vector3<f64>) -> Nav {
 }
 
 fn axpy(s: &Nav, k: &Nav, a: f64) -> Nav {
-    Nav { c: s.c + k.c * a, v: s.v + k.v * a, lat: s.lat + k.lat * a, lon: s.lon + k.lon * a, h: s.h + k.h * a }
+    Nav {
+        c: s.c + k.c * a,
+        v: s.v + k.v * a,
+        lat: s.lat + k.lat * a,
+        lon: s.lon + k.lon * a,
+        h: s.h + k.h * a,
+    }
 }
 
 /// One classical RK4 step; `sensors(t)` returns `(ω_ib^b, f^b)` as functions of time.
@@ -76,7 +82,11 @@ pub fn nav_error(computed: &Nav, truth: &Nav) -> SVector<f64, 9> {
     let phi = Vector3::new(a[(2, 1)], a[(0, 2)], a[(1, 0)]);
     let dv = computed.v - truth.v;
     let (m_lat, m_lon) = metric(computed.lat, computed.h);
-    let dr = Vector3::new((computed.lon - truth.lon) * m_lon, (computed.lat - truth.lat) * m_lat, computed.h - truth.h);
+    let dr = Vector3::new(
+        (computed.lon - truth.lon) * m_lon,
+        (computed.lat - truth.lat) * m_lat,
+        computed.h - truth.h,
+    );
     let mut e = SVector::<f64, 9>::zeros();
     e.fixed_rows_mut::<3>(0).copy_from(&phi);
     e.fixed_rows_mut::<3>(3).copy_from(&dv);

@@ -21,7 +21,8 @@ fn north_nav() -> NavSnapshot {
     }
 }
 
-const FROZEN_CURRENT: EstimationMask = EstimationMask { gyro_drift: [true; 3], accel_bias: [true; 3], current: false };
+const FROZEN_CURRENT: EstimationMask =
+    EstimationMask { gyro_drift: [true; 3], accel_bias: [true; 3], current: false };
 
 #[test]
 fn frozen_current_two_state_toy_matches_scalar_consider_recursion_and_monte_carlo() {
@@ -86,7 +87,8 @@ fn schmidt(p: &DMatrix<f64>, h: &DMatrix<f64>, r: &DMatrix<f64>, est: &[bool]) -
         DMatrix::from_fn(rows.len(), cols.len(), |i, j| m[(rows[i], cols[j])])
     };
     let all_rows: Vec<usize> = (0..h.nrows()).collect();
-    let (pss, psc, pcs, pcc) = (sub(p, &s_idx, &s_idx), sub(p, &s_idx, &c_idx), sub(p, &c_idx, &s_idx), sub(p, &c_idx, &c_idx));
+    let (pss, psc, pcs, pcc) =
+        (sub(p, &s_idx, &s_idx), sub(p, &s_idx, &c_idx), sub(p, &c_idx, &s_idx), sub(p, &c_idx, &c_idx));
     let (hs, hc) = (sub(h, &all_rows, &s_idx), sub(h, &all_rows, &c_idx));
     let s = h * p * h.transpose() + r;
     let s_inv = s.try_inverse().expect("S invertible");
@@ -117,7 +119,8 @@ fn frozen_sensor_states_follow_partitioned_schmidt_kalman_through_a_turn() {
     let x0 = *est.state();
     for k in 0..120 {
         let heading = (30.0 + f64::from(k.min(90))).to_radians();
-        let att = shared_types::conventions::Attitude { heading, pitch: 0.0, roll: 0.1 * (f64::from(k)).sin() };
+        let att =
+            shared_types::conventions::Attitude { heading, pitch: 0.0, roll: 0.1 * (f64::from(k)).sin() };
         let c = att.c_o_n();
         let nav = NavSnapshot {
             t: f64::from(k),
@@ -142,19 +145,25 @@ fn frozen_sensor_states_follow_partitioned_schmidt_kalman_through_a_turn() {
     let s = est.sigma();
     let q = cfg.process_noise.gyro_drift_rw_psd;
     let expected = (cfg.initial_sigma.gyro_drift_radps.x.powi(2) + q * 120.0).sqrt();
-    assert!((s[DRIFT.at(0)] / expected - 1.0).abs() < 1e-9, "frozen drift σ {} vs prior+RW {expected}", s[DRIFT.at(0)]);
+    assert!(
+        (s[DRIFT.at(0)] / expected - 1.0).abs() < 1e-9,
+        "frozen drift σ {} vs prior+RW {expected}",
+        s[DRIFT.at(0)]
+    );
 }
 
 #[test]
 fn joseph_with_zeroed_gain_rows_equals_partitioned_schmidt_per_update() {
     let cfg = EstimatorConfig::default();
     let mut est = Estimator::new(cfg).expect("valid");
-    let mask = EstimationMask { gyro_drift: [true, false, false], accel_bias: [false, true, false], current: true };
+    let mask =
+        EstimationMask { gyro_drift: [true, false, false], accel_bias: [false, true, false], current: true };
     let est_flags: Vec<bool> = (0..N).map(|i| mask.estimates(i)).collect();
     let mut rng = Rng::new(9);
     for k in 0..200 {
         let heading = (30.0 + 0.9 * f64::from(k)).to_radians();
-        let att = shared_types::conventions::Attitude { heading, pitch: 0.02, roll: 0.1 * f64::from(k).sin() };
+        let att =
+            shared_types::conventions::Attitude { heading, pitch: 0.02, roll: 0.1 * f64::from(k).sin() };
         let c = att.c_o_n();
         let nav = NavSnapshot {
             t: f64::from(k),
@@ -170,7 +179,8 @@ fn joseph_with_zeroed_gain_rows_equals_partitioned_schmidt_per_update() {
         let prior = DMatrix::from_column_slice(N, N, est.covariance().as_slice());
         let x_prior = *est.state();
         let v_long = 10.0 + rng.gauss() * 0.1;
-        let lin = estimator::measurement::log_one_component(&nav, &x_prior, v_long, &cfg, 1.0).expect("valid");
+        let lin =
+            estimator::measurement::log_one_component(&nav, &x_prior, v_long, &cfg, 1.0).expect("valid");
         let out = est.update(&Measurement::LogOneComponent { v_long }, &nav, &mask);
         assert!(matches!(out, UpdateOutcome::Accepted { .. }), "{out:?}");
         let h = DMatrix::from_column_slice(1, N, lin.H.as_slice());
@@ -180,7 +190,12 @@ fn joseph_with_zeroed_gain_rows_equals_partitioned_schmidt_per_update() {
             for j in 0..N {
                 let scale = (prior[(i, i)] * prior[(j, j)]).sqrt();
                 let d = (est.covariance()[(i, j)] - reference[(i, j)]).abs();
-                assert!(d <= 1e-9 * scale, "step {k}: P[{i},{j}] {} vs Schmidt {}", est.covariance()[(i, j)], reference[(i, j)]);
+                assert!(
+                    d <= 1e-9 * scale,
+                    "step {k}: P[{i},{j}] {} vs Schmidt {}",
+                    est.covariance()[(i, j)],
+                    reference[(i, j)]
+                );
             }
         }
         for i in 0..N {

@@ -36,7 +36,13 @@ fn sensors(t: f64) -> (Vector3<f64>, Vector3<f64>) {
 fn initial() -> Nav {
     let att = Attitude { heading: 30f64.to_radians(), pitch: 0.0, roll: 0.0 };
     let k = att.heading;
-    Nav { c: att.c_o_n(), v: Vector3::new(10.0 * k.sin(), 10.0 * k.cos(), 0.3), lat: 60f64.to_radians(), lon: 0.5, h: 10.0 }
+    Nav {
+        c: att.c_o_n(),
+        v: Vector3::new(10.0 * k.sin(), 10.0 * k.cos(), 0.3),
+        lat: 60f64.to_radians(),
+        lon: 0.5,
+        h: 10.0,
+    }
 }
 
 /// δx(T) of the nonlinear pair for initial error `dx0` (drift/bias added to the
@@ -121,7 +127,9 @@ fn transition_matches_nonlinear_error_propagation() {
                 let tol = 1e-3 * a.norm() + floor[rk];
                 assert!(
                     err <= tol,
-                    "column {j} (block {bk}) → rows of block {rk}: |nonlinear − Φδx| = {err:.3e} > {tol:.3e}\n  nl {}\n  lin {}", a.transpose(), l.transpose()
+                    "column {j} (block {bk}) → rows of block {rk}: |nonlinear − Φδx| = {err:.3e} > {tol:.3e}\n  nl {}\n  lin {}",
+                    a.transpose(),
+                    l.transpose()
                 );
             }
         }

@@ -3,7 +3,9 @@
 
 use crate::common::Rng;
 use estimator::config::CHI2_999_DOF3;
-use estimator::{EstimationMask, Estimator, EstimatorConfig, Measurement, MeasurementKind, NavSnapshot, UpdateOutcome};
+use estimator::{
+    EstimationMask, Estimator, EstimatorConfig, Measurement, MeasurementKind, NavSnapshot, UpdateOutcome,
+};
 use nalgebra::{Matrix3, Vector3};
 use shared_types::earth;
 

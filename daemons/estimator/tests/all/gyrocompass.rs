@@ -16,7 +16,13 @@ use shared_types::units::{DEG, DEG_PER_HOUR};
 #[test]
 fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
     let lat = 60.0 * DEG;
-    let truth = Nav { c: Attitude { heading: 30.0 * DEG, pitch: 0.0, roll: 0.0 }.c_o_n(), v: Vector3::zeros(), lat, lon: 0.5, h: 0.0 };
+    let truth = Nav {
+        c: Attitude { heading: 30.0 * DEG, pitch: 0.0, roll: 0.0 }.c_o_n(),
+        v: Vector3::zeros(),
+        lat,
+        lon: 0.5,
+        h: 0.0,
+    };
     // Static truth: the sensors read Earth rate and the reaction to gravity.
     let w_true = truth.c.transpose() * earth::earth_rate_n(lat);
     let f_true = truth.c.transpose() * Vector3::new(0.0, 0.0, earth::gravity(lat, 0.0));
@@ -87,7 +93,12 @@ fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
     // Cannot beat the limit (≥ 0.95: the drift random walk only raises it); after
     // 10 min (the paper's ~10 min transient) within 1.5× of it (measured 1.0x–1.2x
     // expected from the velocity noise, 0.05 m/s at 1 Hz).
-    assert!(sa >= 0.95 * heading_floor && sa <= 1.5 * heading_floor, "σ_α {:.4}° vs limit {:.4}°", sa / DEG, heading_floor / DEG);
+    assert!(
+        sa >= 0.95 * heading_floor && sa <= 1.5 * heading_floor,
+        "σ_α {:.4}° vs limit {:.4}°",
+        sa / DEG,
+        heading_floor / DEG
+    );
     for i in 0..2 {
         let sl = s[ATT.at(i)];
         assert!(sl <= 1.5 * level_floor, "σ level {i}: {sl:.3e} vs σ_b/g {level_floor:.3e}");

@@ -13,7 +13,11 @@ fn covariance_stays_symmetric_and_positive_definite() {
     let mut est = Estimator::new(EstimatorConfig::default()).expect("valid");
     let mut accepted = 0;
     for k in 0..10_000 {
-        let att = Attitude { heading: rng.range(0.0, 6.28), pitch: rng.range(-0.05, 0.05), roll: rng.range(-0.15, 0.15) };
+        let att = Attitude {
+            heading: rng.range(0.0, std::f64::consts::TAU),
+            pitch: rng.range(-0.05, 0.05),
+            roll: rng.range(-0.15, 0.15),
+        };
         let c = att.c_o_n();
         let speed = rng.range(0.0, 15.0);
         let nav = NavSnapshot {
@@ -35,10 +39,18 @@ fn covariance_stays_symmetric_and_positive_definite() {
         };
         let bow = c.column(1).into_owned();
         let m = match k % 5 {
-            0 => Measurement::GnssPosition { lat: nav.lat + rng.gauss() * 5e-7, lon: nav.lon, h: rng.gauss() * 3.0, sigma_m: Some(rng.range(1.0, 10.0)) },
+            0 => Measurement::GnssPosition {
+                lat: nav.lat + rng.gauss() * 5e-7,
+                lon: nav.lon,
+                h: rng.gauss() * 3.0,
+                sigma_m: Some(rng.range(1.0, 10.0)),
+            },
             1 => Measurement::GnssVelocity { v_n: nav.v_n + rng.gauss3(0.05), sigma_mps: None },
             2 => Measurement::LogOneComponent { v_long: bow.dot(&nav.v_n) + rng.gauss() * 0.2 },
-            3 => Measurement::LogTwoComponent { v_long: bow.dot(&nav.v_n) + rng.gauss() * 0.2, v_trans: rng.gauss() * 0.3 },
+            3 => Measurement::LogTwoComponent {
+                v_long: bow.dot(&nav.v_n) + rng.gauss() * 0.2,
+                v_trans: rng.gauss() * 0.3,
+            },
             _ => Measurement::Height { h_ref: 0.0 },
         };
         let out = est.update(&m, &nav, &mask);

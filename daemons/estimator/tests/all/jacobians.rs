@@ -20,7 +20,11 @@ fn step_of(j: usize) -> f64 {
 }
 
 fn computed_nav(rng: &mut Rng) -> (Nav, NavSnapshot) {
-    let att = Attitude { heading: rng.range(0.0, 6.28), pitch: rng.range(-0.1, 0.1), roll: rng.range(-0.2, 0.2) };
+    let att = Attitude {
+        heading: rng.range(0.0, std::f64::consts::TAU),
+        pitch: rng.range(-0.1, 0.1),
+        roll: rng.range(-0.2, 0.2),
+    };
     let c = att.c_o_n();
     let nav = Nav {
         c,
@@ -51,10 +55,20 @@ fn true_of(nav: &Nav, x: &StateVector) -> (Nav, Vector3<f64>) {
 }
 
 /// Check `lin` against the independent residual function `resid(x) = h(nav ⊖ x) − y`.
-fn check<const M: usize, R: Fn(&StateVector) -> DVector<f64>>(lin: &Linearized<M>, x: &StateVector, resid: R, what: &str) {
+fn check<const M: usize, R: Fn(&StateVector) -> DVector<f64>>(
+    lin: &Linearized<M>,
+    x: &StateVector,
+    resid: R,
+    what: &str,
+) {
     let nu = resid(x);
     for i in 0..M {
-        assert!((nu[i] - lin.nu[i]).abs() < 1e-9 * (1.0 + nu[i].abs()), "{what}: ν[{i}] {} vs {}", lin.nu[i], nu[i]);
+        assert!(
+            (nu[i] - lin.nu[i]).abs() < 1e-9 * (1.0 + nu[i].abs()),
+            "{what}: ν[{i}] {} vs {}",
+            lin.nu[i],
+            nu[i]
+        );
     }
     let mut h_num = SMatrix::<f64, M, N>::zeros();
     for j in 0..N {
@@ -72,7 +86,12 @@ fn check<const M: usize, R: Fn(&StateVector) -> DVector<f64>>(lin: &Linearized<M
         let scale = lin.H.row(i).abs().max().max(h_num.row(i).abs().max());
         for j in 0..N {
             let err = (lin.H[(i, j)] - h_num[(i, j)]).abs();
-            assert!(err <= 1e-6 * scale, "{what}: H[{i},{j}] = {} vs numerical {}", lin.H[(i, j)], h_num[(i, j)]);
+            assert!(
+                err <= 1e-6 * scale,
+                "{what}: H[{i},{j}] = {} vs numerical {}",
+                lin.H[(i, j)],
+                h_num[(i, j)]
+            );
         }
     }
 }
@@ -92,8 +111,10 @@ fn random_x(rng: &mut Rng) -> StateVector {
 #[test]
 fn measurement_jacobians_match_central_differences() {
     let mut rng = Rng::new(7);
-    let mut cfg = EstimatorConfig::default();
-    cfg.c_b_o = Mounting::from_angles(0.02, -0.01, 0.015).c_b_o;
+    let cfg = EstimatorConfig {
+        c_b_o: Mounting::from_angles(0.02, -0.01, 0.015).c_b_o,
+        ..EstimatorConfig::default()
+    };
     let noise = cfg.measurement_noise;
     for case in 0..50 {
         let (nav, snap) = computed_nav(&mut rng);
@@ -115,7 +136,12 @@ fn measurement_jacobians_match_central_differences() {
 
         let y_v = nav.v + Vector3::new(0.1, -0.2, 0.05);
         let lin = measurement::gnss_velocity(&snap, &x, &y_v, Some(0.1), &noise).expect("valid");
-        check(&lin, &x, |x| DVector::from_column_slice((true_of(&nav, x).0.v - y_v).as_slice()), "gnss velocity");
+        check(
+            &lin,
+            &x,
+            |x| DVector::from_column_slice((true_of(&nav, x).0.v - y_v).as_slice()),
+            "gnss velocity",
+        );
 
         // The log measures the ground velocity minus the current in ship axes:
         // ship axes in n are C_b^n (C_b^o)ᵀ applied to x_o (starboard), y_o (bow).
@@ -129,10 +155,15 @@ fn measurement_jacobians_match_central_differences() {
         let lin = measurement::log_one_component(&snap, &x, y_long, &cfg, 1.0).expect("valid");
         check(&lin, &x, |x| DVector::from_vec(vec![ship(x).0 - y_long]), "log one");
         let lin = measurement::log_two_component(&snap, &x, (y_long, y_trans), &cfg, 1.0).expect("valid");
-        check(&lin, &x, |x| {
-            let (l, t) = ship(x);
-            DVector::from_vec(vec![l - y_long, t - y_trans])
-        }, "log two");
+        check(
+            &lin,
+            &x,
+            |x| {
+                let (l, t) = ship(x);
+                DVector::from_vec(vec![l - y_long, t - y_trans])
+            },
+            "log two",
+        );
 
         let lin = measurement::height(&snap, &x, 0.0, &noise).expect("valid");
         check(&lin, &x, |x| DVector::from_vec(vec![true_of(&nav, x).0.h]), "height");
@@ -159,7 +190,8 @@ fn two_component_log_reduces_to_paper_eq3() {
         w_ib_b: Vector3::zeros(),
     };
     let cfg = EstimatorConfig::default();
-    let lin = measurement::log_two_component(&snap, &StateVector::zeros(), (vl, 0.0), &cfg, 1.0).expect("valid");
+    let lin =
+        measurement::log_two_component(&snap, &StateVector::zeros(), (vl, 0.0), &cfg, 1.0).expect("valid");
     let bow = c.column(1).into_owned();
     let stbd = c.column(0).into_owned();
     let h_en = |comp: usize, j: usize| bow[comp] * lin.H[(0, j)] + stbd[comp] * lin.H[(1, j)];

@@ -1,9 +1,11 @@
 //! The estimator's integration tests, one binary (shared helpers in `common`).
 
 mod common;
-mod error_model_fd;
-mod jacobians;
+mod config;
 mod consider;
+mod error_model_fd;
+mod feedback;
 mod gate;
-mod health;
 mod gyrocompass;
+mod health;
+mod jacobians;
