@@ -352,3 +352,20 @@ fn table_reader_gives_columns_by_name_and_nan_for_blank_extras() {
     let err = t.next_row().and_then(Result::err).expect("an error");
     assert_eq!((err.line(), err.column()), (Some(2), Some("lat_deg")));
 }
+
+#[test]
+fn number_spellings_of_the_contract() {
+    // docs/formats.md lists these as valid; the values are the decimal ones.
+    let input = with_header("12,-0.5,.5,5.,1e-7,+2.5E3,-0\n");
+    let (rows, err) = read_imu(&input);
+    assert!(err.is_none(), "{err:?}");
+    let expected = ImuRow { t_s: 12.0, dtheta_rad: [-0.5, 0.5, 5.0], dv_mps: [1e-7, 2500.0, -0.0] };
+    assert_eq!(rows, [expected]);
+    assert!(rows[0].dv_mps[2].is_sign_negative(), "-0 keeps its sign");
+    // No end-of-line comments, no hex, no thousands separators.
+    for bad in ["1.0 # x", "0x10", "1_000", "1e", "--1", "1,5"] {
+        let input = with_header(&format!("0,0,0,0,0,0,{bad}\n"));
+        let (_, err) = read_imu(&input);
+        assert!(err.is_some(), "{bad:?} accepted");
+    }
+}
