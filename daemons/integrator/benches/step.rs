@@ -11,8 +11,15 @@ use std::hint::black_box;
 fn bench_step(c: &mut Criterion) {
     let lat = 59.9_f64.to_radians();
     let att = Attitude::from_degrees(30.0, 1.0, -2.0);
-    let mut nav =
-        Integrator::from_ship_attitude(IntegratorConfig::default(), 0.0, lat, 0.5, 0.0, Vector3::zeros(), &att);
+    let mut nav = Integrator::from_ship_attitude(
+        IntegratorConfig::default(),
+        0.0,
+        lat,
+        0.5,
+        0.0,
+        Vector3::zeros(),
+        &att,
+    );
     let c_n_b: Matrix3<f64> = nav.c_b_n().transpose();
     let dt = 0.01;
     let dtheta_b = c_n_b * earth::earth_rate_n(lat) * dt + Vector3::new(1e-5, -2e-5, 3e-5);

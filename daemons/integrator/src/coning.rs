@@ -96,7 +96,12 @@ impl MultiSample {
     /// interval) and the velocity increment in the start-of-interval body frame
     /// (rotation + sculling compensated) for the increments `dtheta`, `dv` over `dt`.
     /// Pushes them into the history.
-    pub fn update(&mut self, dtheta: &Vector3<f64>, dv: &Vector3<f64>, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn update(
+        &mut self,
+        dtheta: &Vector3<f64>,
+        dv: &Vector3<f64>,
+        dt: f64,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let n = self.usable(dt);
         let k = &COEFFICIENTS[n];
         let mut cone = Vector3::zeros();

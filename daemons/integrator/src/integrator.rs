@@ -1,7 +1,7 @@
 //! The strapdown integrator: one [`Integrator::step`] per IMU increment.
 
-use crate::coning::MultiSample;
 use crate::config::{DEFAULT_MAX_DT_S, IntegratorConfig, VerticalChannel};
+use crate::coning::MultiSample;
 use crate::error::StepError;
 use crate::rotation::quat_from_rotation_vector;
 use crate::types::{ImuIncrement, NavCorrection, NavSolution};

@@ -17,8 +17,8 @@
 //! Conventions (frames, signs, the error convention `C_b^{n'} = (I − [φ×]) C_b^n`)
 //! are those of [`shared_types::conventions`].
 
-pub mod coning;
 mod config;
+pub mod coning;
 mod error;
 mod integrator;
 pub mod rotation;

@@ -48,7 +48,9 @@ impl VerticalLoop {
                 }
             }
             // Reference withdrawn: keep applying the last δa estimate, update nothing.
-            Some(_) => VerticalCorrection { dv_u: -self.accel_error * dt, dh: 0.0, accel_error: self.accel_error },
+            Some(_) => {
+                VerticalCorrection { dv_u: -self.accel_error * dt, dh: 0.0, accel_error: self.accel_error }
+            }
             None => VerticalCorrection::default(),
         }
     }

@@ -63,5 +63,7 @@ fn small_errors_follow_the_first_order_convention() {
     let c_true = tr.q_b_n.to_rotation_matrix().into_inner();
     let first_order = (Matrix3::identity() - skew(&phi)) * c_true;
     assert!((c.q_b_n.to_rotation_matrix().into_inner() - first_order).abs().max() < 1e-11);
-    assert!((common::attitude_error(&c.q_b_n.to_rotation_matrix().into_inner(), &c_true) - phi).norm() < 1e-15);
+    assert!(
+        (common::attitude_error(&c.q_b_n.to_rotation_matrix().into_inner(), &c_true) - phi).norm() < 1e-15
+    );
 }

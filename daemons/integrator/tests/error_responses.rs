@@ -87,7 +87,10 @@ fn mean_errors(bias: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     let ts = 2.0 * PI / schuler_frequency(lat());
     let s = run(NavCorrection::default(), Vector3::zeros(), bias, 0.05, 2.0 * ts);
     let n = s.t.len() as f64;
-    (s.phi.iter().fold(Vector3::zeros(), |a, p| a + p) / n, s.dv.iter().fold(Vector3::zeros(), |a, v| a + v) / n)
+    (
+        s.phi.iter().fold(Vector3::zeros(), |a, p| a + p) / n,
+        s.dv.iter().fold(Vector3::zeros(), |a, v| a + v) / n,
+    )
 }
 
 #[test]
@@ -135,7 +138,8 @@ fn compare(t: &[f64], x: &[f64], model: impl Fn(f64) -> f64, window: usize, scal
 fn east_gyro_drift_gives_the_long_period_heading_error() {
     let eps_e = 0.01 * DEG_PER_HOUR;
     let (dt, hours) = (0.1, 13.0);
-    let s = run(NavCorrection::default(), Vector3::new(eps_e, 0.0, 0.0), Vector3::zeros(), dt, hours * 3600.0);
+    let s =
+        run(NavCorrection::default(), Vector3::new(eps_e, 0.0, 0.0), Vector3::zeros(), dt, hours * 3600.0);
     let c = lat().cos();
     let ts = 2.0 * PI / schuler_frequency(lat());
     let window = (ts / dt).round() as usize;
@@ -152,18 +156,24 @@ fn east_gyro_drift_gives_the_long_period_heading_error() {
 fn north_and_up_gyro_drift_give_east_position_growth() {
     let (eps_n, eps_u) = (0.01 * DEG_PER_HOUR, 0.005 * DEG_PER_HOUR);
     let (dt, hours) = (0.1, 13.0);
-    let s = run(NavCorrection::default(), Vector3::new(0.0, eps_n, eps_u), Vector3::zeros(), dt, hours * 3600.0);
+    let s =
+        run(NavCorrection::default(), Vector3::new(0.0, eps_n, eps_u), Vector3::zeros(), dt, hours * 3600.0);
     let (sn, c) = lat().sin_cos();
     let r_n = earth::radii(lat()).prime_vertical;
     let ts = 2.0 * PI / schuler_frequency(lat());
     let window = (ts / dt).round() as usize;
     let sinc = (OMEGA_E * ts / 2.0).sin() / (OMEGA_E * ts / 2.0);
     let k = sn * eps_n - c * eps_u;
-    let east = |t: f64| r_n * (c * (c * eps_n + sn * eps_u) * t + sn * k * (OMEGA_E * t).sin() * sinc / OMEGA_E);
+    let east =
+        |t: f64| r_n * (c * (c * eps_n + sn * eps_u) * t + sn * k * (OMEGA_E * t).sin() * sinc / OMEGA_E);
     let e: Vec<f64> = s.dp.iter().map(|p| p.x).collect();
     let scale = east(hours * 3600.0).abs();
     let worst = compare(&s.t, &e, east, window, scale);
-    assert!(worst < 0.01, "east error differs from the closed form by {:.2} % of its final value", worst * 100.0);
+    assert!(
+        worst < 0.01,
+        "east error differs from the closed form by {:.2} % of its final value",
+        worst * 100.0
+    );
     // Heading error φ_U = (tanφ ε_N − ε_U) sin(Ωt)/Ω.
     let a = (lat().tan() * eps_n - eps_u) / OMEGA_E;
     let phi_u: Vec<f64> = s.phi.iter().map(|p| p.z).collect();

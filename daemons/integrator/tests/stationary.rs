@@ -39,7 +39,9 @@ fn sensor_compensation_removes_known_errors() {
     nav.set_sensor_compensation(drift, bias);
     assert_eq!(nav.sensor_compensation(), (drift, bias));
     let mut max_pos = 0.0_f64;
-    run_stationary(&mut nav, &truth, 0.01, 7200.0, &drift, &bias, |_, _, _, dp| max_pos = max_pos.max(dp.norm()));
+    run_stationary(&mut nav, &truth, 0.01, 7200.0, &drift, &bias, |_, _, _, dp| {
+        max_pos = max_pos.max(dp.norm())
+    });
     assert!(max_pos < 0.01, "position error {max_pos} m");
     // Mean rates over the last step are the compensated (true) ones, to the
     // relative rounding of dt = t_k − t_(k−1) at t = 7200 s (≈ 1e-10).

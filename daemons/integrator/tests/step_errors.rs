@@ -18,6 +18,9 @@ fn setup() -> (Integrator, nalgebra::Matrix3<f64>) {
     (nav, c_b_n)
 }
 
+/// Predicate on the expected error variant.
+type Check = fn(&StepError) -> bool;
+
 #[test]
 fn bad_increments_are_rejected_and_change_nothing() {
     let (nav, c_b_n) = setup();
@@ -27,7 +30,7 @@ fn bad_increments_are_rejected_and_change_nothing() {
     nan_theta.dtheta_b.y = f64::NAN;
     let mut inf_dv = good;
     inf_dv.dv_b.z = f64::INFINITY;
-    let cases: [(ImuIncrement, fn(&StepError) -> bool); 6] = [
+    let cases: [(ImuIncrement, Check); 6] = [
         (nan_theta, |e| matches!(e, StepError::NonFinite { field: "dtheta_b", .. })),
         (inf_dv, |e| matches!(e, StepError::NonFinite { field: "dv_b", .. })),
         (ImuIncrement { t: f64::NAN, ..good }, |e| matches!(e, StepError::NonFinite { field: "t", .. })),
@@ -59,5 +62,7 @@ fn max_dt_is_configurable() {
     assert!(nav.step(&stationary_increment(&c_b_n, lat(), 3.0, 5.05, 5.0, &z, &z)).is_ok());
     nav.set_max_dt(0.5);
     let r = nav.step(&stationary_increment(&c_b_n, lat(), 3.0, 6.05, 1.0, &z, &z));
-    assert!(matches!(r, Err(StepError::DtTooLarge { dt, max_dt, .. }) if (dt - 1.0).abs() < 1e-9 && max_dt == 0.5));
+    assert!(
+        matches!(r, Err(StepError::DtTooLarge { dt, max_dt, .. }) if (dt - 1.0).abs() < 1e-9 && max_dt == 0.5)
+    );
 }

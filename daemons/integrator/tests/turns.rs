@@ -53,7 +53,11 @@ fn assert_attitude(got: Attitude, want: Attitude, tol: f64) {
 }
 
 fn mountings() -> [Mounting; 3] {
-    [Mounting::default(), Mounting::from_angles(90.0 * DEG, 0.0, 0.0), Mounting::from_angles(-30.0 * DEG, 2.0 * DEG, 180.0 * DEG)]
+    [
+        Mounting::default(),
+        Mounting::from_angles(90.0 * DEG, 0.0, 0.0),
+        Mounting::from_angles(-30.0 * DEG, 2.0 * DEG, 180.0 * DEG),
+    ]
 }
 
 #[test]
@@ -66,7 +70,10 @@ fn clockwise_turn_increases_heading() {
         // attitude: the Earth rate seen in turning body axes differs by
         // ≈ Ω·r·h/2 ≈ 6e-9 rad/s, hence the 1e-8 tolerance.
         let [k_dot, p_dot, r_dot] = nav.euler_rates();
-        assert!((k_dot - r).abs() < 1e-8 && p_dot.abs() < 1e-8 && r_dot.abs() < 1e-8, "{k_dot} {p_dot} {r_dot}");
+        assert!(
+            (k_dot - r).abs() < 1e-8 && p_dot.abs() < 1e-8 && r_dot.abs() < 1e-8,
+            "{k_dot} {p_dot} {r_dot}"
+        );
     }
 }
 

@@ -7,7 +7,12 @@ use integrator::{Integrator, IntegratorConfig, NavCorrection, VerticalChannel, V
 use nalgebra::{Matrix3, Vector3};
 use shared_types::earth;
 
-fn run(vertical: VerticalChannel, bias_up: f64, t_end: f64, h_ref: Option<Option<f64>>) -> (Vec<f64>, Integrator) {
+fn run(
+    vertical: VerticalChannel,
+    bias_up: f64,
+    t_end: f64,
+    h_ref: Option<Option<f64>>,
+) -> (Vec<f64>, Integrator) {
     let truth = stationary_truth(&Matrix3::identity(), lat(), 0.0, 0.0);
     let mut nav = Integrator::new(IntegratorConfig { vertical, ..Default::default() }, truth);
     if let Some(r) = h_ref {
@@ -15,7 +20,9 @@ fn run(vertical: VerticalChannel, bias_up: f64, t_end: f64, h_ref: Option<Option
     }
     let mut h = Vec::new();
     let z = Vector3::zeros();
-    run_stationary(&mut nav, &truth, 0.05, t_end, &z, &Vector3::new(0.0, 0.0, bias_up), |_, _, _, dp| h.push(dp.z));
+    run_stationary(&mut nav, &truth, 0.05, t_end, &z, &Vector3::new(0.0, 0.0, bias_up), |_, _, _, dp| {
+        h.push(dp.z)
+    });
     (h, nav)
 }
 
@@ -57,7 +64,10 @@ fn height_reference_is_followed_and_can_be_withdrawn() {
     // the channel behaves as free over a short span (height error stays ~1 m).
     let truth = stationary_truth(&Matrix3::identity(), lat(), 0.0, 0.0);
     let err = NavCorrection { d_h: 1.0, ..Default::default() };
-    let mut nav = Integrator::new(IntegratorConfig { vertical: VerticalChannel::Damped(d), ..Default::default() }, err.corrupt(&truth));
+    let mut nav = Integrator::new(
+        IntegratorConfig { vertical: VerticalChannel::Damped(d), ..Default::default() },
+        err.corrupt(&truth),
+    );
     nav.set_height_reference(None);
     let z = Vector3::zeros();
     run_stationary(&mut nav, &truth, 0.05, 60.0, &z, &z, |_, _, _, _| {});

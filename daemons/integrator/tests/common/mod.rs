@@ -47,11 +47,7 @@ pub fn stationary_increment(
 /// convention `C' = (I − [φ×]) C`: `E = C' Cᵀ ≈ I − [φ×]`.
 pub fn attitude_error(c_computed: &Matrix3<f64>, c_true: &Matrix3<f64>) -> Vector3<f64> {
     let e = c_computed * c_true.transpose();
-    Vector3::new(
-        0.5 * (e[(1, 2)] - e[(2, 1)]),
-        0.5 * (e[(2, 0)] - e[(0, 2)]),
-        0.5 * (e[(0, 1)] - e[(1, 0)]),
-    )
+    Vector3::new(0.5 * (e[(1, 2)] - e[(2, 1)]), 0.5 * (e[(2, 0)] - e[(0, 2)]), 0.5 * (e[(0, 1)] - e[(1, 0)]))
 }
 
 /// Position error of a solution against a stationary truth, ENU metres.
