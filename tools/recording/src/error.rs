@@ -161,9 +161,9 @@ pub enum RecordingError {
         line: u64,
         /// The time column (`t_s`).
         column: String,
-        /// Time on the previous row [s].
+        /// Time on the previous row \[s\].
         previous: f64,
-        /// Time on this row [s].
+        /// Time on this row \[s\].
         time: f64,
     },
     /// Writing failed.

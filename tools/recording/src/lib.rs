@@ -7,6 +7,24 @@
 //! defect is an error naming file, line and column, and a reader is an iterator
 //! of `Result<Row, RecordingError>` that stops at the first error. Writers are
 //! buffered and write round-trip-exact numbers.
+//!
+//! ```
+//! use recording::{ImuReader, ImuRow, ImuWriter, RecordingError};
+//!
+//! # fn main() -> Result<(), RecordingError> {
+//! let mut w = ImuWriter::from_writer("imu.csv", Vec::new(), &[] as &[&str])?;
+//! w.write(&ImuRow { t_s: 0.0, ..ImuRow::default() })?; // first row: start time only
+//! w.write(&ImuRow { t_s: 0.01, dtheta_rad: [0.0, 3.6e-9, 6.2e-9], dv_mps: [0.0, 0.0, 0.0981] })?;
+//! let bytes = w.into_inner()?;
+//!
+//! let mut rows = Vec::new();
+//! for row in ImuReader::from_reader("imu.csv", &bytes[..])? {
+//!     rows.push(row?); // stops at the first error; rows before it stay valid
+//! }
+//! assert_eq!(rows[1].dv_mps[2], 0.0981);
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod error;
 pub mod kinds;
