@@ -2,7 +2,7 @@
 
 use shared_types::conventions::Mounting;
 
-/// Default largest accepted IMU interval [s]; a longer one is a data gap
+/// Default largest accepted IMU interval \[s\]; a longer one is a data gap
 /// ([`crate::StepError::DtTooLarge`]). Change it with [`crate::Integrator::set_max_dt`].
 pub const DEFAULT_MAX_DT_S: f64 = 1.0;
 
@@ -32,9 +32,9 @@ pub const DEFAULT_MAX_DT_S: f64 = 1.0;
 /// vertical accelerometer bias leaves no steady height error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VerticalDamping {
-    /// Height reference [m] (0 for a surface ship).
+    /// Height reference \[m\] (0 for a surface ship).
     pub h_ref: f64,
-    /// Time constant τ of the triple pole [s].
+    /// Time constant τ of the triple pole \[s\].
     pub time_constant_s: f64,
 }
 

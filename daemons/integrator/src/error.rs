@@ -14,19 +14,19 @@ pub enum StepError {
     /// The time stamp does not increase (dt ≤ 0).
     #[error("IMU increment time {t} s does not increase (previous {t_prev} s)")]
     TimeNotIncreasing {
-        /// Time of the rejected increment [s].
+        /// Time of the rejected increment \[s\].
         t: f64,
-        /// Time of the current solution [s].
+        /// Time of the current solution \[s\].
         t_prev: f64,
     },
     /// The interval is longer than the configured maximum (a gap in the data).
     #[error("IMU increment at t = {t} s spans dt = {dt} s, more than the maximum {max_dt} s")]
     DtTooLarge {
-        /// Time of the rejected increment [s].
+        /// Time of the rejected increment \[s\].
         t: f64,
-        /// Its interval [s].
+        /// Its interval \[s\].
         dt: f64,
-        /// The configured maximum [s] ([`crate::Integrator::set_max_dt`]).
+        /// The configured maximum \[s\] ([`crate::Integrator::set_max_dt`]).
         max_dt: f64,
     },
 }

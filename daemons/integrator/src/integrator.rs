@@ -72,12 +72,12 @@ impl Integrator {
         Self::new(config, NavSolution { t, lat, lon, h, v_n, q_b_n })
     }
 
-    /// Largest accepted interval [s] (default [`DEFAULT_MAX_DT_S`]).
+    /// Largest accepted interval \[s\] (default [`DEFAULT_MAX_DT_S`]).
     pub fn set_max_dt(&mut self, max_dt: f64) {
         self.max_dt = max_dt;
     }
 
-    /// Largest accepted interval [s].
+    /// Largest accepted interval \[s\].
     #[must_use]
     pub fn max_dt(&self) -> f64 {
         self.max_dt
@@ -195,21 +195,21 @@ impl Integrator {
         Attitude::from_c_o_n(&self.config.mounting.c_o_n(&self.c_b_n()))
     }
 
-    /// Mean compensated gyro rate over the last step, IMU axes [rad/s] (zero before
+    /// Mean compensated gyro rate over the last step, IMU axes \[rad/s\] (zero before
     /// the first step).
     #[must_use]
     pub fn w_ib_b(&self) -> Vector3<f64> {
         self.w_ib_b
     }
 
-    /// Mean compensated specific force over the last step, IMU axes [m/s²] (zero
+    /// Mean compensated specific force over the last step, IMU axes \[m/s²\] (zero
     /// before the first step).
     #[must_use]
     pub fn f_b(&self) -> Vector3<f64> {
         self.f_b
     }
 
-    /// Mean specific force over the last step in navigation axes [m/s²]: the
+    /// Mean specific force over the last step in navigation axes \[m/s²\]: the
     /// rotation- and sculling-compensated increment `Δv_sf^n / dt`, i.e.
     /// `C_b^n f_b` averaged over the step (zero before the first step).
     #[must_use]
@@ -217,14 +217,14 @@ impl Integrator {
         self.f_n
     }
 
-    /// Rate of the navigation frame `w_in_n = w_ie_n + w_en_n` at the current state [rad/s].
+    /// Rate of the navigation frame `w_in_n = w_ie_n + w_en_n` at the current state \[rad/s\].
     #[must_use]
     pub fn w_in_n(&self) -> Vector3<f64> {
         let s = &self.sol;
         earth::earth_rate_n(s.lat) + earth::transport_rate_n(s.lat, s.h, &s.v_n)
     }
 
-    /// Ship's `[K̇, ψ̇, θ̇]` [rad/s] from the last step's gyro rate (method.md eq. 1,
+    /// Ship's `[K̇, ψ̇, θ̇]` \[rad/s\] from the last step's gyro rate (method.md eq. 1,
     /// via `conventions::ship_rate_relative_to_nav` and `Attitude::euler_rates`).
     #[must_use]
     pub fn euler_rates(&self) -> [f64; 3] {
@@ -248,7 +248,7 @@ impl Integrator {
         s.h -= c.d_h;
     }
 
-    /// Gyro drift [rad/s] and accelerometer bias [m/s²], IMU axes, subtracted from
+    /// Gyro drift \[rad/s\] and accelerometer bias \[m/s²\], IMU axes, subtracted from
     /// every later increment (`dθ −= drift·dt`, `dv −= bias·dt`).
     pub fn set_sensor_compensation(&mut self, gyro_drift_b: Vector3<f64>, accel_bias_b: Vector3<f64>) {
         self.gyro_drift_b = gyro_drift_b;
@@ -261,7 +261,7 @@ impl Integrator {
         (self.gyro_drift_b, self.accel_bias_b)
     }
 
-    /// Height reference of the damped vertical channel [m]; `None` withdraws it
+    /// Height reference of the damped vertical channel \[m\]; `None` withdraws it
     /// (the loop holds its acceleration-error estimate and stops correcting). No
     /// effect with [`VerticalChannel::Free`].
     pub fn set_height_reference(&mut self, h_ref: Option<f64>) {
@@ -279,7 +279,7 @@ impl Integrator {
         }
     }
 
-    /// The vertical loop's estimate of the vertical acceleration error δa [m/s²]
+    /// The vertical loop's estimate of the vertical acceleration error δa \[m/s²\]
     /// (zero with a free channel).
     #[must_use]
     pub fn vertical_accel_error(&self) -> f64 {

@@ -8,26 +8,26 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// the specific force `f_b`, in IMU axes b.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImuIncrement {
-    /// End of the integration interval [s].
+    /// End of the integration interval \[s\].
     pub t: f64,
-    /// Angle increment `∫ w_ib_b dt` [rad].
+    /// Angle increment `∫ w_ib_b dt` \[rad\].
     pub dtheta_b: Vector3<f64>,
-    /// Velocity increment `∫ f_b dt` [m/s].
+    /// Velocity increment `∫ f_b dt` \[m/s\].
     pub dv_b: Vector3<f64>,
 }
 
 /// The navigation solution at time `t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavSolution {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Geodetic latitude [rad].
+    /// Geodetic latitude \[rad\].
     pub lat: f64,
-    /// Longitude [rad], in `(−π, π]`.
+    /// Longitude \[rad\], in `(−π, π]`.
     pub lon: f64,
-    /// Ellipsoidal height [m].
+    /// Ellipsoidal height \[m\].
     pub h: f64,
-    /// Velocity over the ground, ENU [m/s].
+    /// Velocity over the ground, ENU \[m/s\].
     pub v_n: Vector3<f64>,
     /// Attitude: rotates IMU axes b to navigation axes n (`v_n = q_b_n * v_b`).
     pub q_b_n: UnitQuaternion<f64>,
@@ -38,16 +38,16 @@ pub struct NavSolution {
 /// [`crate::Integrator::apply_correction`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NavCorrection {
-    /// Attitude error `φ = [φ_E, φ_N, φ_U]` [rad] with `C_b^{n'} = (I − [φ×]) C_b^n`
+    /// Attitude error `φ = [φ_E, φ_N, φ_U]` \[rad\] with `C_b^{n'} = (I − [φ×]) C_b^n`
     /// (exactly: `C_b^{n'} = R(−φ) C_b^n`, R the rotation by the rotation vector).
     pub phi_n: Vector3<f64>,
-    /// Velocity error `v_computed − v_true`, ENU [m/s].
+    /// Velocity error `v_computed − v_true`, ENU \[m/s\].
     pub dv_n: Vector3<f64>,
-    /// Latitude error [rad].
+    /// Latitude error \[rad\].
     pub d_lat: f64,
-    /// Longitude error [rad].
+    /// Longitude error \[rad\].
     pub d_lon: f64,
-    /// Height error [m].
+    /// Height error \[m\].
     pub d_h: f64,
 }
 

@@ -5,11 +5,11 @@ use crate::config::{VerticalChannel, VerticalDamping};
 /// Corrections of one step from the vertical loop.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct VerticalCorrection {
-    /// Added to the vertical velocity increment [m/s].
+    /// Added to the vertical velocity increment \[m/s\].
     pub dv_u: f64,
-    /// Added to the height increment [m].
+    /// Added to the height increment \[m\].
     pub dh: f64,
-    /// New value of the loop's acceleration-error estimate δa [m/s²].
+    /// New value of the loop's acceleration-error estimate δa \[m/s²\].
     pub accel_error: f64,
 }
 
@@ -20,7 +20,7 @@ pub(crate) struct VerticalLoop {
     pub damping: Option<VerticalDamping>,
     /// `false` while the height reference is withdrawn (`set_height_reference(None)`).
     pub reference_valid: bool,
-    /// δa [m/s²], the estimated vertical acceleration error, subtracted from v̇_U.
+    /// δa \[m/s²\], the estimated vertical acceleration error, subtracted from v̇_U.
     pub accel_error: f64,
 }
 
