@@ -346,6 +346,15 @@ fn table_reader_gives_columns_by_name_and_nan_for_blank_extras() {
     assert_eq!(seen[0].0, 2.0);
     assert!(seen[0].1.is_nan());
     assert_eq!(seen[1], (3.0, 0.25));
+    // Every table column is parsed: text in an extra column is an error naming it.
+    let input = "t_s,lat_deg,mode\n0,1.5,GNSS\n";
+    let mut t = TableReader::from_reader("nav.csv", input.as_bytes(), &[]).expect("header");
+    let err = t.next_row().and_then(Result::err).expect("an error");
+    assert_eq!((err.line(), err.column()), (Some(2), Some("mode")));
+    // A required table column missing from the header.
+    let err =
+        TableReader::from_reader("nav.csv", "t_s,lat_deg\n".as_bytes(), &["lon_deg"]).expect_err("missing");
+    assert_eq!((err.line(), err.column()), (Some(1), Some("lon_deg")));
     // Required columns of a table must be filled.
     let input = "t_s,lat_deg\n0,\n";
     let mut t = TableReader::from_reader("nav.csv", input.as_bytes(), &["lat_deg"]).expect("header");
