@@ -33,7 +33,8 @@ fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
     cfg.initial_sigma.attitude_rad = Vector3::new(0.05, 0.05, 1.0) * DEG;
     cfg.initial_sigma.gyro_drift_radps = Vector3::repeat(0.01 * DEG_PER_HOUR);
     cfg.initial_sigma.accel_bias_mps2 = Vector3::repeat(1e-3);
-    let sigma_v = cfg.measurement_noise.gnss_velocity_horizontal_mps;
+    let sigma_h = cfg.measurement_noise.gnss_velocity_horizontal_mps;
+    let sigma_u = cfg.measurement_noise.gnss_velocity_vertical_mps;
     let mut est = Estimator::new(cfg).expect("valid");
 
     // Computed state: 0.5° heading error, 0.02° level errors, 0.05 m/s, 5 m.
@@ -45,6 +46,8 @@ fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
     let mut rng = Rng::new(60);
     let imu_dt = 0.1;
     let minutes = 10;
+    let mut nis_sum = 0.0;
+    let mut rejected = 0;
     for sec in 0..minutes * 60 {
         let t0 = f64::from(sec);
         let sensors = |_t: f64| (w_true + drift - comp_drift, f_true + bias - comp_bias);
@@ -58,9 +61,20 @@ fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
         snap.c_b_n = mean_c;
         snap.f_n = mean_c * f;
         est.predict(1.0, &snap).expect("valid");
-        let meas = Measurement::GnssVelocity { v_n: truth.v + rng.gauss3(sigma_v), sigma_mps: None };
+        let meas = Measurement::GnssVelocity {
+            v_n: truth.v + Vector3::new(rng.gauss() * sigma_h, rng.gauss() * sigma_h, rng.gauss() * sigma_u),
+            sigma_mps: None,
+        };
         let out = est.update(&meas, &snap, &EstimationMask::ALL);
-        assert!(matches!(out, estimator::UpdateOutcome::Accepted { .. }), "t = {sec}: {out:?}");
+        // Every NIS is returned, accepted or gated, so the mean is unbiased.
+        match out {
+            estimator::UpdateOutcome::Accepted { nis, .. } => nis_sum += nis,
+            estimator::UpdateOutcome::Rejected { nis, .. } => {
+                nis_sum += nis;
+                rejected += 1;
+            }
+            other => panic!("t = {sec}: {other:?}"),
+        }
         let corr = est.take_correction();
         // Apply the correction as the integrator does.
         let dr = Vector3::new(
@@ -104,6 +118,13 @@ fn static_gnss_velocity_aligns_heading_to_the_gyrocompass_limit() {
         assert!(sl <= 1.5 * level_floor, "σ level {i}: {sl:.3e} vs σ_b/g {level_floor:.3e}");
         assert!(err[i].abs() <= 3.0 * sl, "level error {i}: {:.3e} vs 3σ {:.3e}", err[i], 3.0 * sl);
     }
+    // Consistency: the mean NIS of 600 3-dof updates is 3 ± 0.1 (1σ, χ²(3)/600);
+    // the truth has no IMU noise while Q has it, so slightly below 3 is expected.
+    let mean_nis = nis_sum / f64::from(minutes * 60);
+    eprintln!("mean NIS {mean_nis:.3}");
+    assert!((2.6..3.3).contains(&mean_nis), "mean NIS {mean_nis}");
+    // 600 draws at the 99.9 % gate: 0.6 rejections expected; P(> 4) ≈ 4e-4.
+    assert!(rejected <= 4, "{rejected} gate rejections");
     // The actual heading error converged from 0.5° to within 3σ.
     assert!(err[2].abs() <= 3.0 * sa, "heading error {:.4}° vs 3σ {:.4}°", err[2] / DEG, 3.0 * sa / DEG);
 }
