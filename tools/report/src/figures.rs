@@ -43,7 +43,11 @@ fn panels_per_key(qs: &[Quantity], keys: &[&str], unit: &str) -> Vec<Panel> {
 }
 
 /// Draws every figure that has data into `dir`; returns the file names.
-pub(crate) fn draw_all(dir: &Path, data: &FigureData<'_>, deco: &Decorations) -> Result<Vec<String>, ReportError> {
+pub(crate) fn draw_all(
+    dir: &Path,
+    data: &FigureData<'_>,
+    deco: &Decorations,
+) -> Result<Vec<String>, ReportError> {
     let mut written = Vec::new();
     let mut figure = |name: &str, title: &str, panels: Vec<Panel>| -> Result<(), ReportError> {
         if panels.is_empty() {
@@ -56,7 +60,11 @@ pub(crate) fn draw_all(dir: &Path, data: &FigureData<'_>, deco: &Decorations) ->
     figure(
         "attitude_errors.png",
         "Heading, pitch and roll errors (computed − true)",
-        panels_per_key(data.nav, &["heading_error_arcmin", "pitch_error_arcmin", "roll_error_arcmin"], "arcmin"),
+        panels_per_key(
+            data.nav,
+            &["heading_error_arcmin", "pitch_error_arcmin", "roll_error_arcmin"],
+            "arcmin",
+        ),
     )?;
     // Position in nautical miles once errors exceed a few miles (long autonomous runs).
     let max_pos = ["east_error_m", "north_error_m"]
@@ -65,16 +73,32 @@ pub(crate) fn draw_all(dir: &Path, data: &FigureData<'_>, deco: &Decorations) ->
         .flat_map(|q| q.values.iter().map(|v| v.abs()))
         .fold(0.0, f64::max);
     let (scale, unit) = if max_pos > 2.0 * NMI { (1.0 / NMI, "nmi") } else { (1.0, "m") };
-    let pos: Vec<Series> =
-        ["north_error_m", "east_error_m"].iter().filter_map(|k| find(data.nav, k)).map(|q| series(q, scale)).collect();
-    let vel: Vec<Series> =
-        ["vn_error_mps", "ve_error_mps"].iter().filter_map(|k| find(data.nav, k)).map(|q| series(q, 1.0)).collect();
+    let pos: Vec<Series> = ["north_error_m", "east_error_m"]
+        .iter()
+        .filter_map(|k| find(data.nav, k))
+        .map(|q| series(q, scale))
+        .collect();
+    let vel: Vec<Series> = ["vn_error_mps", "ve_error_mps"]
+        .iter()
+        .filter_map(|k| find(data.nav, k))
+        .map(|q| series(q, 1.0))
+        .collect();
     figure(
         "position_errors.png",
         "Position and velocity errors (computed − true)",
         vec![
-            Panel { title: "Position error north / east".into(), y_label: format!("error, {unit}"), series: pos, log_y: false },
-            Panel { title: "Velocity error north / east".into(), y_label: "error, m/s".into(), series: vel, log_y: false },
+            Panel {
+                title: "Position error north / east".into(),
+                y_label: format!("error, {unit}"),
+                series: pos,
+                log_y: false,
+            },
+            Panel {
+                title: "Velocity error north / east".into(),
+                y_label: "error, m/s".into(),
+                series: vel,
+                log_y: false,
+            },
         ],
     )?;
     let sensor_keys = |prefix: &str| -> Vec<&str> {
@@ -90,14 +114,20 @@ pub(crate) fn draw_all(dir: &Path, data: &FigureData<'_>, deco: &Decorations) ->
         "Accelerometer bias estimation errors (estimate − truth)",
         panels_per_key(data.sensor_errors, &sensor_keys("accel_bias"), "m/s²"),
     )?;
-    let cur: Vec<Series> = data.sensor_errors.iter().filter(|q| q.key.starts_with("current")).map(|q| series(q, 1.0)).collect();
+    let cur: Vec<Series> =
+        data.sensor_errors.iter().filter(|q| q.key.starts_with("current")).map(|q| series(q, 1.0)).collect();
     figure(
         "current_errors.png",
         "Sea current estimation errors (estimate − truth)",
         if cur.is_empty() {
             Vec::new()
         } else {
-            vec![Panel { title: "Current error east / north".into(), y_label: "error, m/s".into(), series: cur, log_y: false }]
+            vec![Panel {
+                title: "Current error east / north".into(),
+                y_label: "error, m/s".into(),
+                series: cur,
+                log_y: false,
+            }]
         },
     )?;
     let rel = |prefix: &str| -> Vec<Series> {

@@ -10,8 +10,18 @@ use crate::sensors::{SENSOR_STATES, SIGMA_SUFFIX};
 use crate::table::Table;
 
 /// The first ten columns of nav.csv and truth.csv (the file contract).
-pub const NAV_COLUMNS: [&str; 10] =
-    ["t_s", "lat_deg", "lon_deg", "h_m", "ve_mps", "vn_mps", "vu_mps", "heading_deg", "pitch_deg", "roll_deg"];
+pub const NAV_COLUMNS: [&str; 10] = [
+    "t_s",
+    "lat_deg",
+    "lon_deg",
+    "h_m",
+    "ve_mps",
+    "vn_mps",
+    "vu_mps",
+    "heading_deg",
+    "pitch_deg",
+    "roll_deg",
+];
 
 /// nav.csv column with the navigation mode (0 free inertial, 1 GNSS, 2 log).
 pub const MODE_COLUMN: &str = "mode";
@@ -92,7 +102,10 @@ pub(crate) struct SensorComparison {
 
 /// Reads estimates.csv and truth_sensors.csv and puts the truth at the
 /// estimate times (linear interpolation; exact at matching times).
-pub(crate) fn read_sensor_comparison(estimates: &Path, truth: &Path) -> Result<SensorComparison, ReportError> {
+pub(crate) fn read_sensor_comparison(
+    estimates: &Path,
+    truth: &Path,
+) -> Result<SensorComparison, ReportError> {
     let names: Vec<&str> = SENSOR_STATES.iter().map(|s| s.column).collect();
     let est = Table::read(estimates, &names)?;
     let tru = Table::read(truth, &names)?;

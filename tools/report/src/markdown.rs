@@ -60,7 +60,10 @@ pub fn render(s: &ReportSummary) -> String {
         "- position error east/north in **m** at the true position (WGS-84 radii of curvature), height in m; \
          velocity errors in **m/s**;"
     );
-    let _ = writeln!(md, "- gyro drift errors in **deg/h**, accelerometer bias errors in **m/s²**, current errors in **m/s**;");
+    let _ = writeln!(
+        md,
+        "- gyro drift errors in **deg/h**, accelerometer bias errors in **m/s²**, current errors in **m/s**;"
+    );
     let sigma0 = match s.sigma_reference {
         SigmaReference::Initial => "σ₀ = each state's σ on the first row of estimates.csv".to_owned(),
         SigmaReference::Fixed { gyro_drift_dph, accel_bias_mps2, current_mps } => format!(
@@ -120,7 +123,10 @@ pub fn render(s: &ReportSummary) -> String {
     }
     if !s.plots.is_empty() {
         let _ = writeln!(md, "## Plots\n");
-        let _ = writeln!(md, "Time axis in hours; turn intervals shaded grey; mode changes and events as thin vertical lines.\n");
+        let _ = writeln!(
+            md,
+            "Time axis in hours; turn intervals shaded grey; mode changes and events as thin vertical lines.\n"
+        );
         for p in &s.plots {
             let _ = writeln!(md, "![{p}]({p})\n");
         }

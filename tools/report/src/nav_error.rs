@@ -193,15 +193,17 @@ mod tests {
         // Δφ(R_M + h) and Δλ(R_N + h)cosφ with the radii from earth::radii.
         let truth = state(0.0, 0.0, 0.0, 0.0);
         let d = 1e-5;
-        let computed = NavState { lat_deg: truth.lat_deg + d, lon_deg: truth.lon_deg - d, h_m: 12.5, ..truth };
+        let computed =
+            NavState { lat_deg: truth.lat_deg + d, lon_deg: truth.lon_deg - d, h_m: 12.5, ..truth };
         let p = position_error_enu(&computed, &truth);
         let lat = truth.lat_deg.to_radians();
         let r = radii(lat);
         let north = d.to_radians() * (r.meridian + 10.0);
         let east = -d.to_radians() * (r.prime_vertical + 10.0) * lat.cos();
         assert!((p.y - north).abs() < 1e-9 && (p.x - east).abs() < 1e-9, "{p}");
-        // Sanity against the textbook size: 1e-5° of latitude is about 1.11 m.
-        assert!((p.y - 1.115).abs() < 0.01, "{}", p.y);
+        // Sanity against the textbook size: one degree of latitude at 60° is
+        // 111 412.8 m (WGS-84 tables), so 1e-5° is 1.114 m.
+        assert!((p.y - 1.1141).abs() < 2e-4, "{}", p.y);
         assert!((p.z - 2.5).abs() < 1e-12);
         // Across the antimeridian the longitude difference is the short one.
         let t2 = NavState { lon_deg: 179.99999, ..truth };

@@ -24,7 +24,8 @@ const WIDTH: u32 = 1100;
 const PANEL_HEIGHT: u32 = 300;
 
 /// Series colours (distinguishable and print-safe).
-const COLORS: [RGBColor; 4] = [RGBColor(0, 90, 181), RGBColor(220, 50, 32), RGBColor(0, 140, 70), RGBColor(120, 60, 160)];
+const COLORS: [RGBColor; 4] =
+    [RGBColor(0, 90, 181), RGBColor(220, 50, 32), RGBColor(0, 140, 70), RGBColor(120, 60, 160)];
 
 /// One curve.
 #[derive(Debug, Clone)]
@@ -63,7 +64,8 @@ pub struct Decorations {
 fn ensure_font() -> Result<(), String> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
-        register_font(FAMILY, FontStyle::Normal, FONT).map_err(|_| "the bundled DejaVu Sans is not a valid font".to_owned())
+        register_font(FAMILY, FontStyle::Normal, FONT)
+            .map_err(|_| "the bundled DejaVu Sans is not a valid font".to_owned())
     })
     .clone()
 }
@@ -97,14 +99,20 @@ pub fn decimate(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Decimals that tell apart the ~10 ticks plotters puts on an axis of `span`
+/// (tick step ≈ span/10), so that labels do not repeat.
+fn tick_decimals(span: f64) -> usize {
+    if !(span > 0.0 && span.is_finite()) {
+        return 3;
+    }
+    let step = span / 10.0;
+    (-(step.log10().floor())).clamp(0.0, 20.0) as usize
+}
+
 /// Y range of the panel's values (log10 of them on a log axis), padded 5 %.
 fn y_range(panel: &Panel) -> (f64, f64) {
     let vals = panel.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).filter_map(|v| {
-        if panel.log_y {
-            (v > 0.0 && v.is_finite()).then(|| v.log10())
-        } else {
-            v.is_finite().then_some(v)
-        }
+        if panel.log_y { (v > 0.0 && v.is_finite()).then(|| v.log10()) } else { v.is_finite().then_some(v) }
     });
     let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
@@ -112,7 +120,14 @@ fn y_range(panel: &Panel) -> (f64, f64) {
     }
     let span = hi - lo;
     if span <= 1e-12 * lo.abs().max(hi.abs()).max(1e-300) {
-        let pad = if panel.log_y { 0.5 } else { (lo.abs() * 0.1).max(1e-9) };
+        // A flat series: ±10 % of its value, or ±1 around zero (nothing to resolve).
+        let pad = if panel.log_y {
+            0.5
+        } else if lo.abs() > 0.0 {
+            lo.abs() * 0.1
+        } else {
+            1.0
+        };
         return (lo - pad, hi + pad);
     }
     (lo - 0.05 * span, hi + 0.05 * span)
@@ -122,7 +137,12 @@ fn y_range(panel: &Panel) -> (f64, f64) {
 ///
 /// # Errors
 /// The font cannot be registered or the file cannot be drawn or written.
-pub fn draw_figure(path: &Path, title: &str, panels: &[Panel], deco: &Decorations) -> Result<(), ReportError> {
+pub fn draw_figure(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    deco: &Decorations,
+) -> Result<(), ReportError> {
     let plot_err = |message: String| ReportError::Plot { file: path.to_path_buf(), message };
     ensure_font().map_err(plot_err)?;
     draw(path, title, panels, deco).map_err(|e| plot_err(e.to_string()))
@@ -144,7 +164,18 @@ fn draw(path: &Path, title: &str, panels: &[Panel], deco: &Decorations) -> Resul
             .y_label_area_size(85)
             .build_cartesian_2d(x0..x1, y0..y1)?;
         let log_y = panel.log_y;
-        let y_fmt = move |v: &f64| if log_y { format!("{:.0e}", 10f64.powf(*v)) } else { format!("{v:.3}") };
+        let y_dec = tick_decimals(y1 - y0);
+        let x_dec = tick_decimals(x1 - x0);
+        let y_fmt = move |v: &f64| {
+            if log_y {
+                let p = 10f64.powf(*v);
+                format!("{:.*}", tick_decimals(p).min(12), p)
+            } else if y_dec > 6 {
+                format!("{v:.2e}")
+            } else {
+                format!("{v:.y_dec$}")
+            }
+        };
         chart
             .configure_mesh()
             .x_desc("t, h")
@@ -152,7 +183,7 @@ fn draw(path: &Path, title: &str, panels: &[Panel], deco: &Decorations) -> Resul
             .label_style((FAMILY, 14))
             .axis_desc_style((FAMILY, 15))
             .y_label_formatter(&y_fmt)
-            .x_label_formatter(&|v| format!("{v:.2}"))
+            .x_label_formatter(&|v| format!("{v:.x_dec$}"))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()?;
         let shade = RGBColor(150, 150, 150).mix(0.25).filled();
@@ -194,12 +225,22 @@ mod tests {
     #[test]
     fn decimation_keeps_extremes_and_order() {
         // A spike of 10 at index 5000 among zeros must survive a 100-fold reduction.
-        let pts: Vec<(f64, f64)> = (0..10_000).map(|i| (f64::from(i), if i == 5000 { 10.0 } else { 0.0 })).collect();
+        let pts: Vec<(f64, f64)> =
+            (0..10_000).map(|i| (f64::from(i), if i == 5000 { 10.0 } else { 0.0 })).collect();
         let d = decimate(&pts, 200);
         assert!(d.len() <= 200);
         assert!(d.iter().any(|p| p.1 == 10.0));
         assert!(d.windows(2).all(|w| w[0].0 <= w[1].0));
         assert_eq!(decimate(&pts[..10], 200).len(), 10);
+    }
+
+    #[test]
+    fn tick_decimals_follow_the_step() {
+        // Span 0.05 h → step 0.005 → 3 decimals; span 100 → step 10 → 0; span 9 → step 0.9 → 1.
+        assert_eq!(tick_decimals(0.05), 3);
+        assert_eq!(tick_decimals(100.0), 0);
+        assert_eq!(tick_decimals(9.0), 1);
+        assert_eq!(tick_decimals(0.0), 3);
     }
 
     #[test]

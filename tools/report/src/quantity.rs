@@ -35,7 +35,13 @@ impl Quantity {
 }
 
 /// Builds one nav quantity from a per-row accessor.
-fn nav_quantity(errors: &[NavError], key: &str, label: &str, unit: &'static str, f: impl Fn(&NavError) -> f64) -> Quantity {
+fn nav_quantity(
+    errors: &[NavError],
+    key: &str,
+    label: &str,
+    unit: &'static str,
+    f: impl Fn(&NavError) -> f64,
+) -> Quantity {
     Quantity {
         key: key.to_owned(),
         label: label.to_owned(),

@@ -5,7 +5,10 @@ use std::path::Path;
 
 use crate::error::ReportError;
 use crate::figures::{FigureData, draw_all};
-use crate::inputs::{SensorComparison, read_events, read_nav_file, read_sensor_comparison, truth_at_nav_times, turns_from_events};
+use crate::inputs::{
+    SensorComparison, read_events, read_nav_file, read_sensor_comparison, truth_at_nav_times,
+    turns_from_events,
+};
 use crate::nav_error::nav_error;
 use crate::plot::Decorations;
 use crate::quantity::{Quantity, nav_quantities, sensor_error_key, sensor_rel_sigma_key};
@@ -43,7 +46,12 @@ pub struct ReportOptions {
 
 impl Default for ReportOptions {
     fn default() -> Self {
-        Self { windows: Vec::new(), sigma_reference: SigmaReference::Initial, log_sigma_axis: true, plots: true }
+        Self {
+            windows: Vec::new(),
+            sigma_reference: SigmaReference::Initial,
+            log_sigma_axis: true,
+            plots: true,
+        }
     }
 }
 
@@ -54,7 +62,11 @@ impl Default for ReportOptions {
 /// A required file or column is missing or malformed (the error names file,
 /// line and column), a run time is outside the truth span, a user window is
 /// invalid, or an output cannot be written.
-pub fn run_report(out_dir: &Path, truth_dir: &Path, opts: &ReportOptions) -> Result<ReportSummary, ReportError> {
+pub fn run_report(
+    out_dir: &Path,
+    truth_dir: &Path,
+    opts: &ReportOptions,
+) -> Result<ReportSummary, ReportError> {
     for w in &opts.windows {
         if !(w.t0_s.is_finite() && w.t1_s.is_finite()) || w.t1_s < w.t0_s {
             return Err(ReportError::BadWindow {
@@ -73,8 +85,11 @@ pub fn run_report(out_dir: &Path, truth_dir: &Path, opts: &ReportOptions) -> Res
 
     let estimates_path = out_dir.join("estimates.csv");
     let truth_sensors_path = truth_dir.join("truth_sensors.csv");
-    let sensors =
-        if estimates_path.exists() { Some(read_sensor_comparison(&estimates_path, &truth_sensors_path)?) } else { None };
+    let sensors = if estimates_path.exists() {
+        Some(read_sensor_comparison(&estimates_path, &truth_sensors_path)?)
+    } else {
+        None
+    };
     let (sensor_q, rel_q) = match &sensors {
         Some(s) => sensor_quantities(s, &opts.sigma_reference)?,
         None => (Vec::new(), Vec::new()),
@@ -114,11 +129,16 @@ pub fn run_report(out_dir: &Path, truth_dir: &Path, opts: &ReportOptions) -> Res
     let window_summaries = windows.into_iter().map(|w| summarise_window(w, &all)).collect();
 
     let report_dir = out_dir.join(REPORT_DIR);
-    std::fs::create_dir_all(&report_dir).map_err(|source| ReportError::Write { file: report_dir.clone(), source })?;
+    std::fs::create_dir_all(&report_dir)
+        .map_err(|source| ReportError::Write { file: report_dir.clone(), source })?;
     let plots = if opts.plots {
         let deco = Decorations { t_range_s: (t_start, t_end), shaded_s: turns.clone(), markers_s: markers };
-        let data =
-            FigureData { nav: &nav_q, sensor_errors: &sensor_q, rel_sigma: &rel_q, log_sigma: opts.log_sigma_axis };
+        let data = FigureData {
+            nav: &nav_q,
+            sensor_errors: &sensor_q,
+            rel_sigma: &rel_q,
+            log_sigma: opts.log_sigma_axis,
+        };
         draw_all(&report_dir, &data, &deco)?
     } else {
         Vec::new()
@@ -139,7 +159,8 @@ pub fn run_report(out_dir: &Path, truth_dir: &Path, opts: &ReportOptions) -> Res
         plots,
     };
     let json_path = report_dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary).map_err(|source| ReportError::Json { file: json_path.clone(), source })?;
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|source| ReportError::Json { file: json_path.clone(), source })?;
     std::fs::write(&json_path, json).map_err(|source| ReportError::Write { file: json_path, source })?;
     let md_path = report_dir.join("report.md");
     std::fs::write(&md_path, crate::markdown::render(&summary))
@@ -155,10 +176,9 @@ fn sensor_quantities(
     let mut errors = Vec::new();
     let mut rel = Vec::new();
     for (k, st) in SENSOR_STATES.iter().enumerate() {
-        let name = st.column.replace('_', " ");
         errors.push(Quantity {
             key: sensor_error_key(st.column),
-            label: format!("{} error ({})", st.label, name),
+            label: format!("{} estimation error", st.label),
             unit: st.unit,
             t_s: s.t_s.clone(),
             values: estimation_errors(&s.estimate[k], &s.truth[k]),
@@ -187,7 +207,10 @@ fn summarise_window(window: Window, quantities: &[&Quantity]) -> WindowSummary {
     let mut out = BTreeMap::new();
     for q in quantities {
         if let Some(st) = stats(q.samples().filter(|(t, _)| window.contains(*t))) {
-            out.insert(q.key.clone(), QuantitySummary { label: q.label.clone(), unit: q.unit.to_owned(), stats: st });
+            out.insert(
+                q.key.clone(),
+                QuantitySummary { label: q.label.clone(), unit: q.unit.to_owned(), stats: st },
+            );
         }
     }
     WindowSummary { window, quantities: out }

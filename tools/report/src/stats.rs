@@ -41,7 +41,14 @@ pub fn stats(samples: impl IntoIterator<Item = (f64, f64)>) -> Option<Stats> {
         return None;
     }
     let nf = n as f64;
-    Some(Stats { n, rms: (sum_sq / nf).sqrt(), max_abs, mean: sum / nf, final_value: last, t_max_abs_s: t_max })
+    Some(Stats {
+        n,
+        rms: (sum_sq / nf).sqrt(),
+        max_abs,
+        mean: sum / nf,
+        final_value: last,
+        t_max_abs_s: t_max,
+    })
 }
 
 #[cfg(test)]

@@ -58,7 +58,11 @@ impl Table {
         let mut index = HashMap::new();
         for (i, raw) in header.split(',').enumerate() {
             let name = trim(raw);
-            let bad = |reason: String| ReportError::BadHeader { file: file.to_path_buf(), line: header_line, reason };
+            let bad = |reason: String| ReportError::BadHeader {
+                file: file.to_path_buf(),
+                line: header_line,
+                reason,
+            };
             if name.is_empty() {
                 return Err(bad(format!("field {} has an empty column name", i + 1)));
             }
@@ -81,7 +85,12 @@ impl Table {
         for (line, l) in content {
             let fields: Vec<String> = l.split(',').map(|f| trim(f).to_owned()).collect();
             if fields.len() != n {
-                return Err(ReportError::FieldCount { file: file.to_path_buf(), line, expected: n, found: fields.len() });
+                return Err(ReportError::FieldCount {
+                    file: file.to_path_buf(),
+                    line,
+                    expected: n,
+                    found: fields.len(),
+                });
             }
             lines.push(line);
             rows.push(fields);
