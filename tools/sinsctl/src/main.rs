@@ -1,1 +1,5 @@
-fn main() {}
+//! `sinsctl`: see `sinsctl --help` and the README.
+
+fn main() -> std::process::ExitCode {
+    sinsctl::cli::main()
+}

@@ -1,0 +1,126 @@
+//! Command-line definitions (clap) and the entry point. Exit codes: 0 success,
+//! 1 runtime failure (bad input data, I/O), 2 usage or configuration error.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// sinsd command line: simulate recordings, run the navigation in-process, report accuracy.
+#[derive(Debug, Parser)]
+#[command(name = "sinsctl", version, about)]
+pub struct Cli {
+    /// Log filter (tracing EnvFilter syntax), e.g. `info`, `sinsctl=debug`.
+    #[arg(long, global = true, default_value = "info")]
+    pub log: String,
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate a ship and its sensors from a scenario file into a recording directory.
+    Simulate {
+        /// Scenario TOML (see tools/sim/README.md); without it the paper's case.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Output recording directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run the navigation in-process on a recording directory.
+    Run {
+        /// Recording directory (imu.csv, optional gnss.csv and log.csv).
+        dir: PathBuf,
+        /// nav.toml (default: DIR/nav.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory for nav.csv, estimates.csv, events.csv.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Compare a run with the simulator's truth: tables and plots in OUTDIR/report.
+    Report {
+        /// The run's output directory.
+        out_dir: PathBuf,
+        /// The recording directory holding truth.csv and truth_sensors.csv.
+        #[arg(long)]
+        truth: PathBuf,
+    },
+    /// End to end on the built-in paper scenario: simulate, run, report.
+    Demo {
+        /// Working directory for the recording, the run and the report.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+        /// Length of the simulated voyage [h] (the turn is at 2 h).
+        #[arg(long, default_value_t = 8.0)]
+        hours: f64,
+    },
+}
+
+/// Parse the command line, run, map errors to exit codes.
+#[must_use]
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    match dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("sinsctl: error: {e:#}");
+            if e.downcast_ref::<crate::config::ConfigError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}
+
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    use crate::commands;
+    match command {
+        Command::Simulate { scenario, out } => {
+            let sc = match scenario {
+                Some(p) => sim::Scenario::from_file(&p)?,
+                None => sim::Scenario::default(),
+            };
+            let s = commands::simulate::simulate(&sc, &out)?;
+            println!(
+                "simulated {:.0} s: {} IMU rows, {} GNSS, {} log rows into {}",
+                s.t_end_s,
+                s.imu_rows,
+                s.gnss_rows,
+                s.log_rows,
+                out.display()
+            );
+        }
+        Command::Run { dir, config, out } => {
+            let start = std::time::Instant::now();
+            let s = commands::run::run_with_config_file(&dir, config.as_deref(), &out)?;
+            let secs = start.elapsed().as_secs_f64();
+            let c = s.counters;
+            println!(
+                "{} IMU samples in {secs:.2} s ({:.0} samples/s), {} GNSS, {} log, {} filter epochs, \
+                 {} gate rejections, {} turns -> {}",
+                c.imu_samples,
+                c.imu_samples as f64 / secs,
+                c.gnss_fixes,
+                c.log_samples,
+                c.filter_epochs,
+                c.gate_rejections,
+                c.turns,
+                s.out_dir.display()
+            );
+        }
+        Command::Report { out_dir, truth } => {
+            commands::report::report(&out_dir, &truth)?;
+        }
+        Command::Demo { out, hours } => {
+            commands::demo::demo(&out, hours)?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,186 @@
+//! `sinsctl run DIR --config nav.toml --out OUTDIR`: the in-process navigation run.
+//!
+//! Streams `imu.csv` and merges `gnss.csv` / `log.csv` by time: a measurement is
+//! handed to the navigator at the first IMU sample at or after its time. Writes
+//! `nav.csv`, `estimates.csv` (when the filter runs) and `events.csv`. On a bad
+//! input row the outputs written so far are flushed (nothing accepted is lost)
+//! before the error, which names file, line and column, is returned.
+
+use anyhow::Context;
+use recording::{CsvWriter, GnssReader, LogReader, NavWriter, Recording, RecordingError, estimates_columns};
+use std::io::Write;
+use std::iter::Peekable;
+use std::path::{Path, PathBuf};
+
+use crate::config::RunConfig;
+use crate::pipeline::{
+    EstimatesOutput, Event, NAV_EXTRA_COLUMNS, NavOutput, NavSink, Navigator, RunCounters,
+};
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// The navigator's counters.
+    pub counters: RunCounters,
+    /// Rows of `gnss.csv` / `log.csv` before the first IMU row (not usable).
+    pub skipped_before_start: u64,
+    /// Output directory.
+    pub out_dir: PathBuf,
+    /// Input columns that were not recognised (file: column).
+    pub ignored_columns: Vec<String>,
+}
+
+/// CSV outputs of a run.
+struct FileOutputs {
+    nav: NavWriter,
+    estimates: Option<CsvWriter>,
+    events: std::io::BufWriter<std::fs::File>,
+    row: Vec<f64>,
+}
+
+impl NavSink for FileOutputs {
+    fn nav(&mut self, out: &NavOutput) -> anyhow::Result<()> {
+        Ok(self.nav.write_with_extras(&out.row, &out.extras())?)
+    }
+    fn estimates(&mut self, out: &EstimatesOutput) -> anyhow::Result<()> {
+        if let Some(w) = self.estimates.as_mut() {
+            self.row.clear();
+            self.row.push(out.t_s);
+            self.row.extend_from_slice(&out.values);
+            self.row.extend_from_slice(&out.sigmas);
+            w.write_row(&self.row)?;
+        }
+        Ok(())
+    }
+    fn event(&mut self, ev: &Event) -> anyhow::Result<()> {
+        let detail = ev.detail.replace(',', ";");
+        writeln!(self.events, "{},{},{}", ev.t_s, ev.kind, detail).context("writing events.csv")?;
+        tracing::info!(t_s = ev.t_s, kind = ev.kind, "{detail}");
+        Ok(())
+    }
+}
+
+impl FileOutputs {
+    fn create(out: &Path, with_filter: bool) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        let nav = NavWriter::create(out.join("nav.csv"), &NAV_EXTRA_COLUMNS)?;
+        let estimates = if with_filter {
+            Some(CsvWriter::create(out.join("estimates.csv"), &estimates_columns())?)
+        } else {
+            None
+        };
+        let path = out.join("events.csv");
+        let file = std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        let mut events = std::io::BufWriter::new(file);
+        writeln!(events, "t_s,kind,detail")?;
+        Ok(Self { nav, estimates, events, row: Vec::with_capacity(17) })
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        self.nav.flush()?;
+        if let Some(w) = self.estimates.as_mut() {
+            w.flush()?;
+        }
+        self.events.flush().context("writing events.csv")
+    }
+}
+
+/// A measurement stream merged by time.
+struct Stream<I: Iterator> {
+    rows: Option<Peekable<I>>,
+}
+
+impl<T: Copy + HasTime, I: Iterator<Item = Result<T, RecordingError>>> Stream<I> {
+    /// The next row due at or before `t`, if any. Errors are returned as they come.
+    fn next_due(&mut self, t: f64) -> Option<Result<T, RecordingError>> {
+        let rows = self.rows.as_mut()?;
+        match rows.peek()? {
+            Ok(r) if r.time() <= t + 1e-9 => rows.next(),
+            Ok(_) => None,
+            Err(_) => rows.next(),
+        }
+    }
+}
+
+trait HasTime {
+    fn time(&self) -> f64;
+}
+impl HasTime for recording::GnssRow {
+    fn time(&self) -> f64 {
+        self.t_s
+    }
+}
+impl HasTime for recording::LogRow {
+    fn time(&self) -> f64 {
+        self.t_s
+    }
+}
+
+/// Run the navigation on recording `dir` with configuration `cfg`, writing into `out`.
+pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary> {
+    let rec = Recording::open(dir)?;
+    let imu = rec.imu()?;
+    let gnss: Option<GnssReader> = rec.gnss()?;
+    let log: Option<LogReader> = rec.log()?;
+    let mut ignored: Vec<String> = Vec::new();
+    for (name, cols) in [
+        ("imu.csv", imu.ignored_columns().to_vec()),
+        ("gnss.csv", gnss.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
+        ("log.csv", log.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
+    ] {
+        for c in cols {
+            tracing::warn!(file = name, column = %c, "column not recognised, ignored");
+            ignored.push(format!("{name}: {c}"));
+        }
+    }
+    let mut nav = Navigator::new(cfg, gnss.is_some(), log.is_some())?;
+    let with_filter = nav_has_filter(&nav, gnss.is_some() || log.is_some());
+    let mut outputs = FileOutputs::create(out, with_filter)?;
+    let mut gnss = Stream { rows: gnss.map(Iterator::peekable) };
+    let mut log = Stream { rows: log.map(Iterator::peekable) };
+    let mut skipped_before_start = 0;
+
+    let result = (|| -> anyhow::Result<()> {
+        let mut t0 = None;
+        for row in imu {
+            let row = row?;
+            nav.on_imu(&row, &mut outputs)?;
+            // Measurements older than the first IMU row cannot be used.
+            let t_start = *t0.get_or_insert(row.t_s);
+            while let Some(g) = gnss.next_due(row.t_s) {
+                let g = g?;
+                if g.t_s < t_start - 1e-9 {
+                    skipped_before_start += 1
+                } else {
+                    nav.on_gnss(&g, &mut outputs)?
+                }
+            }
+            while let Some(l) = log.next_due(row.t_s) {
+                let l = l?;
+                if l.t_s < t_start - 1e-9 { skipped_before_start += 1 } else { nav.on_log(&l, &mut outputs)? }
+            }
+        }
+        Ok(())
+    })();
+    // Whatever happened, keep what was computed.
+    let flushed = outputs.flush();
+    result?;
+    flushed?;
+    Ok(RunSummary {
+        counters: nav.counters(),
+        skipped_before_start,
+        out_dir: out.to_path_buf(),
+        ignored_columns: ignored,
+    })
+}
+
+fn nav_has_filter(nav: &Navigator, have_measurements: bool) -> bool {
+    have_measurements && nav.estimator().is_some()
+}
+
+/// Load `nav.toml` (or `DIR/nav.toml` when no path is given) and run.
+pub fn run_with_config_file(dir: &Path, config: Option<&Path>, out: &Path) -> anyhow::Result<RunSummary> {
+    let cfg_path = config.map_or_else(|| dir.join("nav.toml"), Path::to_path_buf);
+    let cfg = RunConfig::from_file(&cfg_path)?;
+    run(dir, cfg, out)
+}
