@@ -63,51 +63,51 @@ pub enum ConfigError {
 /// Initial 1σ of each state block (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InitialSigma {
-    /// Attitude error φ_E, φ_N, φ_U [rad].
+    /// Attitude error φ_E, φ_N, φ_U \[rad\].
     pub attitude_rad: Vector3<f64>,
-    /// Velocity error E, N, U [m/s].
+    /// Velocity error E, N, U \[m/s\].
     pub velocity_mps: Vector3<f64>,
-    /// Position error E, N, U [m].
+    /// Position error E, N, U \[m\].
     pub position_m: Vector3<f64>,
-    /// Gyro drift, IMU axes [rad/s].
+    /// Gyro drift, IMU axes \[rad/s\].
     pub gyro_drift_radps: Vector3<f64>,
-    /// Accelerometer bias, IMU axes [m/s²].
+    /// Accelerometer bias, IMU axes \[m/s²\].
     pub accel_bias_mps2: Vector3<f64>,
-    /// Sea current, each horizontal component [m/s].
+    /// Sea current, each horizontal component \[m/s\].
     pub current_mps: f64,
 }
 
 /// Continuous-time process-noise power spectral densities (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProcessNoise {
-    /// Gyro angle random walk PSD per IMU axis [rad²/s].
+    /// Gyro angle random walk PSD per IMU axis \[rad²/s\].
     pub gyro_arw_psd: Vector3<f64>,
-    /// Accelerometer velocity random walk PSD per IMU axis [m²/s³].
+    /// Accelerometer velocity random walk PSD per IMU axis \[m²/s³\].
     pub accel_vrw_psd: Vector3<f64>,
-    /// PSD of the white noise driving the gyro-drift random walk [rad²/s³].
+    /// PSD of the white noise driving the gyro-drift random walk \[rad²/s³\].
     pub gyro_drift_rw_psd: f64,
-    /// PSD of the white noise driving the accel-bias random walk [m²/s⁵].
+    /// PSD of the white noise driving the accel-bias random walk \[m²/s⁵\].
     pub accel_bias_rw_psd: f64,
-    /// PSD of the white noise driving the current random walk [m²/s³].
+    /// PSD of the white noise driving the current random walk \[m²/s³\].
     pub current_rw_psd: f64,
 }
 
 /// Measurement-noise 1σ (SI), used unless a fix carries its own σ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasurementNoise {
-    /// GNSS horizontal position, each axis [m].
+    /// GNSS horizontal position, each axis \[m\].
     pub gnss_position_horizontal_m: f64,
-    /// GNSS vertical position [m].
+    /// GNSS vertical position \[m\].
     pub gnss_position_vertical_m: f64,
-    /// GNSS horizontal velocity, each axis [m/s].
+    /// GNSS horizontal velocity, each axis \[m/s\].
     pub gnss_velocity_horizontal_mps: f64,
-    /// GNSS vertical velocity [m/s].
+    /// GNSS vertical velocity \[m/s\].
     pub gnss_velocity_vertical_mps: f64,
-    /// Log, longitudinal (bow) component [m/s].
+    /// Log, longitudinal (bow) component \[m/s\].
     pub log_long_mps: f64,
-    /// Log, transverse (starboard) component [m/s].
+    /// Log, transverse (starboard) component \[m/s\].
     pub log_trans_mps: f64,
-    /// Height (method.md eq. 4): heave [m].
+    /// Height (method.md eq. 4): heave \[m\].
     pub height_m: f64,
 }
 
@@ -153,7 +153,7 @@ pub struct EstimatorConfig {
     pub gates: GateThresholds,
     /// IMU-to-ship mounting `C_b^o` (conventions.rs), for the log's ship axes.
     pub c_b_o: Matrix3<f64>,
-    /// Longest internal propagation sub-step [s]; a longer `predict` dt is split.
+    /// Longest internal propagation sub-step \[s\]; a longer `predict` dt is split.
     pub max_substep_s: f64,
 }
 
@@ -249,42 +249,42 @@ impl EstimatorConfig {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FileConfig {
-    /// Initial attitude error σ φ_E, φ_N, φ_U [deg].
+    /// Initial attitude error σ φ_E, φ_N, φ_U \[deg\].
     pub initial_attitude_sigma_deg: [f64; 3],
-    /// Initial velocity error σ E, N, U [m/s].
+    /// Initial velocity error σ E, N, U \[m/s\].
     pub initial_velocity_sigma_mps: [f64; 3],
-    /// Initial position error σ E, N, U [m].
+    /// Initial position error σ E, N, U \[m\].
     pub initial_position_sigma_m: [f64; 3],
-    /// Initial gyro drift σ, IMU x, y, z [deg/h].
+    /// Initial gyro drift σ, IMU x, y, z \[deg/h\].
     pub initial_gyro_drift_sigma_dph: [f64; 3],
-    /// Initial accelerometer bias σ, IMU x, y, z [m/s²].
+    /// Initial accelerometer bias σ, IMU x, y, z \[m/s²\].
     pub initial_accel_bias_sigma_mps2: [f64; 3],
-    /// Initial current σ per horizontal component [m/s].
+    /// Initial current σ per horizontal component \[m/s\].
     pub initial_current_sigma_mps: f64,
-    /// Gyro white noise (root PSD) [deg/h/√Hz] (method.md: 0.02).
+    /// Gyro white noise (root PSD) \[deg/h/√Hz\] (method.md: 0.02).
     pub gyro_noise_dph_rthz: f64,
-    /// Accelerometer white noise (root PSD) [m/s²/√Hz] (method.md: 3e-4).
+    /// Accelerometer white noise (root PSD) \[m/s²/√Hz\] (method.md: 3e-4).
     pub accel_noise_mps2_rthz: f64,
-    /// Gyro drift random walk [deg/h per √h].
+    /// Gyro drift random walk \[deg/h per √h\].
     pub gyro_drift_rw_dph_rthr: f64,
-    /// Accelerometer bias random walk [m/s² per √h].
+    /// Accelerometer bias random walk \[m/s² per √h\].
     pub accel_bias_rw_mps2_rthr: f64,
-    /// Current random walk [m/s per √h]; a Markov current (σ, τ) has the same
+    /// Current random walk \[m/s per √h\]; a Markov current (σ, τ) has the same
     /// short-term growth with `σ·√(2/τ[h])`.
     pub current_rw_mps_rthr: f64,
-    /// GNSS horizontal position σ [m].
+    /// GNSS horizontal position σ \[m\].
     pub gnss_position_sigma_horizontal_m: f64,
-    /// GNSS vertical position σ [m].
+    /// GNSS vertical position σ \[m\].
     pub gnss_position_sigma_vertical_m: f64,
-    /// GNSS horizontal velocity σ [m/s].
+    /// GNSS horizontal velocity σ \[m/s\].
     pub gnss_velocity_sigma_horizontal_mps: f64,
-    /// GNSS vertical velocity σ [m/s].
+    /// GNSS vertical velocity σ \[m/s\].
     pub gnss_velocity_sigma_vertical_mps: f64,
-    /// Log longitudinal σ [m/s].
+    /// Log longitudinal σ \[m/s\].
     pub log_long_sigma_mps: f64,
-    /// Log transverse σ [m/s].
+    /// Log transverse σ \[m/s\].
     pub log_trans_sigma_mps: f64,
-    /// Height-measurement (heave) σ [m].
+    /// Height-measurement (heave) σ \[m\].
     pub height_sigma_m: f64,
     /// NIS gate, GNSS position (default 99.9 % of χ²(3)).
     pub gate_gnss_position_nis: f64,
@@ -298,7 +298,7 @@ pub struct FileConfig {
     pub gate_height_nis: f64,
     /// Mounting `C_b^o`, row by row (dimensionless).
     pub mounting_c_b_o: [[f64; 3]; 3],
-    /// Longest internal propagation sub-step [s].
+    /// Longest internal propagation sub-step \[s\].
     pub max_substep_s: f64,
 }
 

@@ -27,7 +27,7 @@ pub fn gravity_partials(lat: f64, h: f64) -> (f64, f64) {
 }
 
 /// Derivatives of the radii of curvature with respect to latitude,
-/// `(dR_M/dφ, dR_N/dφ)` [m/rad]: from `R_N = a/W`, `R_M = a(1−e²)/W³`,
+/// `(dR_M/dφ, dR_N/dφ)` \[m/rad\]: from `R_N = a/W`, `R_M = a(1−e²)/W³`,
 /// `W² = 1 − e² sin²φ`.
 #[must_use]
 pub fn radii_lat_derivatives(lat: f64) -> (f64, f64) {
@@ -140,7 +140,7 @@ pub fn discretize(F: &StateMatrix, Qc: &StateMatrix, dt: f64) -> (StateMatrix, S
     (phi, q)
 }
 
-/// Rate of the navigation frame, `ω_in^n = ω_ie^n + ω_en^n` [rad/s] (used by callers
+/// Rate of the navigation frame, `ω_in^n = ω_ie^n + ω_en^n` \[rad/s\] (used by callers
 /// that want the Schuler/Earth-rate terms without the whole F).
 #[must_use]
 pub fn nav_frame_rate(nav: &NavSnapshot) -> Vector3<f64> {

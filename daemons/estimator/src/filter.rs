@@ -168,7 +168,7 @@ pub struct Estimator {
     x: StateVector,
     p: StateMatrix,
     counters: GateCounters,
-    /// `(lat, h)` of the last snapshot, for converting δr [m] to δlat, δlon [rad]
+    /// `(lat, h)` of the last snapshot, for converting δr \[m\] to δlat, δlon \[rad\]
     /// in [`Estimator::take_correction`].
     last_metric_point: Option<(f64, f64)>,
     health: Option<CovarianceError>,
@@ -383,7 +383,7 @@ impl Estimator {
 
     /// Full-state feedback: return the estimated navigation errors, drifts and
     /// biases and zero them in x (P is unchanged: the feedback is deterministic).
-    /// The current stays in the state. δr [m] is converted to δlat, δlon [rad] with
+    /// The current stays in the state. δr \[m\] is converted to δlat, δlon \[rad\] with
     /// the radii at the last snapshot seen (metres of the state, state.rs).
     pub fn take_correction(&mut self) -> Correction {
         let (lat, h) = self.last_metric_point.unwrap_or((0.0, 0.0));

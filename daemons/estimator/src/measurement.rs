@@ -19,38 +19,38 @@ pub enum Measurement {
     /// GNSS position fix; `sigma_m` overrides the configured horizontal σ (the
     /// vertical σ keeps the configured vertical/horizontal ratio).
     GnssPosition {
-        /// Latitude [rad].
+        /// Latitude \[rad\].
         lat: f64,
-        /// Longitude [rad].
+        /// Longitude \[rad\].
         lon: f64,
-        /// Ellipsoidal height [m].
+        /// Ellipsoidal height \[m\].
         h: f64,
-        /// Per-fix horizontal 1σ [m].
+        /// Per-fix horizontal 1σ \[m\].
         sigma_m: Option<f64>,
     },
     /// GNSS velocity over ground, ENU; `sigma_mps` overrides the horizontal σ (the
     /// vertical keeps the configured ratio).
     GnssVelocity {
-        /// Velocity ENU [m/s].
+        /// Velocity ENU \[m/s\].
         v_n: Vector3<f64>,
-        /// Per-fix horizontal 1σ [m/s].
+        /// Per-fix horizontal 1σ \[m/s\].
         sigma_mps: Option<f64>,
     },
-    /// One-component log: speed through the water along the bow [m/s].
+    /// One-component log: speed through the water along the bow \[m/s\].
     LogOneComponent {
-        /// `bow · (v_n − current)` [m/s].
+        /// `bow · (v_n − current)` \[m/s\].
         v_long: f64,
     },
-    /// Two-component log: along the bow and to starboard [m/s].
+    /// Two-component log: along the bow and to starboard \[m/s\].
     LogTwoComponent {
-        /// `bow · (v_n − current)` [m/s].
+        /// `bow · (v_n − current)` \[m/s\].
         v_long: f64,
-        /// `starboard · (v_n − current)` [m/s].
+        /// `starboard · (v_n − current)` \[m/s\].
         v_trans: f64,
     },
-    /// Height reference (method.md eq. 4: `h_ref = 0` at sea, noise = heave) [m].
+    /// Height reference (method.md eq. 4: `h_ref = 0` at sea, noise = heave) \[m\].
     Height {
-        /// Reference height [m].
+        /// Reference height \[m\].
         h_ref: f64,
     },
 }

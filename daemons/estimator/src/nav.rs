@@ -10,22 +10,22 @@ use shared_types::earth;
 /// The integrator's (computed) state at the time of a predict or update.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavSnapshot {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Geodetic latitude [rad].
+    /// Geodetic latitude \[rad\].
     pub lat: f64,
-    /// Longitude [rad].
+    /// Longitude \[rad\].
     pub lon: f64,
-    /// Ellipsoidal height [m].
+    /// Ellipsoidal height \[m\].
     pub h: f64,
-    /// Velocity over ground, ENU [m/s].
+    /// Velocity over ground, ENU \[m/s\].
     pub v_n: Vector3<f64>,
     /// Body-to-nav matrix `C_b^n`, the MEAN over the last propagation interval
     /// (an end-point matrix is wrong for the drift coupling during a 6°/6 s roll).
     pub c_b_n: Matrix3<f64>,
-    /// Specific force in n axes, mean over the last interval [m/s²].
+    /// Specific force in n axes, mean over the last interval \[m/s²\].
     pub f_n: Vector3<f64>,
-    /// Compensated gyro rate in IMU axes [rad/s].
+    /// Compensated gyro rate in IMU axes \[rad/s\].
     pub w_ib_b: Vector3<f64>,
 }
 
@@ -47,19 +47,19 @@ impl NavSnapshot {
 /// `+= accel_bias_b`. The current is not fed back (it stays a filter state).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Correction {
-    /// Attitude error φ = [φ_E, φ_N, φ_U] [rad].
+    /// Attitude error φ = \[φ_E, φ_N, φ_U\] \[rad\].
     pub phi_n: Vector3<f64>,
-    /// Velocity error, ENU [m/s].
+    /// Velocity error, ENU \[m/s\].
     pub dv_n: Vector3<f64>,
-    /// Latitude error [rad].
+    /// Latitude error \[rad\].
     pub d_lat: f64,
-    /// Longitude error [rad].
+    /// Longitude error \[rad\].
     pub d_lon: f64,
-    /// Height error [m].
+    /// Height error \[m\].
     pub d_h: f64,
-    /// Gyro drift, IMU axes [rad/s].
+    /// Gyro drift, IMU axes \[rad/s\].
     pub gyro_drift_b: Vector3<f64>,
-    /// Accelerometer bias, IMU axes [m/s²].
+    /// Accelerometer bias, IMU axes \[m/s²\].
     pub accel_bias_b: Vector3<f64>,
 }
 
@@ -75,15 +75,15 @@ pub fn metres_per_radian(lat: f64, h: f64) -> (f64, f64) {
 /// the true state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CorrectedNav {
-    /// `C_b^n` [-] (`(I + [φ×]) C'`, first order, not re-orthonormalised).
+    /// `C_b^n` \[-\] (`(I + [φ×]) C'`, first order, not re-orthonormalised).
     pub c_b_n: Matrix3<f64>,
-    /// Velocity ENU [m/s].
+    /// Velocity ENU \[m/s\].
     pub v_n: Vector3<f64>,
-    /// Latitude [rad].
+    /// Latitude \[rad\].
     pub lat: f64,
-    /// Longitude [rad].
+    /// Longitude \[rad\].
     pub lon: f64,
-    /// Height [m].
+    /// Height \[m\].
     pub h: f64,
 }
 

@@ -49,11 +49,11 @@ impl Block {
     }
 }
 
-/// Attitude error φ = [φ_E, φ_N, φ_U], rad.
+/// Attitude error φ = \[φ_E, φ_N, φ_U\], rad.
 pub const ATT: Block = Block { idx: 0, dof: 3 };
 /// Velocity error δv_n, m/s.
 pub const VEL: Block = Block { idx: ATT.end(), dof: 3 };
-/// Position error δr = [δr_E, δr_N, δr_U], m.
+/// Position error δr = \[δr_E, δr_N, δr_U\], m.
 pub const POS: Block = Block { idx: VEL.end(), dof: 3 };
 /// Residual gyro drift, IMU axes, rad/s.
 pub const DRIFT: Block = Block { idx: POS.end(), dof: 3 };

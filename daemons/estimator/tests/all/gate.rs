@@ -86,3 +86,31 @@ fn invalid_inputs_are_skipped_not_applied() {
     assert!(est.predict(-1.0, &nav).is_err());
     assert!(est.predict(f64::NAN, &nav).is_err());
 }
+
+#[test]
+fn noise_scale_enters_s_as_expected() {
+    // Fresh filter, height update: S = σ_U0² + r_scale·σ_heave² (H picks δr_U
+    // alone), ν = h' − h_ref; the NIS must be ν²/S by hand.
+    let cfg = EstimatorConfig::default();
+    let nav = NavSnapshot {
+        t: 0.0,
+        lat: 0.9,
+        lon: 0.3,
+        h: 2.0,
+        v_n: Vector3::zeros(),
+        c_b_n: Matrix3::identity(),
+        f_n: Vector3::new(0.0, 0.0, 9.8),
+        w_ib_b: Vector3::zeros(),
+    };
+    for scale in [1.0, 4.0, 25.0] {
+        let mut est = Estimator::new(cfg).expect("valid");
+        let out = est.update_scaled(&Measurement::Height { h_ref: 0.0 }, &nav, &EstimationMask::ALL, scale);
+        let s = cfg.initial_sigma.position_m.z.powi(2) + scale * cfg.measurement_noise.height_m.powi(2);
+        match out {
+            UpdateOutcome::Accepted { nis, dof: 1 } => {
+                assert!((nis - 4.0 / s).abs() < 1e-12, "{nis} vs {}", 4.0 / s)
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
