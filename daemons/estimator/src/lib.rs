@@ -9,6 +9,24 @@
 //!
 //! The caller (integrator glue) passes a [`NavSnapshot`] at each step and applies
 //! the [`Correction`] from [`Estimator::take_correction`]; no IPC here.
+//!
+//! ```
+//! use estimator::{EstimationMask, Estimator, EstimatorConfig, Measurement, NavSnapshot, UpdateOutcome};
+//! use nalgebra::{Matrix3, Vector3};
+//!
+//! let nav = NavSnapshot {
+//!     t: 1.0, lat: 1.047, lon: 0.5, h: 0.0,
+//!     v_n: Vector3::zeros(), c_b_n: Matrix3::identity(),
+//!     f_n: Vector3::new(0.0, 0.0, 9.819), w_ib_b: Vector3::zeros(),
+//! };
+//! let mut est = Estimator::new(EstimatorConfig::default())?;
+//! est.predict(1.0, &nav)?;
+//! let fix = Measurement::GnssVelocity { v_n: Vector3::new(0.01, -0.02, 0.0), sigma_mps: None };
+//! assert!(matches!(est.update(&fix, &nav, &EstimationMask::ALL), UpdateOutcome::Accepted { .. }));
+//! let correction = est.take_correction(); // apply to the integrator's state
+//! assert!(correction.dv_n.norm() > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![allow(clippy::many_single_char_names)]
 
