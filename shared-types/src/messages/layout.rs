@@ -3,7 +3,7 @@
 //! iceoryx2 matches a payload only by type name, size and alignment
 //! (`docs/iceoryx2-notes.md`): two builds whose structs have the same size but
 //! different fields would exchange garbage. Each message therefore states its
-//! layout once, in [`message_layout!`], which
+//! layout once, in the crate-private macro `message_layout!`, which
 //!
 //! * asserts at compile time the size, the alignment and every field's offset
 //!   (`core::mem::offset_of!`);
@@ -43,7 +43,7 @@ pub const fn fnv1a_64(bytes: &[u8]) -> u64 {
 }
 
 /// The hand-written type code of a field type, as it appears in a `LAYOUT` string.
-/// Only used by tests to check the codes written in [`message_layout!`].
+/// Only used by tests to check the codes written in `message_layout!`.
 pub trait TypeCode {
     /// `"f64"`, `"u8[32]"`, `"Header"`, ...
     fn type_code() -> String;

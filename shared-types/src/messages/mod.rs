@@ -1,7 +1,7 @@
 //! The fixed-layout messages the sinsd daemons exchange over iceoryx2 shared
 //! memory (service names in [`crate::services`]).
 //!
-//! | message | size [B] | publisher → consumers | rate | content |
+//! | message | size (bytes) | publisher → consumers | rate | content |
 //! |---|---|---|---|---|
 //! | [`Header`] | 32 | (first field of every message) | | publish time, sensor time, sequence, reset counter, flags |
 //! | [`ImuSample`] | 88 | IMU source → integrator | 100 Hz | angle / velocity increments over `(t_prev, t]`, IMU axes |
@@ -59,5 +59,7 @@ pub use nav_state::{NavMode, NavState};
 pub use raw_enum::InvalidEnum;
 pub use text::{TextNotUtf8, TextTooLong};
 
+#[cfg(all(test, feature = "ipc"))]
+mod ipc_tests;
 #[cfg(test)]
 mod tests;

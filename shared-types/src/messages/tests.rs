@@ -108,12 +108,10 @@ fn every_enum_round_trips_and_rejects_unknown_values() {
     }
     // Discriminants are 0..len, so len is the first unknown value.
     assert_eq!(FixQuality::try_from(FixQuality::ALL.len() as u8), Err(6));
-    let mut g = GnssFix::default();
-    g.fix_quality = 200;
+    let g = GnssFix { fix_quality: 200, ..GnssFix::default() };
     let e = g.fix_quality().expect_err("200 is not a FixQuality");
     assert_eq!(e.to_string(), "invalid value 200 in field `fix_quality` of GnssFix");
-    let mut m = ManeuverState::default();
-    m.mode = 3;
+    let mut m = ManeuverState { mode: 3, ..ManeuverState::default() };
     assert!(m.mode().is_err());
     m.set_mode(AidingMode::Autonomous);
     assert_eq!(m.mode(), Ok(AidingMode::Autonomous));
