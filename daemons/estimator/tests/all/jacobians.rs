@@ -213,3 +213,38 @@ fn two_component_log_reduces_to_paper_eq3() {
         assert!((h_en(row, j) - want).abs() < 1e-9, "row {row} state {j}: {} vs eq.3 {want}", h_en(row, j));
     }
 }
+
+#[test]
+fn one_component_log_has_no_sideslip_error_unlike_the_eq3_form() {
+    // A ship heading K with a 6° drift angle (method.md: up to ~6° in a turn):
+    // its velocity through the water points 6° off the bow. A log along the bow
+    // reads the along-bow component of the flow, V cos 6°. With zero nav errors
+    // and the true current in the state, our projection model must predict the
+    // reading exactly (ν = 0), whereas eq. 3's 2-D form, which assumes the water
+    // velocity along the bow, is off by V sin 6° ≈ 1.05 m/s (docs/error-model.md §9).
+    let (k, beta, speed) = (0.7f64, 6f64.to_radians(), 10.0);
+    let current = Vector3::new(0.2, -0.15, 0.0);
+    let v_water = speed * Vector3::new((k + beta).sin(), (k + beta).cos(), 0.0);
+    let v_ground = v_water + current;
+    let reading = speed * beta.cos();
+    let c = Attitude { heading: k, pitch: 0.0, roll: 0.0 }.c_o_n();
+    let snap = NavSnapshot {
+        t: 0.0,
+        lat: 1.0,
+        lon: 0.0,
+        h: 0.0,
+        v_n: v_ground,
+        c_b_n: c,
+        f_n: Vector3::zeros(),
+        w_ib_b: Vector3::zeros(),
+    };
+    let mut x = StateVector::zeros();
+    x[CUR.at(0)] = current.x;
+    x[CUR.at(1)] = current.y;
+    let lin =
+        measurement::log_one_component(&snap, &x, reading, &EstimatorConfig::default(), 1.0).expect("valid");
+    assert!(lin.nu[0].abs() < 1e-12, "ν = {}", lin.nu[0]);
+    // Eq. 3: z = V − V_L [sinK, cosK] − V_T.
+    let z_eq3 = (v_ground - current).xy() - reading * nalgebra::Vector2::new(k.sin(), k.cos());
+    assert!((z_eq3.norm() - speed * beta.sin()).abs() < 1e-9, "eq. 3 residual {}", z_eq3.norm());
+}
