@@ -88,7 +88,11 @@ impl LagCascade {
     }
 
     fn refresh_coefficients(&mut self, h: f64) {
-        if self.cache.as_ref().is_some_and(|c| c.h == h) {
+        // Sample times t = i/f carry rounding jitter of ≈ ulp(t) (9e-13 s at t = 2 h), so
+        // equal steps differ in relative terms by up to ~1e-9 at 100 Hz over a long run.
+        // Reusing the coefficients within 1e-9 means propagating by h(1 ± 1e-9): a time
+        // error of ≤ 1e-11 s per step, far below anything the detector resolves.
+        if self.cache.as_ref().is_some_and(|c| (c.h - h).abs() <= 1e-9 * h) {
             return;
         }
         let t_c = self.time_constant_s;

@@ -20,6 +20,7 @@ pub mod heading_rate;
 pub mod lag_cascade;
 pub mod schedule;
 pub mod schedule_config;
+pub mod supervisor;
 
 pub use config::SupervisorConfig;
 pub use detector::{TurnDetector, TurnDirection, TurnEvent};
@@ -29,3 +30,4 @@ pub use heading_rate::heading_rate;
 pub use lag_cascade::{LagCascade, gain_at};
 pub use schedule::{Mask, Mode, ModeChangeReason, Plan, Schedule, ScheduleEvent};
 pub use schedule_config::{EstimationConfig, Policy, ScheduleConfig};
+pub use supervisor::Supervisor;
