@@ -37,7 +37,8 @@ impl CurrentModel {
     #[must_use]
     pub fn new(c: &Current, seed: u64) -> Self {
         let mean = Vector2::new(c.mean_en_mps[0], c.mean_en_mps[1]);
-        let mut model = Self { mean, spacing: c.knot_spacing_s, markov: None, window: [Vector2::zeros(); 4], base: 0 };
+        let mut model =
+            Self { mean, spacing: c.knot_spacing_s, markov: None, window: [Vector2::zeros(); 4], base: 0 };
         if c.sigma_mps > 0.0 {
             let mut normal = Normal::new(seed, Stream::Current);
             let (n_e, n_n) = (normal.draw(), normal.draw());
@@ -93,7 +94,12 @@ impl CurrentModel {
         let u2 = u * u;
         // Uniform cubic B-spline basis and its derivative in u (de Boor, "A Practical
         // Guide to Splines"; e.g. Farin, "Curves and Surfaces for CAGD", §7).
-        let b = [w * w * w / 6.0, (3.0 * u2 * u - 6.0 * u2 + 4.0) / 6.0, (-3.0 * u2 * u + 3.0 * u2 + 3.0 * u + 1.0) / 6.0, u2 * u / 6.0];
+        let b = [
+            w * w * w / 6.0,
+            (3.0 * u2 * u - 6.0 * u2 + 4.0) / 6.0,
+            (-3.0 * u2 * u + 3.0 * u2 + 3.0 * u + 1.0) / 6.0,
+            u2 * u / 6.0,
+        ];
         let db = [-w * w / 2.0, (3.0 * u2 - 4.0 * u) / 2.0, (-3.0 * u2 + 2.0 * u + 1.0) / 2.0, u2 / 2.0];
         let mut v = self.mean;
         let mut a = Vector2::zeros();

@@ -25,6 +25,8 @@ pub mod turns;
 mod validate;
 
 pub use error::{ScenarioError, SimError, SinkError};
-pub use scenario::{Current, Gnss, Harmonic, Heave, ImuErrors, Log, MountingAngles, Motion, Scenario, Start, Turn};
+pub use scenario::{
+    Current, Gnss, Harmonic, Heave, ImuErrors, Log, Motion, MountingAngles, Scenario, Start, Turn,
+};
 pub use simulate::{SimSummary, simulate};
 pub use sink::{CountingSink, RecordSink, VecSink};

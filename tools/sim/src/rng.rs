@@ -95,11 +95,12 @@ mod tests {
 
     #[test]
     fn streams_differ_and_repeat() {
-        let a: Vec<f64> = (0..5).map({
-            let mut n = Normal::new(7, Stream::Gnss);
-            move |_| n.draw()
-        })
-        .collect();
+        let a: Vec<f64> = (0..5)
+            .map({
+                let mut n = Normal::new(7, Stream::Gnss);
+                move |_| n.draw()
+            })
+            .collect();
         let mut n2 = Normal::new(7, Stream::Gnss);
         let b: Vec<f64> = (0..5).map(|_| n2.draw()).collect();
         let mut n3 = Normal::new(7, Stream::Log);

@@ -229,12 +229,23 @@ impl Simulator {
     }
 
     /// All non-IMU outputs due at epoch k (elapsed time `t_rel`).
-    fn outputs(&mut self, k: u64, t_rel: f64, sink: &mut impl RecordSink, sum: &mut SimSummary) -> Result<(), SimError> {
+    fn outputs(
+        &mut self,
+        k: u64,
+        t_rel: f64,
+        sink: &mut impl RecordSink,
+        sum: &mut SimSummary,
+    ) -> Result<(), SimError> {
         let t_s = self.t0 + t_rel;
         let wrap = |record: &'static str| move |source: SinkError| SimError::Sink { record, t_s, source };
         let gnss_due = self.gnss.enabled && k.is_multiple_of(self.dec_gnss);
         let log_due = self.log.enabled && k.is_multiple_of(self.dec_log);
-        if !k.is_multiple_of(self.dec_truth) && !k.is_multiple_of(self.dec_sensor) && !gnss_due && !log_due && k != self.periods {
+        if !k.is_multiple_of(self.dec_truth)
+            && !k.is_multiple_of(self.dec_sensor)
+            && !gnss_due
+            && !log_due
+            && k != self.periods
+        {
             return Ok(());
         }
         let e = self.truth_at(t_rel);

@@ -123,7 +123,11 @@ impl TurnProfile {
                 } else {
                     let u = s - tau - tr.hold;
                     let (sn, cs) = (k * u).sin_cos();
-                    (r * tau / 2.0 + r * tr.hold + r * (u + sn / k) / 2.0, r * (1.0 + cs) / 2.0, -r * k / 2.0 * sn)
+                    (
+                        r * tau / 2.0 + r * tr.hold + r * (u + sn / k) / 2.0,
+                        r * (1.0 + cs) / 2.0,
+                        -r * k / 2.0 * sn,
+                    )
                 };
                 // Drift angle proportional to the turn rate (the sign of r cancels:
                 // drift has the turn's sign through rate).

@@ -22,7 +22,13 @@ fn busy(duration_s: f64, rate: f64) -> Scenario {
     let mut s = common::ideal(duration_s);
     s.imu_rate_hz = rate;
     s.truth_rate_hz = rate;
-    s.turns = vec![Turn { start_s: 100.003_7, angle_deg: 90.0, rate_dps: 1.0, ramp_s: 10.0, drift_angle_deg: None }];
+    s.turns = vec![Turn {
+        start_s: 100.003_7,
+        angle_deg: 90.0,
+        rate_dps: 1.0,
+        ramp_s: 10.0,
+        drift_angle_deg: None,
+    }];
     s.current.sigma_mps = 0.3;
     s.current.tau_s = 200.0;
     s.current.knot_spacing_s = 7.31;
@@ -32,7 +38,8 @@ fn busy(duration_s: f64, rate: f64) -> Scenario {
 }
 
 fn c_b_o(s: &Scenario) -> Matrix3<f64> {
-    Mounting::from_angles(s.mounting.yaw_deg * DEG, s.mounting.pitch_deg * DEG, s.mounting.roll_deg * DEG).c_b_o
+    Mounting::from_angles(s.mounting.yaw_deg * DEG, s.mounting.pitch_deg * DEG, s.mounting.roll_deg * DEG)
+        .c_b_o
 }
 
 /// The analytic rates of a scenario, evaluated independently of the simulation loop
@@ -108,7 +115,13 @@ fn check_against_simpson(rate: f64, periods: &[usize], tol_rad: f64, tol_mps: f6
         let mut dv = Vector3::zeros();
         for j in 0..=n {
             let t = t0 + j as f64 * h;
-            let w = if j == 0 || j == n { 1.0 } else if j % 2 == 1 { 4.0 } else { 2.0 };
+            let w = if j == 0 || j == n {
+                1.0
+            } else if j % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
             let m = a.imu(t, lat_at(&sink.truth, rate, t));
             dth += m.w_ib_b * (w * h / 3.0);
             dv += m.f_b * (w * h / 3.0);
@@ -288,8 +301,8 @@ fn gnss_and_log_are_the_truth_when_noise_free() {
         assert!((g.lat_deg - tr.lat_deg).abs() < 1e-15 && (g.lon_deg - tr.lon_deg).abs() < 1e-15);
         assert_eq!(g.v_enu_mps, tr.v_enu_mps);
         let expected = [10.0 * k.sin() + 0.3, 10.0 * k.cos() - 0.2, 0.0];
-        for j in 0..3 {
-            assert!((tr.v_enu_mps[j] - expected[j]).abs() < 1e-12);
+        for (v, e) in tr.v_enu_mps.iter().zip(expected) {
+            assert!((v - e).abs() < 1e-12);
         }
         assert!((l.v_long_mps - 10.0).abs() < 1e-12, "{}", l.v_long_mps);
         assert!(l.v_trans_mps.expect("two-component").abs() < 1e-12);

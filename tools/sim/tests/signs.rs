@@ -12,7 +12,8 @@ use sim::{Scenario, Turn, VecSink, simulate};
 fn run(angle: f64) -> (Scenario, VecSink) {
     let mut s = common::ideal(300.0);
     common::calm(&mut s);
-    s.turns = vec![Turn { start_s: 100.0, angle_deg: angle, rate_dps: 1.0, ramp_s: 10.0, drift_angle_deg: None }];
+    s.turns =
+        vec![Turn { start_s: 100.0, angle_deg: angle, rate_dps: 1.0, ramp_s: 10.0, drift_angle_deg: None }];
     let mut sink = VecSink::default();
     simulate(&s, &mut sink).expect("simulate");
     (s, sink)
@@ -70,7 +71,8 @@ fn gyro_heading_rate_is_positive_in_a_starboard_turn() {
     let tr = &sink.truth[at(&sink, 150.0)];
     let w_ib_b = Vector3::from(row.dtheta_rad) * 100.0;
     let lat = tr.lat_deg * DEG;
-    let w_in_n = earth::earth_rate_n(lat) + earth::transport_rate_n(lat, tr.h_m, &Vector3::from(tr.v_enu_mps));
+    let w_in_n =
+        earth::earth_rate_n(lat) + earth::transport_rate_n(lat, tr.h_m, &Vector3::from(tr.v_enu_mps));
     let att = Attitude::from_degrees(tr.heading_deg, tr.pitch_deg, tr.roll_deg);
     let w_no_o = ship_rate_relative_to_nav(&w_ib_b, &nalgebra::Matrix3::identity(), &att.c_o_n(), &w_in_n);
     let [k_dot, _, _] = att.euler_rates(&w_no_o);

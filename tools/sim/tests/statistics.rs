@@ -68,8 +68,8 @@ fn sensor_markov_drift_and_bias_have_their_sigma_and_tau() {
     let mut m = ImuErrorModel::new(&e, 5, dt);
     let z = nalgebra::Vector3::zeros();
     let n = 400_000;
-    let mut g = vec![Vec::with_capacity(n); 3];
-    let mut a = vec![Vec::with_capacity(n); 3];
+    let mut g: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
+    let mut a: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(n));
     for _ in 0..n {
         m.apply(&z, &z);
         for i in 0..3 {
@@ -108,8 +108,18 @@ fn current_has_its_sigma_and_correlation_time() {
     let smoothing = ((18.0 + 16.0 * a + 2.0 * a * a) / 36.0).sqrt();
     for (x, axis) in [(&e, "east"), (&nn, "north")] {
         let s = stats(x, 120, a);
-        assert!((s.sigma / (0.2 * smoothing) - 1.0).abs() < s.sigma_tol, "{axis} σ {} (tol {})", s.sigma, s.sigma_tol);
-        assert!((s.rho_lag - (-1f64).exp()).abs() < s.rho_tol, "{axis} ρ(τ) {} (tol {})", s.rho_lag, s.rho_tol);
+        assert!(
+            (s.sigma / (0.2 * smoothing) - 1.0).abs() < s.sigma_tol,
+            "{axis} σ {} (tol {})",
+            s.sigma,
+            s.sigma_tol
+        );
+        assert!(
+            (s.rho_lag - (-1f64).exp()).abs() < s.rho_tol,
+            "{axis} ρ(τ) {} (tol {})",
+            s.rho_lag,
+            s.rho_tol
+        );
     }
 }
 

@@ -7,9 +7,8 @@ use sim::{CountingSink, Scenario, Turn, simulate};
 #[test]
 fn seventy_two_hours_stream_through_a_counting_sink() {
     let mut s = Scenario { duration_s: 72.0 * 3600.0, imu_rate_hz: 2.0, ..Scenario::default() };
-    s.turns = (0..6)
-        .map(|i| Turn { start_s: 3600.0 + 12.0 * 3600.0 * f64::from(i), ..Turn::default() })
-        .collect();
+    s.turns =
+        (0..6).map(|i| Turn { start_s: 3600.0 + 12.0 * 3600.0 * f64::from(i), ..Turn::default() }).collect();
     let mut sink = CountingSink::default();
     let sum = simulate(&s, &mut sink).expect("72 h run");
     let periods = 72 * 3600 * 2;
