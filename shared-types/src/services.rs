@@ -86,6 +86,13 @@ pub const TOPICS: [Topic; 8] = [
 /// 16 lower-case hex digits).
 pub const LAYOUT_HASH_ATTRIBUTE: &str = "sinsd.layout_hash";
 
+/// The value of the [`LAYOUT_HASH_ATTRIBUTE`] attribute for a layout hash: 16
+/// lower-case hex digits, so that publisher and subscriber spell it alike.
+#[must_use]
+pub fn layout_hash_text(hash: u64) -> String {
+    format!("{hash:016x}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,5 +109,11 @@ mod tests {
             assert_eq!(t.event, format!("{}/event", t.service));
             assert!(t.type_name.starts_with("sinsd.") && t.type_name.ends_with(".v1"));
         }
+    }
+
+    #[test]
+    fn layout_hash_text_is_fixed_width_hex() {
+        assert_eq!(layout_hash_text(0xab), "00000000000000ab");
+        assert_eq!(layout_hash_text(u64::MAX), "ffffffffffffffff");
     }
 }

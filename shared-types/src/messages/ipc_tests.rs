@@ -29,7 +29,7 @@ fn node(test: &str) -> Result<Node<local::Service>, Box<dyn std::error::Error>> 
 }
 
 fn hash_value(hash: u64) -> Result<AttributeValue, SemanticStringError> {
-    AttributeValue::new(format!("{hash:016x}").as_bytes())
+    AttributeValue::new(services::layout_hash_text(hash).as_bytes())
 }
 
 /// Publish `value` on `service` and receive it back; the received message must be
