@@ -7,6 +7,10 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReportError {
+    /// A numeric input file is malformed (from the project's CSV engine; the
+    /// message names file, line and column).
+    #[error(transparent)]
+    Recording(#[from] recording::RecordingError),
     /// A file could not be opened or read.
     #[error("{}: cannot read: {source}", file.display())]
     Open {

@@ -8,6 +8,7 @@ use crate::interp::bracket;
 use crate::nav_error::{NavState, interpolate_state};
 use crate::sensors::{SENSOR_STATES, SIGMA_SUFFIX};
 use crate::table::Table;
+use crate::text_table::TextTable;
 
 /// The first ten columns of nav.csv and truth.csv (the file contract).
 pub const NAV_COLUMNS: [&str; 10] = [
@@ -147,7 +148,7 @@ pub struct Event {
 
 /// Reads events.csv (`t_s,kind,detail`; `detail` optional).
 pub(crate) fn read_events(path: &Path) -> Result<Vec<Event>, ReportError> {
-    let table = Table::read(path, &["kind"])?;
+    let table = TextTable::read(path, &["kind"])?;
     let kinds = table.text_column("kind")?;
     let details = if table.has("detail") { table.text_column("detail")? } else { vec![""; table.len()] };
     Ok(table
@@ -172,10 +173,10 @@ pub fn turns_from_events(events: &[Event], t_end: f64) -> Vec<(f64, f64)> {
         }
         if k.contains("start") || k.contains("begin") {
             open.get_or_insert(e.t_s);
-        } else if k.contains("end") || k.contains("stop") {
-            if let Some(s) = open.take() {
-                out.push((s, e.t_s));
-            }
+        } else if (k.contains("end") || k.contains("stop"))
+            && let Some(s) = open.take()
+        {
+            out.push((s, e.t_s));
         }
     }
     if let Some(s) = open {
@@ -185,6 +186,7 @@ pub fn turns_from_events(events: &[Event], t_end: f64) -> Vec<(f64, f64)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

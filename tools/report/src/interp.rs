@@ -60,6 +60,7 @@ pub fn wrap_deg_180(a_deg: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

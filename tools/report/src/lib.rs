@@ -23,6 +23,7 @@ pub mod sensors;
 pub mod stats;
 pub mod summary;
 mod table;
+mod text_table;
 pub mod windows;
 
 mod run;

@@ -135,6 +135,7 @@ pub fn render(s: &ReportSummary) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

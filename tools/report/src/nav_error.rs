@@ -133,6 +133,7 @@ pub fn nav_error(computed: &NavState, truth: &NavState) -> NavError {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
     use crate::interp::bracket;
@@ -228,8 +229,8 @@ mod tests {
         assert!((e.pitch_rad.to_degrees() - 0.5).abs() < 1e-9);
         assert!((e.roll_rad.to_degrees() - 1.0).abs() < 1e-9);
         let dv = [0.1, -0.1, 0.02];
-        for k in 0..3 {
-            assert!((e.vel_enu_mps[k] - dv[k]).abs() < 1e-12);
+        for (got, want) in e.vel_enu_mps.iter().zip(dv) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
         }
     }
 

@@ -219,6 +219,7 @@ fn draw(path: &Path, title: &str, panels: &[Panel], deco: &Decorations) -> Resul
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

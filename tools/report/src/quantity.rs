@@ -95,6 +95,7 @@ pub fn sensor_rel_sigma_key(column: &str) -> String {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

@@ -98,6 +98,7 @@ pub fn estimation_errors(estimate: &[f64], truth: &[f64]) -> Vec<f64> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

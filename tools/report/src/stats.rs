@@ -52,6 +52,7 @@ pub fn stats(samples: impl IntoIterator<Item = (f64, f64)>) -> Option<Stats> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

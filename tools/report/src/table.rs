@@ -1,117 +1,48 @@
-//! A small strict by-name CSV table reader for the report's inputs (header
-//! line, `#` comments and blank lines skipped, `t_s` strictly increasing).
-//!
-//! TODO: replace with `recording::TableReader` once it is committed; this one
-//! exists because the generic reader was not yet published when the report was
-//! written. It differs in one way the report relies on: a column is parsed only
-//! when asked for, so a text column the report does not use (an extra column of
-//! a newer nav.csv) does not fail the whole file.
+//! Numeric CSV tables (nav.csv, truth.csv, estimates.csv, truth_sensors.csv)
+//! read whole, by column name, through the project's one strict CSV engine,
+//! `recording::TableReader` (its errors name file, line and column).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use recording::TableReader;
+
 use crate::error::ReportError;
 
 /// The time column of every file.
-pub const TIME_COLUMN: &str = "t_s";
+pub const TIME_COLUMN: &str = recording::TIME_COLUMN;
 
-/// Longest piece of field text kept in an error message.
-const MAX_ERROR_TEXT: usize = 64;
-
-/// A CSV file held as text fields, parsed column by column on request.
+/// A numeric CSV file held column by column.
 #[derive(Debug)]
 pub(crate) struct Table {
     file: PathBuf,
     header_line: u64,
     index: HashMap<String, usize>,
+    /// Per header column: the values, NaN where an optional field was blank.
+    columns: Vec<Vec<f64>>,
     /// Per row: its physical line number.
     lines: Vec<u64>,
-    /// Per row: its fields (trimmed).
-    rows: Vec<Vec<String>>,
-    /// The parsed, checked time column.
-    time: Vec<f64>,
-}
-
-/// Strips spaces and tabs around a field.
-fn trim(f: &str) -> &str {
-    f.trim_matches([' ', '\t', '\r'])
 }
 
 impl Table {
-    /// Reads `path`; `required` columns (and `t_s`) must be in the header.
+    /// Reads `path`; `required` columns (and `t_s`) must be in the header and
+    /// filled on every row (checked by the reader, with `t_s` strictly increasing).
     pub(crate) fn read(path: &Path, required: &[&str]) -> Result<Self, ReportError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ReportError::Open { file: path.to_path_buf(), source })?;
-        Self::parse(path, &text, required)
-    }
-
-    /// Parses `text`, naming it `file` in errors.
-    pub(crate) fn parse(file: &Path, text: &str, required: &[&str]) -> Result<Self, ReportError> {
-        let mut content = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i as u64 + 1, trim(l)))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let Some((header_line, header)) = content.next() else {
-            return Err(ReportError::NoHeader { file: file.to_path_buf() });
-        };
-        let mut index = HashMap::new();
-        for (i, raw) in header.split(',').enumerate() {
-            let name = trim(raw);
-            let bad = |reason: String| ReportError::BadHeader {
-                file: file.to_path_buf(),
-                line: header_line,
-                reason,
-            };
-            if name.is_empty() {
-                return Err(bad(format!("field {} has an empty column name", i + 1)));
-            }
-            if index.insert(name.to_owned(), i).is_some() {
-                return Err(bad(format!("column {name} appears more than once")));
-            }
-        }
-        for name in std::iter::once(&TIME_COLUMN).chain(required) {
-            if !index.contains_key(*name) {
-                return Err(ReportError::MissingColumn {
-                    file: file.to_path_buf(),
-                    line: header_line,
-                    column: (*name).to_owned(),
-                });
-            }
-        }
-        let n = index.len();
+        let mut reader = TableReader::open(path, required)?;
+        let index: HashMap<String, usize> =
+            reader.columns().iter().enumerate().map(|(i, n)| (n.clone(), i)).collect();
+        let mut columns = vec![Vec::new(); index.len()];
         let mut lines = Vec::new();
-        let mut rows = Vec::new();
-        for (line, l) in content {
-            let fields: Vec<String> = l.split(',').map(|f| trim(f).to_owned()).collect();
-            if fields.len() != n {
-                return Err(ReportError::FieldCount {
-                    file: file.to_path_buf(),
-                    line,
-                    expected: n,
-                    found: fields.len(),
-                });
+        while let Some(row) = reader.next_row() {
+            for (col, &v) in columns.iter_mut().zip(row?) {
+                col.push(v);
             }
-            lines.push(line);
-            rows.push(fields);
+            lines.push(reader.line());
         }
-        if rows.is_empty() {
-            return Err(ReportError::NoRows { file: file.to_path_buf() });
+        if lines.is_empty() {
+            return Err(ReportError::NoRows { file: path.to_path_buf() });
         }
-        let mut table = Self { file: file.to_path_buf(), header_line, index, lines, rows, time: Vec::new() };
-        let time = table.column(TIME_COLUMN)?;
-        for i in 1..time.len() {
-            if time[i] <= time[i - 1] {
-                return Err(ReportError::TimeNotIncreasing {
-                    file: table.file.clone(),
-                    line: table.lines[i],
-                    previous: time[i - 1],
-                    time: time[i],
-                });
-            }
-        }
-        table.time = time;
-        Ok(table)
+        Ok(Self { file: path.to_path_buf(), header_line: reader.header_line(), index, columns, lines })
     }
 
     /// The file name used in errors.
@@ -121,7 +52,7 @@ impl Table {
 
     /// Number of data rows (at least one).
     pub(crate) fn len(&self) -> usize {
-        self.rows.len()
+        self.lines.len()
     }
 
     /// Physical line of data row `i`.
@@ -129,17 +60,14 @@ impl Table {
         self.lines[i]
     }
 
-    /// The time column `t_s` [s], strictly increasing.
+    /// The time column `t_s` [s], strictly increasing (the reader checks it).
     pub(crate) fn time(&self) -> &[f64] {
-        &self.time
+        // t_s is always required by the reader, so the index has it.
+        self.index.get(TIME_COLUMN).map_or(&[], |&c| &self.columns[c])
     }
 
-    /// Whether the header has column `name`.
-    pub(crate) fn has(&self, name: &str) -> bool {
-        self.index.contains_key(name)
-    }
-
-    /// Column `name` parsed as finite numbers; errors name file, line and column.
+    /// Column `name`; a blank field is an error naming its line, because every
+    /// column the report uses must be filled on every row.
     pub(crate) fn column(&self, name: &str) -> Result<Vec<f64>, ReportError> {
         let Some(&c) = self.index.get(name) else {
             return Err(ReportError::MissingColumn {
@@ -148,72 +76,55 @@ impl Table {
                 column: name.to_owned(),
             });
         };
-        self.rows
-            .iter()
-            .zip(&self.lines)
-            .map(|(row, &line)| {
-                let text = &row[c];
-                match text.parse::<f64>() {
-                    Ok(v) if v.is_finite() => Ok(v),
-                    _ => Err(ReportError::NotANumber {
-                        file: self.file.clone(),
-                        line,
-                        column: name.to_owned(),
-                        text: text.chars().take(MAX_ERROR_TEXT).collect(),
-                    }),
-                }
-            })
-            .collect()
-    }
-
-    /// Column `name` as text (trimmed), for columns such as `kind` of events.csv.
-    pub(crate) fn text_column(&self, name: &str) -> Result<Vec<&str>, ReportError> {
-        let Some(&c) = self.index.get(name) else {
-            return Err(ReportError::MissingColumn {
+        let values = &self.columns[c];
+        if let Some(i) = values.iter().position(|v| v.is_nan()) {
+            return Err(ReportError::NotANumber {
                 file: self.file.clone(),
-                line: self.header_line,
+                line: self.lines[i],
                 column: name.to_owned(),
+                text: String::new(),
             });
-        };
-        Ok(self.rows.iter().map(|row| row[c].as_str()).collect())
+        }
+        Ok(values.clone())
     }
 
     /// Column `name` if the header has it.
     pub(crate) fn optional_column(&self, name: &str) -> Result<Option<Vec<f64>>, ReportError> {
-        if self.has(name) { self.column(name).map(Some) } else { Ok(None) }
+        if self.index.contains_key(name) { self.column(name).map(Some) } else { Ok(None) }
     }
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 
+    fn table(text: &str, required: &[&str]) -> Result<Table, ReportError> {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("nav.csv");
+        std::fs::write(&p, text).unwrap();
+        Table::read(&p, required)
+    }
+
     #[test]
     fn reads_columns_by_name_and_skips_comments() {
-        let text = "# run 7\nt_s, b ,a,note\n0,1,2,x\n\n# mid\n1.5,3,4,y\n";
-        let t = Table::parse(Path::new("f.csv"), text, &["a"]).unwrap();
+        let t = table("# run 7\nt_s, b ,a\n0,1,2\n\n# mid\n1.5,3,4\n", &["a"]).unwrap();
         assert_eq!(t.len(), 2);
         assert_eq!(t.time(), &[0.0, 1.5]);
         assert_eq!(t.column("a").unwrap(), vec![2.0, 4.0]);
         assert_eq!(t.column("b").unwrap(), vec![1.0, 3.0]);
         assert_eq!(t.line(1), 6);
-        // The text column is tolerated until someone asks for it as numbers.
-        let e = t.column("note").unwrap_err().to_string();
-        assert!(e.contains("f.csv:3") && e.contains("column note"), "{e}");
+        assert!(t.optional_column("c").unwrap().is_none());
     }
 
     #[test]
     fn errors_name_file_line_and_column() {
-        let e = Table::parse(Path::new("nav.csv"), "t_s,x\n0,1\n", &["lat_deg"]).unwrap_err().to_string();
+        let e = table("t_s,x\n0,1\n", &["lat_deg"]).unwrap_err().to_string();
         assert!(e.contains("nav.csv:1") && e.contains("column lat_deg"), "{e}");
-        let e = Table::parse(Path::new("nav.csv"), "t_s,x\n0,1\n1,2,3\n", &[]).unwrap_err().to_string();
-        assert!(e.contains("nav.csv:3") && e.contains("3 fields"), "{e}");
-        let e = Table::parse(Path::new("nav.csv"), "t_s,x\n1,1\n1,2\n", &[]).unwrap_err().to_string();
+        let e = table("t_s,x\n0,1\n1,\n", &[]).unwrap().column("x").unwrap_err().to_string();
+        assert!(e.contains("nav.csv:3: column x"), "{e}");
+        let e = table("t_s,x\n1,1\n1,2\n", &[]).unwrap_err().to_string();
         assert!(e.contains("nav.csv:3") && e.contains("t_s"), "{e}");
-        let e = Table::parse(Path::new("nav.csv"), "t_s,x\n0,nan\n", &[]).unwrap().column("x").unwrap_err();
-        assert!(e.to_string().contains("nav.csv:2: column x"), "{e}");
-        assert!(matches!(Table::parse(Path::new("n"), "# only\n", &[]), Err(ReportError::NoHeader { .. })));
-        assert!(matches!(Table::parse(Path::new("n"), "t_s\n", &[]), Err(ReportError::NoRows { .. })));
-        assert!(matches!(Table::parse(Path::new("n"), "t_s,a,a\n", &[]), Err(ReportError::BadHeader { .. })));
+        assert!(matches!(table("t_s,x\n", &[]), Err(ReportError::NoRows { .. })));
     }
 }

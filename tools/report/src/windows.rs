@@ -104,6 +104,7 @@ pub fn flag_intervals(times: &[f64], flag: &[f64]) -> Vec<(f64, f64)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // tests: a panic is the failure report
 mod tests {
     use super::*;
 

@@ -2,6 +2,8 @@
 //! `run_report`, then summary.json checked against the numbers those choices
 //! imply (computed here, independently of the library's code paths).
 
+#![allow(clippy::unwrap_used)] // tests: a panic is the failure report
+
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -263,7 +265,7 @@ fn a_missing_column_names_file_and_column() {
         write(run, "nav.csv", &text);
     });
     let msg = e.to_string();
-    assert!(matches!(e, ReportError::MissingColumn { ref column, .. } if column == "pitch_deg"), "{msg}");
+    assert!(matches!(e, ReportError::Recording(ref r) if r.column() == Some("pitch_deg")), "{msg}");
     assert!(msg.contains("nav.csv:1") && msg.contains("column pitch_deg"), "{msg}");
 }
 
@@ -315,4 +317,20 @@ fn missing_truth_sensors_and_bad_windows_are_errors() {
     };
     let e = run_report(run.path(), run.path(), &opts).unwrap_err();
     assert!(matches!(e, ReportError::BadWindow { .. }), "{e}");
+}
+
+#[test]
+fn without_a_turn_column_turns_come_from_events() {
+    let run = tempfile::tempdir().unwrap();
+    let truth = tempfile::tempdir().unwrap();
+    write_truth(truth.path());
+    write_run(run.path());
+    // Rename the turn column: it becomes an unknown extra column, which is tolerated.
+    let text =
+        std::fs::read_to_string(run.path().join("nav.csv")).unwrap().replacen(",turn,", ",turn_flag,", 1);
+    write(run.path(), "nav.csv", &text);
+    let s = run_report(run.path(), truth.path(), &ReportOptions { plots: false, ..ReportOptions::default() })
+        .unwrap();
+    // events.csv: turn_start at 120 s, turn_end at 150 s.
+    assert_eq!(s.turns_s, vec![[120.0, 150.0]]);
 }
