@@ -27,15 +27,18 @@ fn run(ship: &Ship, hz: f64, t_end: f64) -> (Vec<TurnEvent>, Vec<(f64, f64)>) {
 fn stays_quiet_through_two_hours_of_yaw_pitch_and_roll() {
     // 2 h at 100 Hz of 1°/15 s yaw, 2°/12 s pitch, 6°/6 s roll (with their coupling
     // through eq. 1, a tilted mounting and the paper's drifts). Expected steady-state
-    // amplitude of the smoothed K̇: A ω |W(jω)| for the yaw, 4.018e-5 °/s (analytic);
-    // the drifts add ≤ 0.03 °/h = 8.3e-6 °/s.
+    // amplitude of the smoothed K̇: A ω |W(jω)| for the yaw, 4.018e-5 °/s (analytic),
+    // on top of the z drift −0.03 °/h, which reads as K̇ = +0.03 °/h = 8.33e-6 °/s
+    // (DC gain 1); the x, y drifts leak in through the 6° roll and the mounting by
+    // ≲ 0.02 °/h · sin 6° = 6e-7 °/s: tolerance 1e-6 °/s.
     let ship = Ship::paper();
     let (events, smoothed) = run(&ship, 100.0, 7200.0);
     assert!(events.is_empty(), "{events:?}");
     let omega = std::f64::consts::TAU / 15.0;
     let expected = 1.0 * DEG * omega * gain_at(5, 15.0, omega);
     let peak = smoothed.iter().filter(|(t, _)| *t > 1200.0).map(|(_, y)| y.abs()).fold(0.0, f64::max);
-    assert!((peak - expected).abs() < 1e-5 * DEG, "peak {} °/s vs {} °/s", peak / DEG, expected / DEG);
+    let expected = expected + 0.03 * DEG / 3600.0;
+    assert!((peak - expected).abs() < 1e-6 * DEG, "peak {} °/s vs {} °/s", peak / DEG, expected / DEG);
     let all = smoothed.iter().map(|(_, y)| y.abs()).fold(0.0, f64::max);
     assert!(all < 0.02 * DEG_PER_S, "start-up transient {} °/s", all / DEG);
 }
