@@ -312,8 +312,11 @@ impl Default for FileConfig {
             initial_attitude_sigma_deg: [0.05, 0.05, 1.0],
             initial_velocity_sigma_mps: [0.1, 0.1, 0.1],
             initial_position_sigma_m: [10.0, 10.0, 10.0],
-            initial_gyro_drift_sigma_dph: [0.01, 0.01, 0.01],
-            initial_accel_bias_sigma_mps2: [1e-3, 1e-3, 1e-3],
+            // The paper's simulation and bench cases inject errors beyond the IMU
+            // spec (dw_zb = −0.03 °/h, da_yb = ±0.01 m/s²): the initial σ covers them,
+            // or the filter would start inconsistent (NEES ≫ dof).
+            initial_gyro_drift_sigma_dph: [0.02, 0.02, 0.02],
+            initial_accel_bias_sigma_mps2: [0.01, 0.01, 0.01],
             initial_current_sigma_mps: 0.3,
             gyro_noise_dph_rthz: 0.02,
             accel_noise_mps2_rthz: 3e-4,

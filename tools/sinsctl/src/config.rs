@@ -167,6 +167,23 @@ pub struct FilterConfig {
     pub log_turn_noise_scale: f64,
     /// Use the transverse speed of a two-component log when `log.csv` has it.
     pub use_log_transverse: bool,
+    /// How a one-component log (no `v_trans_mps`) is used: `"zero_transverse"`
+    /// (default, method.md eq. 3: the water velocity lies along the heading, so the
+    /// transverse speed through the water is measured as 0 with the transverse σ)
+    /// or `"longitudinal_only"` (the bow component alone; the cross-track current
+    /// is then observable only through turns).
+    pub one_component_log: OneComponentLog,
+}
+
+/// Measurement model of a one-component log, see [`FilterConfig::one_component_log`].
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum OneComponentLog {
+    /// Longitudinal speed plus a zero transverse speed (method.md eq. 3).
+    #[default]
+    ZeroTransverse,
+    /// Longitudinal speed only.
+    LongitudinalOnly,
 }
 
 impl Default for FilterConfig {
@@ -177,6 +194,7 @@ impl Default for FilterConfig {
             gnss_timeout_s: 2.5,
             log_turn_noise_scale: 100.0,
             use_log_transverse: true,
+            one_component_log: OneComponentLog::ZeroTransverse,
         }
     }
 }

@@ -7,7 +7,10 @@
 //! before the error, which names file, line and column, is returned.
 
 use anyhow::Context;
-use recording::{CsvWriter, GnssReader, LogReader, NavWriter, Recording, RecordingError, estimates_columns};
+use recording::estimates_columns;
+use recording::{
+    CsvWriter, GnssReader, GnssRow, ImuRow, LogReader, LogRow, NavWriter, Recording, RecordingError,
+};
 use std::io::Write;
 use std::iter::Peekable;
 use std::path::{Path, PathBuf};
@@ -136,42 +139,63 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
     let mut nav = Navigator::new(cfg, gnss.is_some(), log.is_some())?;
     let with_filter = nav_has_filter(&nav, gnss.is_some() || log.is_some());
     let mut outputs = FileOutputs::create(out, with_filter)?;
-    let mut gnss = Stream { rows: gnss.map(Iterator::peekable) };
-    let mut log = Stream { rows: log.map(Iterator::peekable) };
-    let mut skipped_before_start = 0;
-
-    let result = (|| -> anyhow::Result<()> {
-        let mut t0 = None;
-        for row in imu {
-            let row = row?;
-            nav.on_imu(&row, &mut outputs)?;
-            // Measurements older than the first IMU row cannot be used.
-            let t_start = *t0.get_or_insert(row.t_s);
-            while let Some(g) = gnss.next_due(row.t_s) {
-                let g = g?;
-                if g.t_s < t_start - 1e-9 {
-                    skipped_before_start += 1
-                } else {
-                    nav.on_gnss(&g, &mut outputs)?
-                }
-            }
-            while let Some(l) = log.next_due(row.t_s) {
-                let l = l?;
-                if l.t_s < t_start - 1e-9 { skipped_before_start += 1 } else { nav.on_log(&l, &mut outputs)? }
-            }
-        }
-        Ok(())
-    })();
+    let result = navigate(&mut nav, imu, gnss, log, &mut outputs);
     // Whatever happened, keep what was computed.
     let flushed = outputs.flush();
-    result?;
-    flushed?;
+    let result = result.and_then(|n| flushed.map(|()| n));
+    let skipped_before_start = result?;
     Ok(RunSummary {
         counters: nav.counters(),
         skipped_before_start,
         out_dir: out.to_path_buf(),
         ignored_columns: ignored,
     })
+}
+
+/// Feed a navigator from three time-ordered streams: every measurement is handed
+/// over at the first IMU sample at or after its time. Returns the number of
+/// measurement rows older than the first IMU row (unusable, skipped). This is the
+/// one merge loop of `sinsctl run`, the tests and the replay tools.
+pub fn navigate<S, I, G, L>(
+    nav: &mut Navigator,
+    imu: I,
+    gnss: Option<G>,
+    log: Option<L>,
+    sink: &mut S,
+) -> anyhow::Result<u64>
+where
+    S: NavSink,
+    I: IntoIterator<Item = Result<ImuRow, RecordingError>>,
+    G: Iterator<Item = Result<GnssRow, RecordingError>>,
+    L: Iterator<Item = Result<LogRow, RecordingError>>,
+{
+    let mut gnss = Stream { rows: gnss.map(Iterator::peekable) };
+    let mut log = Stream { rows: log.map(Iterator::peekable) };
+    let mut skipped_before_start = 0;
+    let mut t0 = None;
+    for row in imu {
+        let row = row?;
+        nav.on_imu(&row, sink)?;
+        // Measurements older than the first IMU row cannot be used.
+        let t_start = *t0.get_or_insert(row.t_s);
+        while let Some(g) = gnss.next_due(row.t_s) {
+            let g = g?;
+            if g.t_s < t_start - 1e-9 {
+                skipped_before_start += 1;
+            } else {
+                nav.on_gnss(&g, sink)?;
+            }
+        }
+        while let Some(l) = log.next_due(row.t_s) {
+            let l = l?;
+            if l.t_s < t_start - 1e-9 {
+                skipped_before_start += 1;
+            } else {
+                nav.on_log(&l, sink)?;
+            }
+        }
+    }
+    Ok(skipped_before_start)
 }
 
 fn nav_has_filter(nav: &Navigator, have_measurements: bool) -> bool {

@@ -27,7 +27,7 @@ use recording::{GnssRow, ImuRow, LogRow, NavRow};
 use shared_types::units::{DEG, DEG_PER_HOUR};
 use supervisor::{Mode as PlanMode, Plan, Schedule, ScheduleEvent, TurnDetector, TurnEvent};
 
-use crate::config::{RunConfig, VerticalMode};
+use crate::config::{OneComponentLog, RunConfig, VerticalMode};
 use interval_means::IntervalMeans;
 
 /// The navigation mode written in `nav.csv` column `mode`.
@@ -432,16 +432,24 @@ impl Navigator {
             PlanMode::Autonomous => {
                 if let Some(l) = log {
                     let turning = self.detector.is_turning();
-                    let m = match l.v_trans_mps {
-                        Some(v_trans) if fcfg.use_log_transverse => {
+                    // The turn de-weighting applies to whatever carries the sideslip:
+                    // the zero-transverse assumption of a one-component log (eq. 3).
+                    let turn_scale = if turning { fcfg.log_turn_noise_scale } else { 1.0 };
+                    let m = match (l.v_trans_mps, fcfg.one_component_log) {
+                        (Some(v_trans), _) if fcfg.use_log_transverse => {
                             (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans }, 1.0)
                         }
-                        // A one-component log ignores the sideslip of a turn (method.md):
-                        // de-weight it while the turn flag is up.
-                        _ => (
-                            Measurement::LogOneComponent { v_long: l.v_long_mps },
-                            if turning { fcfg.log_turn_noise_scale } else { 1.0 },
-                        ),
+                        // method.md eq. 3: the water velocity is taken along the
+                        // heading, i.e. a zero transverse speed through the water is
+                        // part of the measurement — both current components are then
+                        // observable. During a turn the ship slips sideways (up to 6°),
+                        // so the update is de-weighted while the turn flag is up.
+                        (_, OneComponentLog::ZeroTransverse) => {
+                            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans: 0.0 }, turn_scale)
+                        }
+                        (_, OneComponentLog::LongitudinalOnly) => {
+                            (Measurement::LogOneComponent { v_long: l.v_long_mps }, turn_scale)
+                        }
                     };
                     measurements[0] = Some(m);
                 }
