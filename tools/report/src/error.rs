@@ -82,9 +82,9 @@ pub enum ReportError {
         file: PathBuf,
         /// The row's line.
         line: u64,
-        /// Time on the previous row [s].
+        /// Time on the previous row \[s\].
         previous: f64,
-        /// Time on this row [s].
+        /// Time on this row \[s\].
         time: f64,
     },
     /// A row's time lies outside the span of the reference (truth) file, so
@@ -99,13 +99,13 @@ pub enum ReportError {
         file: PathBuf,
         /// The row's line.
         line: u64,
-        /// The row's time [s].
+        /// The row's time \[s\].
         time: f64,
         /// The truth file.
         reference: PathBuf,
-        /// First truth time [s].
+        /// First truth time \[s\].
         start: f64,
-        /// Last truth time [s].
+        /// Last truth time \[s\].
         end: f64,
     },
     /// The reference σ of a relative-σ curve is zero, negative or not finite.
@@ -123,9 +123,9 @@ pub enum ReportError {
     BadWindow {
         /// The window's name.
         name: String,
-        /// Start [s].
+        /// Start \[s\].
         t0_s: f64,
-        /// End [s].
+        /// End \[s\].
         t1_s: f64,
         /// What is wrong.
         reason: &'static str,

@@ -91,7 +91,7 @@ fn outside(file: &Table, i: usize, reference: &Table) -> ReportError {
 pub(crate) struct SensorComparison {
     pub(crate) estimates_file: PathBuf,
     pub(crate) truth_file: PathBuf,
-    /// Estimate times [s].
+    /// Estimate times \[s\].
     pub(crate) t_s: Vec<f64>,
     /// Per state of [`SENSOR_STATES`]: the estimates.
     pub(crate) estimate: Vec<Vec<f64>>,
@@ -138,7 +138,7 @@ pub(crate) fn read_sensor_comparison(
 /// One row of events.csv.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
     /// Event kind (e.g. `turn_start`, `turn_end`, `mode`).
     pub kind: String,

@@ -14,19 +14,22 @@ pub fn fmt_num(x: f64) -> String {
     if x == 0.0 {
         return "0".to_owned();
     }
-    let a = x.abs();
-    if (1e-3..1e5).contains(&a) {
-        // Decimals so that four significant digits show.
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    // The decimal exponent after rounding to four digits (0.0999999 → 1.000e-1),
+    // so that rounding never adds a fifth digit.
+    let sci = format!("{x:.3e}");
+    let exp: i32 = sci.rsplit_once('e').and_then(|(_, e)| e.parse().ok()).unwrap_or(0);
+    if (-3..5).contains(&exp) {
+        let decimals = (3 - exp).max(0) as usize;
         format!("{x:.decimals$}")
     } else {
-        format!("{x:.3e}")
+        sci
     }
 }
 
-/// The whole report.md text.
+/// The whole report.md text. Table rows follow `order` (quantity keys; keys
+/// not listed come after, alphabetically).
 #[must_use]
-pub fn render(s: &ReportSummary) -> String {
+pub fn render(s: &ReportSummary, order: &[&str]) -> String {
     let mut md = String::new();
     let h = |t: f64| t / HOUR;
     // Writing to a String cannot fail; the results are ignored on purpose.
@@ -104,7 +107,9 @@ pub fn render(s: &ReportSummary) -> String {
         }
         let _ = writeln!(md, "| quantity | key | unit | n | RMS | max abs | at t, h | mean | final |");
         let _ = writeln!(md, "|---|---|---|---:|---:|---:|---:|---:|---:|");
-        for (key, q) in &w.quantities {
+        let mut rows: Vec<_> = w.quantities.iter().collect();
+        rows.sort_by_key(|(k, _)| order.iter().position(|o| o == k).unwrap_or(usize::MAX));
+        for (key, q) in rows {
             let st = &q.stats;
             let _ = writeln!(
                 md,
@@ -147,5 +152,7 @@ mod tests {
         assert_eq!(fmt_num(0.0034567), "0.003457");
         assert_eq!(fmt_num(0.0001234), "1.234e-4");
         assert_eq!(fmt_num(123456.0), "1.235e5");
+        assert_eq!(fmt_num(0.09999999999999964), "0.1000");
+        assert_eq!(fmt_num(99999.9), "1.000e5");
     }
 }

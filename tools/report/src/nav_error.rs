@@ -10,21 +10,21 @@ use crate::interp::{Bracket, wrap_deg_180};
 /// One row of `nav.csv` or `truth.csv` (the first ten columns), in file units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NavState {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
-    /// Geodetic latitude [deg].
+    /// Geodetic latitude \[deg\].
     pub lat_deg: f64,
-    /// Longitude [deg].
+    /// Longitude \[deg\].
     pub lon_deg: f64,
-    /// Ellipsoidal height [m].
+    /// Ellipsoidal height \[m\].
     pub h_m: f64,
-    /// Velocity over ground `[v_E, v_N, v_U]` [m/s].
+    /// Velocity over ground `[v_E, v_N, v_U]` \[m/s\].
     pub vel_enu_mps: [f64; 3],
-    /// Heading K, clockwise from true north [deg].
+    /// Heading K, clockwise from true north \[deg\].
     pub heading_deg: f64,
-    /// Pitch ψ, bow up [deg].
+    /// Pitch ψ, bow up \[deg\].
     pub pitch_deg: f64,
-    /// Roll θ, starboard down [deg].
+    /// Roll θ, starboard down \[deg\].
     pub roll_deg: f64,
 }
 
@@ -39,24 +39,24 @@ impl NavState {
 /// Navigation error at one time, computed − true, SI units (rad, m, m/s).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NavError {
-    /// Time [s].
+    /// Time \[s\].
     pub t_s: f64,
-    /// Heading error δK wrapped to (−π, π] [rad].
+    /// Heading error δK wrapped to (−π, π] \[rad\].
     pub heading_rad: f64,
-    /// Pitch error [rad].
+    /// Pitch error \[rad\].
     pub pitch_rad: f64,
-    /// Roll error wrapped to (−π, π] [rad].
+    /// Roll error wrapped to (−π, π] \[rad\].
     pub roll_rad: f64,
-    /// Small-angle attitude error vector `φ = [φ_E, φ_N, φ_U]` [rad]
+    /// Small-angle attitude error vector `φ = [φ_E, φ_N, φ_U]` \[rad\]
     /// (the paper's `[β, γ, α]`).
     pub phi_enu_rad: [f64; 3],
-    /// Position error east [m].
+    /// Position error east \[m\].
     pub east_m: f64,
-    /// Position error north [m].
+    /// Position error north \[m\].
     pub north_m: f64,
-    /// Height error [m].
+    /// Height error \[m\].
     pub height_m: f64,
-    /// Velocity error `[δv_E, δv_N, δv_U]` [m/s].
+    /// Velocity error `[δv_E, δv_N, δv_U]` \[m/s\].
     pub vel_enu_mps: [f64; 3],
 }
 

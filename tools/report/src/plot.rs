@@ -52,11 +52,11 @@ pub struct Panel {
 /// What every panel of a figure shares.
 #[derive(Debug, Clone, Default)]
 pub struct Decorations {
-    /// Time span of the x axis [s].
+    /// Time span of the x axis \[s\].
     pub t_range_s: (f64, f64),
-    /// Intervals shaded grey (turns) [s].
+    /// Intervals shaded grey (turns) \[s\].
     pub shaded_s: Vec<(f64, f64)>,
-    /// Times of thin vertical lines (mode changes, events) [s].
+    /// Times of thin vertical lines (mode changes, events) \[s\].
     pub markers_s: Vec<f64>,
 }
 
@@ -70,7 +70,7 @@ fn ensure_font() -> Result<(), String> {
     .clone()
 }
 
-/// Reduces a series to at most about [`MAX_POINTS`] points, keeping the
+/// Reduces a series to at most about `max_points` points, keeping the
 /// minimum and maximum of each bucket in time order.
 #[must_use]
 pub fn decimate(points: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {

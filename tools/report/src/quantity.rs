@@ -21,7 +21,7 @@ pub struct Quantity {
     pub label: String,
     /// Display unit.
     pub unit: &'static str,
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t_s: Vec<f64>,
     /// Values in `unit`.
     pub values: Vec<f64>,

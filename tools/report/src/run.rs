@@ -25,9 +25,9 @@ pub const REPORT_DIR: &str = "report";
 pub struct UserWindow {
     /// Name (shown in report.md and used as the key in summary.json).
     pub name: String,
-    /// Start [s].
+    /// Start \[s\].
     pub t0_s: f64,
-    /// End [s].
+    /// End \[s\].
     pub t1_s: f64,
 }
 
@@ -126,6 +126,7 @@ pub fn run_report(
     markers.extend(events.iter().filter(|e| !e.kind.to_ascii_lowercase().contains("turn")).map(|e| e.t_s));
 
     let all: Vec<&Quantity> = nav_q.iter().chain(&sensor_q).chain(&rel_q).collect();
+    let order: Vec<&str> = all.iter().map(|q| q.key.as_str()).collect();
     let window_summaries = windows.into_iter().map(|w| summarise_window(w, &all)).collect();
 
     let report_dir = out_dir.join(REPORT_DIR);
@@ -163,7 +164,7 @@ pub fn run_report(
         .map_err(|source| ReportError::Json { file: json_path.clone(), source })?;
     std::fs::write(&json_path, json).map_err(|source| ReportError::Write { file: json_path, source })?;
     let md_path = report_dir.join("report.md");
-    std::fs::write(&md_path, crate::markdown::render(&summary))
+    std::fs::write(&md_path, crate::markdown::render(&summary, &order))
         .map_err(|source| ReportError::Write { file: md_path, source })?;
     Ok(summary)
 }

@@ -7,11 +7,11 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SensorGroup {
-    /// Gyro drift [deg/h].
+    /// Gyro drift \[deg/h\].
     GyroDrift,
-    /// Accelerometer bias [m/s²].
+    /// Accelerometer bias \[m/s²\].
     AccelBias,
-    /// Sea current [m/s].
+    /// Sea current \[m/s\].
     Current,
 }
 
@@ -52,11 +52,11 @@ pub enum SigmaReference {
     /// σ₀ fixed per group, in file units — the paper's Figs. 4–5 use
     /// 0.003 deg/h for drifts and 0.0003 m/s² for biases (method.md).
     Fixed {
-        /// Gyro drift σ₀ [deg/h].
+        /// Gyro drift σ₀ \[deg/h\].
         gyro_drift_dph: f64,
-        /// Accelerometer bias σ₀ [m/s²].
+        /// Accelerometer bias σ₀ \[m/s²\].
         accel_bias_mps2: f64,
-        /// Current σ₀ [m/s].
+        /// Current σ₀ \[m/s\].
         current_mps: f64,
     },
 }

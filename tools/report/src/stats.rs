@@ -14,7 +14,7 @@ pub struct Stats {
     pub mean: f64,
     /// Value of the last sample in the window.
     pub final_value: f64,
-    /// Time of the largest absolute value [s].
+    /// Time of the largest absolute value \[s\].
     pub t_max_abs_s: f64,
 }
 

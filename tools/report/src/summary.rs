@@ -44,13 +44,13 @@ pub struct ReportSummary {
     pub nav_rows: usize,
     /// Number of estimate rows compared (0 without estimates).
     pub estimate_rows: usize,
-    /// First nav time [s].
+    /// First nav time \[s\].
     pub t_start_s: f64,
-    /// Last nav time [s].
+    /// Last nav time \[s\].
     pub t_end_s: f64,
     /// Reference σ₀ of the relative σ curves.
     pub sigma_reference: SigmaReference,
-    /// Turn intervals `[start, end]` [s] (from nav.csv `turn`, else events.csv).
+    /// Turn intervals `[start, end]` \[s\] (from nav.csv `turn`, else events.csv).
     pub turns_s: Vec<[f64; 2]>,
     /// Whole run first, then user windows, then mode segments.
     pub windows: Vec<WindowSummary>,

@@ -60,7 +60,7 @@ impl Table {
         self.lines[i]
     }
 
-    /// The time column `t_s` [s], strictly increasing (the reader checks it).
+    /// The time column `t_s` \[s\], strictly increasing (the reader checks it).
     pub(crate) fn time(&self) -> &[f64] {
         // t_s is always required by the reader, so the index has it.
         self.index.get(TIME_COLUMN).map_or(&[], |&c| &self.columns[c])

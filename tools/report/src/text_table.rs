@@ -115,7 +115,7 @@ impl TextTable {
         self.rows.len()
     }
 
-    /// The time column `t_s` [s], strictly increasing.
+    /// The time column `t_s` \[s\], strictly increasing.
     pub(crate) fn time(&self) -> &[f64] {
         &self.time
     }

@@ -23,16 +23,16 @@ pub struct Window {
     pub description: String,
     /// Why it exists.
     pub kind: WindowKind,
-    /// Start [s].
+    /// Start \[s\].
     pub t0_s: f64,
-    /// End [s].
+    /// End \[s\].
     pub t1_s: f64,
     /// The nav mode of a [`WindowKind::Mode`] window.
     pub mode: Option<i64>,
 }
 
 impl Window {
-    /// Whether time `t` [s] is inside the window.
+    /// Whether time `t` \[s\] is inside the window.
     #[must_use]
     pub fn contains(&self, t: f64) -> bool {
         t >= self.t0_s && t <= self.t1_s

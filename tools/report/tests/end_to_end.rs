@@ -209,7 +209,7 @@ fn report_numbers_match_the_errors_put_in() {
     }
     if let Ok(keep) = std::env::var("REPORT_KEEP_PNG") {
         // For looking at the plots by eye: REPORT_KEEP_PNG=/some/dir cargo test -p report.
-        for p in &s.plots {
+        for p in s.plots.iter().chain([&"report.md".to_owned(), &"summary.json".to_owned()]) {
             std::fs::copy(run.path().join("report").join(p), Path::new(&keep).join(p)).unwrap();
         }
     }
