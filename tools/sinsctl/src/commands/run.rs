@@ -198,6 +198,24 @@ where
     Ok(skipped_before_start)
 }
 
+/// [`navigate`] over rows already in memory (a simulation kept in a `VecSink`,
+/// tests, studies). `None` for a stream the recording does not have.
+pub fn navigate_rows<S: NavSink>(
+    nav: &mut Navigator,
+    imu: &[ImuRow],
+    gnss: Option<&[GnssRow]>,
+    log: Option<&[LogRow]>,
+    sink: &mut S,
+) -> anyhow::Result<u64> {
+    navigate(
+        nav,
+        imu.iter().copied().map(Ok),
+        gnss.map(|g| g.iter().copied().map(Ok)),
+        log.map(|l| l.iter().copied().map(Ok)),
+        sink,
+    )
+}
+
 fn nav_has_filter(nav: &Navigator, have_measurements: bool) -> bool {
     have_measurements && nav.estimator().is_some()
 }

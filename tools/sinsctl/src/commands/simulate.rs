@@ -90,8 +90,15 @@ pub fn simulate(scenario: &Scenario, out: &Path) -> anyhow::Result<SimSummary> {
 /// A `nav.toml` with the true state at the first IMU row (the "given" alignment)
 /// and the scenario's mounting.
 fn write_nav_toml(path: &Path, t: &NavRow, scenario: &Scenario) -> anyhow::Result<()> {
+    std::fs::write(path, nav_toml_text(t, scenario)).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The text of the `nav.toml` that `sinsctl simulate` writes: `[initial]` from the
+/// first truth row `t`, `[imu]` from the scenario's mounting.
+#[must_use]
+pub fn nav_toml_text(t: &NavRow, scenario: &Scenario) -> String {
     let m = &scenario.mounting;
-    let text = format!(
+    format!(
         "# Written by `sinsctl simulate`: the true state at the first IMU row.\n\
          # Every key is documented in docs/nav-toml.md.\n\
          [initial]\nlat_deg = {}\nlon_deg = {}\nh_m = {}\nheading_deg = {}\npitch_deg = {}\nroll_deg = {}\n\
@@ -109,6 +116,5 @@ fn write_nav_toml(path: &Path, t: &NavRow, scenario: &Scenario) -> anyhow::Resul
         m.yaw_deg,
         m.pitch_deg,
         m.roll_deg
-    );
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+    )
 }

@@ -15,7 +15,10 @@
 //!    feed the whole estimate back to the integrator (method.md "Kalman filter").
 
 pub mod interval_means;
+pub mod memory_sink;
 pub mod output_clock;
+
+pub use memory_sink::MemorySink;
 
 use estimator::measurement::MeasurementKind;
 use estimator::nav::NavSnapshot;
@@ -151,9 +154,45 @@ struct FilterChain {
     turn_events: Vec<TurnEvent>,
 }
 
+/// Sum of the normalized innovations squared (NIS, with the prior covariance) of
+/// one measurement kind, accepted and rejected updates alike, for consistency
+/// checks: over many updates `sum / count` should be close to `dof`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NisSum {
+    /// Σ NIS.
+    pub sum: f64,
+    /// Number of updates.
+    pub count: u64,
+    /// Degrees of freedom of one update.
+    pub dof: usize,
+}
+
+impl NisSum {
+    /// Mean NIS, NaN without updates.
+    #[must_use]
+    pub fn mean(&self) -> f64 {
+        if self.count == 0 { f64::NAN } else { self.sum / self.count as f64 }
+    }
+}
+
+/// Index of a measurement kind in [`RunCounters::nis`].
+#[must_use]
+pub fn kind_index(k: MeasurementKind) -> usize {
+    match k {
+        MeasurementKind::GnssPosition => 0,
+        MeasurementKind::GnssVelocity => 1,
+        MeasurementKind::LogOneComponent => 2,
+        MeasurementKind::LogTwoComponent => 3,
+        MeasurementKind::Height => 4,
+    }
+}
+
 /// Counters a run reports at its end.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RunCounters {
+    /// NIS sums per measurement kind, indexed by [`kind_index`]
+    /// (GNSS position, GNSS velocity, log one-component, log two-component, height).
+    pub nis: [NisSum; 5],
     /// IMU samples integrated.
     pub imu_samples: u64,
     /// GNSS fixes received.
@@ -463,7 +502,14 @@ impl Navigator {
             measurements[2] = Some((Measurement::Height { h_ref: self.cfg.vertical.h_ref_m }, 1.0));
         }
         for (m, scale) in measurements.iter().flatten() {
-            match f.estimator.update_scaled(m, &snap, &mask, *scale) {
+            let outcome = f.estimator.update_scaled(m, &snap, &mask, *scale);
+            if let UpdateOutcome::Accepted { nis, .. } | UpdateOutcome::Rejected { nis, .. } = outcome {
+                let n = &mut self.counters.nis[kind_index(m.kind())];
+                n.sum += nis;
+                n.count += 1;
+                n.dof = measurement_dof(m.kind());
+            }
+            match outcome {
                 UpdateOutcome::Accepted { .. } => {}
                 UpdateOutcome::Rejected { nis, threshold } => {
                     self.counters.gate_rejections += 1;
@@ -601,7 +647,17 @@ impl Navigator {
     }
 }
 
-fn kind_name(k: MeasurementKind) -> &'static str {
+fn measurement_dof(k: MeasurementKind) -> usize {
+    match k {
+        MeasurementKind::GnssPosition | MeasurementKind::GnssVelocity => 3,
+        MeasurementKind::LogTwoComponent => 2,
+        MeasurementKind::LogOneComponent | MeasurementKind::Height => 1,
+    }
+}
+
+/// Name of a measurement kind in events and reports.
+#[must_use]
+pub fn kind_name(k: MeasurementKind) -> &'static str {
     match k {
         MeasurementKind::GnssPosition => "gnss_position",
         MeasurementKind::GnssVelocity => "gnss_velocity",
