@@ -35,6 +35,11 @@
 //! (stage 3 carries 0.0016 °/s of yaw ripple). For N = 1 the start uses the raw
 //! input (m = 0) and the end uses the single-lag decay `Q(1, x) = |y|/peak`.
 //!
+//! A turn that reverses (S-turn) stays one turn when the smoothed rate swings
+//! through zero faster than `min_straight_duration_s`; its direction is the first
+//! leg's, and its end estimate is late by up to ≈ T (tested), which only lengthens
+//! the estimation window.
+//!
 //! The estimates are clamped to `[previous end, crossing]` (start) and
 //! `[start estimate, crossing]` (end).
 
@@ -441,6 +446,51 @@ mod tests {
             assert!(end_detected > true_end, "end reported after the turn");
             assert!((end_estimate_s - (plateau_end + ramp / 2.0)).abs() < 1.5, "{end_estimate_s}");
         }
+    }
+
+    #[test]
+    fn other_lag_counts_estimate_start_and_end() {
+        // 0.5 °/s from 100 s to 700 s, sampled at 100 Hz: under FOH an equivalent step at
+        // 100 − h/2 up and 700 − h/2 down. N = 1 takes the raw-input / peak branches,
+        // the others the stage-ratio ones; all must recover both times to 0.05 s.
+        let h = 0.01;
+        for n in [1, 2, 3, 7] {
+            let cfg = DetectorConfig { lag_count: n, lag_time_constant_s: 10.0, ..Default::default() };
+            let mut det = TurnDetector::new(cfg).unwrap();
+            let ev = run(&mut det, 1.0 / h, 1200.0, |t| {
+                if (100.0..700.0).contains(&t) { 0.5 * DEG_PER_S } else { 0.0 }
+            });
+            assert_eq!(ev.len(), 2, "N = {n}: {ev:?}");
+            let TurnEvent::Ended { start_estimate_s, end_estimate_s, .. } = ev[1] else { panic!("{ev:?}") };
+            assert!((start_estimate_s - (100.0 - h / 2.0)).abs() < 0.05, "N = {n}: start {start_estimate_s}");
+            assert!((end_estimate_s - (700.0 - h / 2.0)).abs() < 0.05, "N = {n}: end {end_estimate_s}");
+        }
+    }
+
+    #[test]
+    fn s_turn_ends_after_its_second_leg() {
+        // 60 s at +1 °/s, then straight away 60 s at −1 °/s (an S-turn, 120 s in all).
+        // Reported as one turn (the smoothed rate spends < min_straight_duration below
+        // the off-threshold while it swings through zero), with the first leg's direction.
+        // The end must be detected after 220 s. The rectangle model does not describe an
+        // S-turn, so its end estimate is only asserted between the reversal (160 s) and
+        // the end + T (late errs on the safe side: the window gets longer).
+        let mut det = TurnDetector::new(DetectorConfig::default()).unwrap();
+        let ev = run(&mut det, 20.0, 800.0, |t| {
+            if (100.0..160.0).contains(&t) {
+                DEG_PER_S
+            } else if (160.0..220.0).contains(&t) {
+                -DEG_PER_S
+            } else {
+                0.0
+            }
+        });
+        assert_eq!(ev.len(), 2, "{ev:?}");
+        let Some(TurnEvent::Ended { detected_s, end_estimate_s, .. }) = ev.last().copied() else {
+            panic!("{ev:?}")
+        };
+        assert!(detected_s > 220.0);
+        assert!((160.0..235.0).contains(&end_estimate_s), "{end_estimate_s}");
     }
 
     #[test]
