@@ -271,6 +271,14 @@ impl TurnDetector {
         t - t_c * invert_increasing(model, ratio, a)
     }
 
+    /// Back to rest (smoothed rate zero, no turn, no time seen), e.g. after the IMU
+    /// stream restarted. A turn in progress is dropped without an `Ended` event.
+    pub fn reset(&mut self) {
+        self.cascade.reset();
+        self.phase = Phase::Straight { pending: None };
+        self.last = None;
+    }
+
     /// Is the turn flag up?
     #[must_use]
     pub fn is_turning(&self) -> bool {
@@ -521,6 +529,9 @@ mod tests {
         assert!(matches!(det.update(2.0, f64::NAN), Err(InputError::NonFinite { what: "k_dot", .. })));
         assert!(matches!(det.update(f64::INFINITY, 0.0), Err(InputError::NonFinite { what: "t", .. })));
         assert_eq!(det.smoothed_rate(), y);
+        det.reset();
+        assert_eq!(det.smoothed_rate(), 0.0);
+        det.update(0.5, 0.0).unwrap(); // time may start over after a reset
         assert!(TurnDetector::new(DetectorConfig { lag_count: 0, ..Default::default() }).is_err());
     }
 }
