@@ -173,7 +173,13 @@ fn draw(path: &Path, title: &str, panels: &[Panel], deco: &Decorations) -> Resul
             } else if y_dec > 6 {
                 format!("{v:.2e}")
             } else {
-                format!("{v:.y_dec$}")
+                // A value that rounds to zero is labelled 0, never "-0.0".
+                let r = format!("{v:.y_dec$}");
+                if r.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                    format!("{:.y_dec$}", 0.0)
+                } else {
+                    r
+                }
             }
         };
         chart
