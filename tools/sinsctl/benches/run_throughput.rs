@@ -76,10 +76,11 @@ fn run_memory(cfg: &RunConfig, rows: &Rows) -> anyhow::Result<RunCounters> {
     Ok(nav.counters())
 }
 
-/// Checks, before timing, that a variant integrates every sample and runs the
+/// Checks, before timing, that a variant integrates every sample (`n_imu` = rows) and runs the
 /// filter exactly when it should; panics (ends the bench) otherwise.
 fn check(name: &str, counters: &RunCounters, n_imu: u64, with_filter: bool) {
-    assert_eq!(counters.imu_samples, n_imu, "{name}: IMU samples integrated");
+    // The first row starts the integrator (its t0); every later row is one step.
+    assert_eq!(counters.imu_samples + 1, n_imu, "{name}: IMU samples integrated");
     assert_eq!(counters.filter_epochs > 0, with_filter, "{name}: filter epochs {}", counters.filter_epochs);
 }
 
@@ -104,7 +105,8 @@ fn bench(c: &mut Criterion) {
     sim::simulate(&sc, &mut vec).expect("simulating into memory");
     assert_eq!(vec.imu.len() as u64, n_imu, "in-memory and CSV recordings differ in length");
     let first = vec.truth.first().copied().expect("a truth row");
-    let mem_cfg = RunConfig::from_toml_str(&nav_toml_text(&first, &sc), "in-memory nav.toml").expect("nav.toml text");
+    let mem_cfg =
+        RunConfig::from_toml_str(&nav_toml_text(&first, &sc), "in-memory nav.toml").expect("nav.toml text");
     let rows = Rows { imu: vec.imu, gnss: vec.gnss, log: vec.log };
 
     let mut g = c.benchmark_group("sinsctl_run_1h_100hz");

@@ -173,6 +173,9 @@ pub struct FilterConfig {
     /// or `"longitudinal_only"` (the bow component alone; the cross-track current
     /// is then observable only through turns).
     pub one_component_log: OneComponentLog,
+    /// Use the log together with GNSS in observation mode (the current is then
+    /// known when GNSS is lost).
+    pub log_in_observation: bool,
 }
 
 /// Measurement model of a one-component log, see [`FilterConfig::one_component_log`].
@@ -195,6 +198,7 @@ impl Default for FilterConfig {
             log_turn_noise_scale: 100.0,
             use_log_transverse: true,
             one_component_log: OneComponentLog::ZeroTransverse,
+            log_in_observation: true,
         }
     }
 }

@@ -446,7 +446,10 @@ impl Navigator {
             accel_bias: plan.mask.accel_bias,
             current: plan.mask.current,
         };
-        let mut measurements: [Option<(Measurement, f64)>; 3] = [None, None, None];
+        let h_ref = self.cfg.vertical.h_ref_m;
+        let turning = self.detector.is_turning();
+        let log_meas = log.map(|l| log_measurement(l, &fcfg, turning));
+        let mut measurements: [Option<(Measurement, f64)>; 4] = [None, None, None, None];
         match plan.mode {
             PlanMode::Observation => {
                 if let Some(g) = gnss {
@@ -467,39 +470,20 @@ impl Navigator {
                     measurements[1] =
                         Some((Measurement::GnssVelocity { v_n: v, sigma_mps: g.sigma_vel_mps }, 1.0));
                 }
+                // GNSS minus log is the current: learning it now hands the autonomous
+                // phase a known current instead of its prior σ.
+                if fcfg.log_in_observation {
+                    measurements[2] = log_meas;
+                }
             }
             PlanMode::Autonomous => {
-                if let Some(l) = log {
-                    let turning = self.detector.is_turning();
-                    // The turn de-weighting applies to whatever carries the sideslip:
-                    // the zero-transverse assumption of a one-component log (eq. 3).
-                    let turn_scale = if turning { fcfg.log_turn_noise_scale } else { 1.0 };
-                    let m = match (l.v_trans_mps, fcfg.one_component_log) {
-                        (Some(v_trans), _) if fcfg.use_log_transverse => {
-                            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans }, 1.0)
-                        }
-                        // method.md eq. 3: the water velocity is taken along the
-                        // heading, i.e. a zero transverse speed through the water is
-                        // part of the measurement — both current components are then
-                        // observable. During a turn the ship slips sideways (up to 6°),
-                        // so the update is de-weighted while the turn flag is up.
-                        (_, OneComponentLog::ZeroTransverse) => {
-                            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans: 0.0 }, turn_scale)
-                        }
-                        (_, OneComponentLog::LongitudinalOnly) => {
-                            (Measurement::LogOneComponent { v_long: l.v_long_mps }, turn_scale)
-                        }
-                    };
-                    measurements[0] = Some(m);
-                }
-                if log.is_some() || gnss.is_none() {
-                    measurements[2] = Some((Measurement::Height { h_ref: self.cfg.vertical.h_ref_m }, 1.0));
-                }
+                measurements[2] = log_meas;
+                measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
             }
         }
-        if gnss.is_none() && log.is_none() && measurements[2].is_none() {
+        if gnss.is_none() && log.is_none() {
             // A periodic epoch in a gap: keep the vertical channel referenced.
-            measurements[2] = Some((Measurement::Height { h_ref: self.cfg.vertical.h_ref_m }, 1.0));
+            measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
         }
         for (m, scale) in measurements.iter().flatten() {
             let outcome = f.estimator.update_scaled(m, &snap, &mask, *scale);
@@ -652,6 +636,29 @@ fn measurement_dof(k: MeasurementKind) -> usize {
         MeasurementKind::GnssPosition | MeasurementKind::GnssVelocity => 3,
         MeasurementKind::LogTwoComponent => 2,
         MeasurementKind::LogOneComponent | MeasurementKind::Height => 1,
+    }
+}
+
+/// The log measurement of one sample and its R scale (method.md eq. 3 and the
+/// sideslip handling of docs/decisions.md).
+fn log_measurement(l: &LogRow, fcfg: &crate::config::FilterConfig, turning: bool) -> (Measurement, f64) {
+    // The turn de-weighting applies to whatever carries the sideslip: the
+    // zero-transverse assumption of a one-component log.
+    let turn_scale = if turning { fcfg.log_turn_noise_scale } else { 1.0 };
+    match (l.v_trans_mps, fcfg.one_component_log) {
+        (Some(v_trans), _) if fcfg.use_log_transverse => {
+            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans }, 1.0)
+        }
+        // method.md eq. 3: the water velocity is taken along the heading, i.e. a
+        // zero transverse speed through the water is part of the measurement —
+        // both current components are then observable. During a turn the ship
+        // slips sideways (up to 6°), so the update is de-weighted while turning.
+        (_, OneComponentLog::ZeroTransverse) => {
+            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans: 0.0 }, turn_scale)
+        }
+        (_, OneComponentLog::LongitudinalOnly) => {
+            (Measurement::LogOneComponent { v_long: l.v_long_mps }, turn_scale)
+        }
     }
 }
 
