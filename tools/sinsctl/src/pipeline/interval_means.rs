@@ -94,9 +94,12 @@ mod tests {
         let m = acc.take(&Matrix3::identity(), &Vector3::zeros());
         assert!((m.duration - 6.0).abs() < 1e-12);
         assert!(m.c_b_n[(0, 2)].abs() < 1e-12, "{}", m.c_b_n);
-        // cos term: mean of cos(θ0 sin ωt) = J0(θ0) ≈ 1 − θ0²/4 for small θ0.
-        let th0 = 6f64.to_radians();
-        assert!((m.c_b_n[(0, 0)] - (1.0 - th0 * th0 / 4.0)).abs() < 1e-6);
+        // cos term: the mean of cos(θ0 sin ωt) over a period is the Bessel function
+        // J0(θ0) = 1 − x²/4 + x⁴/64 − x⁶/2304 + … (Abramowitz & Stegun 9.1.10); the
+        // midpoint rule is spectrally accurate for a periodic integrand.
+        let x = 6f64.to_radians();
+        let j0 = 1.0 - x.powi(2) / 4.0 + x.powi(4) / 64.0 - x.powi(6) / 2304.0;
+        assert!((m.c_b_n[(0, 0)] - j0).abs() < 1e-10, "{} vs {j0}", m.c_b_n[(0, 0)]);
         assert_eq!(acc.duration(), 0.0);
     }
 }
