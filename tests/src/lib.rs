@@ -213,3 +213,97 @@ pub fn first_at_or_after<T>(rows: &[T], t: f64, time: impl Fn(&T) -> f64) -> Opt
     let i = rows.partition_point(|r| time(r) < t);
     rows.get(i)
 }
+
+/// A CSV output file read back by header name (`recording::TableReader`): the
+/// header and every row as numbers (blank optional fields as NaN).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Column names, in file order.
+    pub columns: Vec<String>,
+    /// Rows, in file order.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Table {
+    /// Read `path` with the recording crate's strict table reader.
+    ///
+    /// # Errors
+    /// The reader's (naming file, line and column).
+    pub fn read(path: &std::path::Path) -> anyhow::Result<Self> {
+        let mut r = recording::TableReader::open(path, &[])?;
+        let columns = r.columns().to_vec();
+        let mut rows = Vec::new();
+        while let Some(row) = r.next_row() {
+            rows.push(row?.to_vec());
+        }
+        Ok(Self { columns, rows })
+    }
+
+    /// The values of column `name`.
+    ///
+    /// # Errors
+    /// No such column.
+    pub fn column(&self, name: &str) -> anyhow::Result<Vec<f64>> {
+        let i = self
+            .columns
+            .iter()
+            .position(|c| c == name)
+            .with_context(|| format!("no column {name} in {:?}", self.columns))?;
+        Ok(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+/// One navigation output as the numbers of its `nav.csv` row (ten contract
+/// columns, then the extras in `NAV_EXTRA_COLUMNS` order).
+#[must_use]
+pub fn nav_output_values(o: &NavOutput) -> Vec<f64> {
+    let r = &o.row;
+    let mut v = vec![
+        r.t_s,
+        r.lat_deg,
+        r.lon_deg,
+        r.h_m,
+        r.v_enu_mps[0],
+        r.v_enu_mps[1],
+        r.v_enu_mps[2],
+        r.heading_deg,
+        r.pitch_deg,
+        r.roll_deg,
+    ];
+    v.extend_from_slice(&o.extras());
+    v
+}
+
+/// Replace physical line `line` (1-based, as in the readers' errors) of a text
+/// file by `edit(old_line)`; `None` deletes the line.
+///
+/// # Errors
+/// I/O, or the file has fewer lines.
+pub fn edit_line(
+    path: &std::path::Path,
+    line: usize,
+    edit: impl FnOnce(&str) -> Option<String>,
+) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    anyhow::ensure!(line >= 1 && line <= lines.len(), "{} has no line {line}", path.display());
+    match edit(&lines[line - 1]) {
+        Some(new) => lines[line - 1] = new,
+        None => {
+            lines.remove(line - 1);
+        }
+    }
+    let mut out = lines.join("\n");
+    out.push('\n');
+    std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Replace field `column` (0-based) of a CSV line.
+#[must_use]
+pub fn replace_field(line: &str, column: usize, value: &str) -> String {
+    let mut f: Vec<&str> = line.split(',').collect();
+    if column < f.len() {
+        f[column] = value;
+    }
+    f.join(",")
+}
