@@ -307,3 +307,17 @@ pub fn replace_field(line: &str, column: usize, value: &str) -> String {
     }
     f.join(",")
 }
+
+/// Delete `count` physical lines starting at line `first` (1-based) of a text file.
+///
+/// # Errors
+/// I/O, or the file is shorter.
+pub fn delete_lines(path: &std::path::Path, first: usize, count: usize) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines: Vec<&str> = text.lines().collect();
+    anyhow::ensure!(first >= 1 && first - 1 + count <= lines.len(), "{} is too short", path.display());
+    lines.drain(first - 1..first - 1 + count);
+    let mut out = lines.join("\n");
+    out.push('\n');
+    std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
+}
