@@ -1,0 +1,103 @@
+//! The physics claim of the method (method.md "Results to reproduce"), shortened:
+//! a large turn makes the horizontal gyro drifts observable, a small one does not.
+//! "A 10 deg turn practically does not estimate the drifts"; after a 90° turn
+//! "the relative sigma drops sharply", and the drift estimation error falls to
+//! 0.003–0.004 deg/h (σ_T of the current 0.2 m/s).
+//!
+//! Case: the paper's (sim `Scenario::default()`: drifts [0.02, 0.01, −0.03] °/h
+//! plus Markov 0.003 °/h, biases, noise, Markov current σ 0.2 m/s), 4.5 h, GNSS
+//! until 0.3 h then the one-component log, one turn at 1 h at 1 °/s. The turns are
+//! to **port** (negative angle): tools/paper reproduces the paper's starboard
+//! turns, so this is also a sign test of the method — the observability of the
+//! drifts depends on the heading change, not on its direction.
+//!
+//! Measured (seed 1, this commit, printed with `--nocapture`):
+//! * −90°: σ ratio x 0.211, y 0.234; |estimate − truth| x 0.0045, y 0.0014 °/h;
+//! * −10°: σ ratio x 0.873, y 0.825 (estimates 0.006/0.003 °/h against true
+//!   0.016/0.011 °/h: not estimated).
+
+use e2e_tests::{Streams, first_at_or_after, run_config, run_in_memory, sensor_truth_at, simulate_in_memory};
+use sim::{Scenario, Turn};
+use sinsctl::pipeline::EstimatesOutput;
+
+const TURN_START_S: f64 = 3600.0;
+const RAMP_S: f64 = 10.0;
+/// Time after the end of the turn at which the estimates are judged (the brief: 2 h).
+const AFTER_S: f64 = 7200.0;
+
+struct Outcome {
+    /// σ(t_end + 2 h) / σ(t_start) of the gyro drift x, y.
+    sigma_ratio: [f64; 2],
+    /// |estimate − truth| of the gyro drift x, y at t_end + 2 h [°/h].
+    drift_error_dph: [f64; 2],
+}
+
+fn run_case(angle_deg: f64) -> Outcome {
+    let mut s = Scenario::default();
+    s.duration_s = 4.5 * 3600.0;
+    assert_eq!(s.gnss.available_until_s, Some(1080.0), "GNSS until 0.3 h (the paper's case)");
+    s.turns =
+        vec![Turn { start_s: TURN_START_S, angle_deg, rate_dps: 1.0, ramp_s: RAMP_S, drift_angle_deg: None }];
+    // The turn ends after ramp + |angle|/rate (sim turns.rs: total change r(τ + T_h)).
+    let t_end = TURN_START_S + RAMP_S + angle_deg.abs() / 1.0;
+    let t_judge = t_end + AFTER_S;
+
+    let rec = simulate_in_memory(&s).expect("simulate");
+    let cfg = run_config(&rec, &s, "").expect("nav.toml");
+    let (nav, out) = run_in_memory(cfg, &rec, Streams::ALL).expect("run");
+    assert_eq!(nav.counters().turns, 1, "one turn detected ({angle_deg}°)");
+
+    let at = |t: f64| -> &EstimatesOutput {
+        first_at_or_after(&out.estimates, t, |e| e.t_s).expect("estimate at t")
+    };
+    let (e0, e1) = (at(TURN_START_S), at(t_judge));
+    let truth = sensor_truth_at(&rec.sensor_truth, e1.t_s).expect("sensor truth");
+    let o = Outcome {
+        sigma_ratio: [e1.sigmas[0] / e0.sigmas[0], e1.sigmas[1] / e0.sigmas[1]],
+        drift_error_dph: [
+            (e1.values[0] - truth.gyro_drift_dph[0]).abs(),
+            (e1.values[1] - truth.gyro_drift_dph[1]).abs(),
+        ],
+    };
+    println!(
+        "{angle_deg}° turn: σ_x {:.5} → {:.5} °/h, σ_y {:.5} → {:.5} °/h (ratios {:.3}, {:.3}); \
+         drift x est {:.5} true {:.5}, y est {:.5} true {:.5} °/h at t = {} s",
+        e0.sigmas[0],
+        e1.sigmas[0],
+        e0.sigmas[1],
+        e1.sigmas[1],
+        o.sigma_ratio[0],
+        o.sigma_ratio[1],
+        e1.values[0],
+        truth.gyro_drift_dph[0],
+        e1.values[1],
+        truth.gyro_drift_dph[1],
+        e1.t_s
+    );
+    o
+}
+
+#[test]
+fn port_turn_of_90_deg_estimates_the_horizontal_drifts() {
+    let o = run_case(-90.0);
+    for k in 0..2 {
+        // "the relative sigma drops sharply" (method.md): below half.
+        assert!(o.sigma_ratio[k] < 0.5, "90° port turn, drift axis {k}: σ ratio {:.3}", o.sigma_ratio[k]);
+        // Paper: 0.003–0.004 °/h; 0.006 °/h leaves margin for a single seed (the
+        // Markov part of the drift, σ 0.003 °/h, alone is of that size).
+        assert!(
+            o.drift_error_dph[k] <= 0.006,
+            "90° port turn, drift axis {k}: |estimate − truth| = {:.5} °/h",
+            o.drift_error_dph[k]
+        );
+    }
+}
+
+#[test]
+fn port_turn_of_10_deg_practically_does_not_estimate_the_drifts() {
+    let o = run_case(-10.0);
+    for k in 0..2 {
+        // "A 10 deg turn practically does not estimate the drifts" (method.md).
+        assert!(o.sigma_ratio[k] > 0.8, "10° port turn, drift axis {k}: σ ratio {:.3}", o.sigma_ratio[k]);
+    }
+}
