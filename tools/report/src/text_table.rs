@@ -1,7 +1,7 @@
 //! A small strict by-name CSV reader for files with **text** columns
 //! (`events.csv`: `t_s,kind,detail`), which `recording::TableReader` rejects
 //! because it parses every column as a number. Header line, `#` comments and
-//! blank lines skipped, `t_s` strictly increasing; a column is parsed as
+//! blank lines skipped, `t_s` non-decreasing (events share epochs); a column is parsed as
 //! numbers only when asked for. Numeric files go through [`crate::table`].
 
 use std::collections::HashMap;
@@ -96,8 +96,10 @@ impl TextTable {
         }
         let mut table = Self { file: file.to_path_buf(), header_line, index, lines, rows, time: Vec::new() };
         let time = table.column(TIME_COLUMN)?;
+        // An event log (the only text table) has several events at one epoch:
+        // time must not go backwards, but may repeat.
         for i in 1..time.len() {
-            if time[i] <= time[i - 1] {
+            if time[i] < time[i - 1] {
                 return Err(ReportError::TimeNotIncreasing {
                     file: table.file.clone(),
                     line: table.lines[i],
@@ -115,7 +117,7 @@ impl TextTable {
         self.rows.len()
     }
 
-    /// The time column `t_s` \[s\], strictly increasing.
+    /// The time column `t_s` \[s\], non-decreasing.
     pub(crate) fn time(&self) -> &[f64] {
         &self.time
     }
@@ -189,8 +191,10 @@ mod tests {
         assert!(e.contains("nav.csv:1") && e.contains("column lat_deg"), "{e}");
         let e = TextTable::parse(Path::new("nav.csv"), "t_s,x\n0,1\n1,2,3\n", &[]).unwrap_err().to_string();
         assert!(e.contains("nav.csv:3") && e.contains("3 fields"), "{e}");
-        let e = TextTable::parse(Path::new("nav.csv"), "t_s,x\n1,1\n1,2\n", &[]).unwrap_err().to_string();
+        let e = TextTable::parse(Path::new("nav.csv"), "t_s,x\n1,1\n0.5,2\n", &[]).unwrap_err().to_string();
         assert!(e.contains("nav.csv:3") && e.contains("t_s"), "{e}");
+        // Repeated times are events of one epoch, not an error.
+        assert!(TextTable::parse(Path::new("events.csv"), "t_s,x\n1,1\n1,2\n", &[]).is_ok());
         let e =
             TextTable::parse(Path::new("nav.csv"), "t_s,x\n0,nan\n", &[]).unwrap().column("x").unwrap_err();
         assert!(e.to_string().contains("nav.csv:2: column x"), "{e}");
