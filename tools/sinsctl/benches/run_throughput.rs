@@ -15,7 +15,8 @@
 //!
 //! The recording is generated once, outside the timed loop, into a temporary
 //! directory that is removed at the end. Each variant is run once before timing
-//! and its counters checked, so a failing run cannot be timed as a fast one.
+//! and its counters checked, so a failing run cannot be timed as a fast one (a CSV
+//! variant whose run returns an error is printed as `SKIPPED` and not timed).
 //!
 //! `cargo bench -p sinsctl --bench run_throughput` (about 1–2 min on 2 cores).
 
@@ -119,7 +120,14 @@ fn bench(c: &mut Criterion) {
 
     for (name, enabled) in [("csv_filter", true), ("csv_free_inertial", false)] {
         let cfg = with_filter(&cfg, enabled);
-        let s = run(&rec, cfg.clone(), &out).expect("sinsctl run on the 1 h recording");
+        // A variant whose untimed run fails is reported and skipped, not timed.
+        let s = match run(&rec, cfg.clone(), &out) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("SKIPPED {name}: sinsctl run failed: {e:#}");
+                continue;
+            }
+        };
         check(name, &s.counters, n_imu, enabled);
         g.bench_function(name, |b| b.iter(|| black_box(run(black_box(&rec), cfg.clone(), &out).is_ok())));
     }

@@ -173,6 +173,15 @@ pub struct FilterConfig {
     /// or `"longitudinal_only"` (the bow component alone; the cross-track current
     /// is then observable only through turns).
     pub one_component_log: OneComponentLog,
+    /// The log is also de-weighted while the heading rate smoothed by two lags of
+    /// this time constant exceeds `sideslip_rate_threshold_dps` [s] (a turn is
+    /// flagged ~35 s after it starts; the sideslip starts with it).
+    pub sideslip_lag_time_constant_s: f64,
+    /// Threshold of that fast heading rate [°/s]. Default 0.25: the paper's yaw
+    /// oscillation (1°/15 s, rate amplitude 0.42°/s) passes two 3 s lags with gain
+    /// 1/(1 + (0.42·3)²) = 0.39, i.e. 0.16°/s, below it; a 1°/s turn crosses it
+    /// within ~6 s.
+    pub sideslip_rate_threshold_dps: f64,
     /// Use the log together with GNSS in observation mode (the current is then
     /// known when GNSS is lost).
     pub log_in_observation: bool,
@@ -199,6 +208,8 @@ impl Default for FilterConfig {
             use_log_transverse: true,
             one_component_log: OneComponentLog::ZeroTransverse,
             log_in_observation: true,
+            sideslip_lag_time_constant_s: 3.0,
+            sideslip_rate_threshold_dps: 0.25,
         }
     }
 }
@@ -323,6 +334,8 @@ impl RunConfig {
             ("max_predict_interval_s", f.max_predict_interval_s),
             ("gnss_timeout_s", f.gnss_timeout_s),
             ("log_turn_noise_scale", f.log_turn_noise_scale),
+            ("sideslip_lag_time_constant_s", f.sideslip_lag_time_constant_s),
+            ("sideslip_rate_threshold_dps", f.sideslip_rate_threshold_dps),
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(bad("filter", key, v, "must be a positive number"));

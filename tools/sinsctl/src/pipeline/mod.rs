@@ -213,6 +213,11 @@ pub struct Navigator {
     cfg: RunConfig,
     integrator: Option<Integrator>,
     detector: TurnDetector,
+    /// A fast smoothing of the heading rate for the log's sideslip: the turn flag
+    /// rises ~35 s into a 1°/s turn (five 15 s lags), but the ship slips sideways
+    /// from the start; de-weighting the log on this faster signal keeps the first
+    /// half minute of a turn from being fed to (or gated out of) the filter.
+    sideslip_rate: supervisor::LagCascade,
     filter: Option<FilterChain>,
     means: IntervalMeans,
     nav_clock: output_clock::OutputClock,
@@ -243,7 +248,9 @@ impl Navigator {
         } else {
             None
         };
+        let sideslip_rate = supervisor::LagCascade::new(2, cfg.filter.sideslip_lag_time_constant_s);
         Ok(Self {
+            sideslip_rate,
             nav_clock: output_clock::OutputClock::new(cfg.output.nav_rate_hz, 0.0),
             est_clock: output_clock::OutputClock::new(cfg.output.estimates_rate_hz, 0.0),
             cfg,
@@ -310,6 +317,9 @@ impl Navigator {
             self.means.add(dt, &integ.c_b_n(), &integ.f_n(), &integ.w_ib_b());
         }
         let k_dot = integ.euler_rates()[0];
+        if self.filter.is_some() {
+            self.sideslip_rate.update(row.t_s, k_dot);
+        }
         match self.detector.update(row.t_s, k_dot) {
             Ok(Some(ev)) => {
                 self.note_turn(&ev, sink)?;
@@ -447,7 +457,8 @@ impl Navigator {
             current: plan.mask.current,
         };
         let h_ref = self.cfg.vertical.h_ref_m;
-        let turning = self.detector.is_turning();
+        let turning = self.detector.is_turning()
+            || self.sideslip_rate.output().abs() > fcfg.sideslip_rate_threshold_dps.to_radians();
         let log_meas = log.map(|l| log_measurement(l, &fcfg, turning));
         let mut measurements: [Option<(Measurement, f64)>; 4] = [None, None, None, None];
         match plan.mode {
