@@ -22,9 +22,11 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 
 #[test]
 fn csv_and_in_memory_runs_agree_bit_for_bit() {
-    let mut s = Scenario::default();
-    s.duration_s = 1800.0;
-    s.turns = vec![Turn { start_s: 1200.0, ..Turn::default() }];
+    let s = Scenario {
+        duration_s: 1800.0,
+        turns: vec![Turn { start_s: 1200.0, ..Turn::default() }],
+        ..Scenario::default()
+    };
 
     let tmp = tempfile::tempdir().expect("tempdir");
     let rec_dir = tmp.path().join("rec");

@@ -46,10 +46,11 @@ const ESTIMATES: [&str; 8] = [
 ];
 
 fn scenario() -> Scenario {
-    let mut s = Scenario::default();
-    s.duration_s = 1200.0;
-    s.turns = vec![Turn { start_s: 600.0, ..Turn::default() }];
-    s
+    Scenario {
+        duration_s: 1200.0,
+        turns: vec![Turn { start_s: 600.0, ..Turn::default() }],
+        ..Scenario::default()
+    }
 }
 
 /// A simulated recording in a fresh temporary directory: (guard, recording dir, output dir).

@@ -14,9 +14,7 @@ use sinsctl::pipeline::{MemorySink, NavMode, NavOutput, Navigator};
 use std::path::{Path, PathBuf};
 
 fn recording() -> (tempfile::TempDir, PathBuf) {
-    let mut s = Scenario::default();
-    s.duration_s = 900.0;
-    s.turns = Vec::new();
+    let s = Scenario { duration_s: 900.0, turns: Vec::new(), ..Scenario::default() };
     let tmp = tempfile::tempdir().expect("tempdir");
     let rec = tmp.path().join("rec");
     simulate(&s, &rec).expect("simulate");

@@ -33,8 +33,7 @@ struct Outcome {
 }
 
 fn run_case(angle_deg: f64) -> Outcome {
-    let mut s = Scenario::default();
-    s.duration_s = 4.5 * 3600.0;
+    let mut s = Scenario { duration_s: 4.5 * 3600.0, ..Scenario::default() };
     assert_eq!(s.gnss.available_until_s, Some(1080.0), "GNSS until 0.3 h (the paper's case)");
     s.turns =
         vec![Turn { start_s: TURN_START_S, angle_deg, rate_dps: 1.0, ramp_s: RAMP_S, drift_angle_deg: None }];

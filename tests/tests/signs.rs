@@ -22,10 +22,7 @@ use sinsctl::pipeline::MemorySink;
 /// Ideal data, 10 Hz truth, no heave (height reference true, see
 /// ideal_free_inertial.rs), `duration_s` long, with the given turns.
 fn ideal(duration_s: f64, turns: Vec<Turn>) -> Scenario {
-    let mut s = Scenario::default();
-    s.duration_s = duration_s;
-    s.truth_rate_hz = 10.0;
-    s.turns = turns;
+    let mut s = Scenario { duration_s, truth_rate_hz: 10.0, turns, ..Scenario::default() };
     s.imu.ideal = true;
     s.current.sigma_mps = 0.0;
     s.gnss.enabled = false;
@@ -39,7 +36,7 @@ fn free_inertial(s: &Scenario, rec: &VecSink) -> MemorySink {
     run_in_memory(cfg, rec, Streams::NONE).expect("run").1
 }
 
-/// Heading of the navigator's output at the first row at or after `t`.
+/// The navigator's output row at the first time at or after `t`.
 fn nav_at(out: &MemorySink, t: f64) -> recording::NavRow {
     first_at_or_after(&out.nav, t - 1e-6, |o| o.row.t_s).expect("output at t").row
 }
@@ -81,7 +78,7 @@ fn starboard_turn_raises_heading() {
     assert!(mid[0] < mid[1] && mid[1] < mid[2], "heading during the hold: {mid:?}");
 }
 
-/// The truth row with the largest (or smallest, `sign < 0`) value of `f` in the first `t_max` s.
+/// The truth row with the largest value of `f` in (1 s, `t_max`).
 fn extreme(rec: &VecSink, t_max: f64, f: impl Fn(&recording::NavRow) -> f64) -> recording::NavRow {
     *rec.truth
         .iter()
@@ -153,8 +150,8 @@ fn mounted_imu_still_gives_the_ship_attitude() {
     assert!(m.attitude_arcsec() < 1.0, "mounted IMU, same mounting in [imu]: {m}");
     assert!(m.horizontal_velocity_mps < 1e-3, "mounted IMU: {m}");
 
-    // The mounting must matter: the same data navigated as if unmounted is wrong by
-    // about the 90° yaw (so the test above could fail).
+    // The mounting must matter (so the test above could fail): the same data
+    // navigated as if unmounted give a wrong attitude.
     let mut cfg = run_config(&rec, &s, "").expect("nav.toml");
     cfg.imu.mounting_yaw_deg = 0.0;
     cfg.imu.mounting_pitch_deg = 0.0;
