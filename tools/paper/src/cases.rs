@@ -1,0 +1,127 @@
+//! The paper's cases (method.md "Simulation case", "Bench test") as scenarios
+//! and the navigator variants run on them.
+
+use sim::Scenario;
+use sinsctl::config::{OneComponentLog, RunConfig};
+
+use crate::harness::{StudyError, Variant};
+
+/// The scenario files this study starts from (embedded, so the tool runs from
+/// any directory; they are the repository's `scenarios/*.toml`).
+const PAPER_90_1: &str = include_str!("../../../scenarios/paper-90deg-1dps.toml");
+const PAPER_10_1: &str = include_str!("../../../scenarios/paper-10deg-1dps.toml");
+const PAPER_180_1: &str = include_str!("../../../scenarios/paper-180deg-1dps.toml");
+const PAPER_90_015: &str = include_str!("../../../scenarios/paper-90deg-0p15dps.toml");
+const BENCH: &str = include_str!("../../../scenarios/bench-test.toml");
+
+/// One simulated case.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Short name, e.g. `90deg-1dps-1c`.
+    pub name: String,
+    /// Human description for tables.
+    pub label: String,
+    /// The scenario.
+    pub scenario: Scenario,
+}
+
+impl Case {
+    /// Start of the (first) turn \[s after start\].
+    #[must_use]
+    pub fn turn_start(&self) -> f64 {
+        self.scenario.turns.first().map_or(f64::NAN, |t| t.start_s + self.scenario.start_time_s)
+    }
+
+    /// End of the (first) turn: start + ramp + |Δ|/rate (tools/sim turns.rs:
+    /// two ramps of τ plus a hold of |Δ|/r − τ).
+    #[must_use]
+    pub fn turn_end(&self) -> f64 {
+        self.scenario.turns.first().map_or(f64::NAN, |t| {
+            t.start_s + self.scenario.start_time_s + t.ramp_s + t.angle_deg.abs() / t.rate_dps.abs()
+        })
+    }
+
+    /// End of the run \[s\].
+    #[must_use]
+    pub fn end(&self) -> f64 {
+        self.scenario.start_time_s + self.scenario.duration_s
+    }
+}
+
+fn parse(name: &str, text: &str) -> Result<Scenario, StudyError> {
+    Scenario::from_toml_str(text)
+        .map_err(|e| StudyError::Config { case: name.into(), message: format!("scenario: {e}") })
+}
+
+/// The turn cases: 10°, 90°, 180° at 1°/s and 90° at 0.15°/s, each with a one- and
+/// a two-component log (6° drift angle in the turn), plus the bench test.
+///
+/// # Errors
+/// An embedded scenario does not parse (a repository inconsistency).
+pub fn paper_cases(seed: u64) -> Result<Vec<Case>, StudyError> {
+    let turns = [
+        ("10deg-1dps", "10° at 1°/s", PAPER_10_1),
+        ("90deg-1dps", "90° at 1°/s", PAPER_90_1),
+        ("180deg-1dps", "180° at 1°/s", PAPER_180_1),
+        ("90deg-0.15dps", "90° at 0.15°/s", PAPER_90_015),
+    ];
+    let mut out = Vec::new();
+    for (name, label, text) in turns {
+        for two in [false, true] {
+            let mut sc = parse(name, text)?;
+            sc.seed = seed;
+            sc.log.two_component = two;
+            let (suffix, what) = if two { ("2c", "two-component log") } else { ("1c", "one-component log") };
+            out.push(Case { name: format!("{name}-{suffix}"), label: format!("{label}, {what}"), scenario: sc });
+        }
+    }
+    let bench = parse("bench", BENCH)?;
+    out.push(Case { name: "bench".into(), label: "bench test (90° at 0.1°/s, moored)".into(), scenario: bench });
+    Ok(out)
+}
+
+/// The paper's main case (90° at 1°/s, one-component log) with another seed.
+///
+/// # Errors
+/// The embedded scenario does not parse.
+pub fn main_case(seed: u64) -> Result<Case, StudyError> {
+    let mut sc = parse("90deg-1dps", PAPER_90_1)?;
+    sc.seed = seed;
+    Ok(Case { name: format!("90deg-1dps-1c-seed{seed}"), label: "90° at 1°/s, one-component log".into(), scenario: sc })
+}
+
+/// The default navigator (maneuver estimation on, every other key default).
+#[must_use]
+pub fn maneuver_on() -> Variant {
+    Variant { name: "maneuver".into(), edit: |_| {} }
+}
+
+/// Maneuver estimation off: drifts and biases frozen for the whole autonomous
+/// phase (`[estimation] maneuver_estimation = false`).
+#[must_use]
+pub fn maneuver_off() -> Variant {
+    Variant { name: "no-maneuver".into(), edit: |c: &mut RunConfig| c.estimation.maneuver_estimation = false }
+}
+
+/// Alternative filter settings for the consistency comparison (documented
+/// nav.toml keys only; see docs/paper-reproduction.md "Alternative settings").
+#[must_use]
+pub fn alternatives() -> Vec<Variant> {
+    vec![
+        Variant {
+            name: "longitudinal-only log".into(),
+            edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::LongitudinalOnly,
+        },
+        Variant {
+            name: "current rw ×2".into(),
+            edit: |c: &mut RunConfig| c.estimator.current_rw_mps_rthr *= 2.0,
+        },
+        Variant {
+            name: "log σ ×2".into(),
+            edit: |c: &mut RunConfig| {
+                c.estimator.log_long_sigma_mps *= 2.0;
+                c.estimator.log_trans_sigma_mps *= 2.0;
+            },
+        },
+    ]
+}

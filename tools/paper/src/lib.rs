@@ -1,0 +1,21 @@
+//! Paper-reproduction and consistency study (`sinsd-paper`): runs the paper's
+//! cases (method.md "Simulation case", "Results to reproduce") in process —
+//! simulator → navigator, no files — and writes `docs/paper-reproduction.md`
+//! with its figures.
+//!
+//! * [`harness`]: one simulation driving several navigators, sampled at 1 Hz;
+//! * [`cases`]: the scenarios and navigator variants;
+//! * [`metrics`]: values, RMS, σ ratios, transient times of one run;
+//! * [`chi2`]: χ² bounds for the NEES/NIS tests;
+//! * [`montecarlo`]: NEES/NIS over seeds;
+//! * [`study`]: the whole study (threads, jobs);
+//! * [`figures`], [`doc`]: the PNG figures and the Markdown document.
+
+pub mod cases;
+pub mod doc;
+pub mod figures;
+pub mod chi2;
+pub mod harness;
+pub mod metrics;
+pub mod montecarlo;
+pub mod study;

@@ -1,0 +1,51 @@
+//! `sinsd-paper --out docs`: run the paper-reproduction study and write
+//! `docs/paper-reproduction.md` and `docs/figures/paper/*.png`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Parser;
+use paper::montecarlo::average_nees;
+use paper::study::{Options, run_study};
+
+/// Paper-reproduction and consistency study of sinsd.
+#[derive(Debug, Parser)]
+#[command(name = "sinsd-paper")]
+struct Cli {
+    /// Documentation directory: writes OUT/paper-reproduction.md and OUT/figures/paper/.
+    #[arg(long)]
+    out: PathBuf,
+    /// Monte Carlo seeds of the main case.
+    #[arg(long, default_value_t = 24)]
+    seeds: u64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Smoke run: 4 seeds, no alternative settings.
+    #[arg(long)]
+    quick: bool,
+    /// Leave out the alternative filter settings.
+    #[arg(long)]
+    no_alternatives: bool,
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let opts = Options {
+        seeds: if cli.quick { 4 } else { cli.seeds },
+        jobs: cli.jobs,
+        alternatives: !(cli.quick || cli.no_alternatives),
+        ..Options::default()
+    };
+    let progress = |s: &str| eprintln!("{s}");
+    let res = run_study(&opts, &progress)?;
+    let nees: Vec<(String, paper::montecarlo::NeesSeries)> =
+        res.mc_variants.iter().map(|v| (v.clone(), average_nees(&res.mc_runs(v)))).collect();
+    let fig_dir = cli.out.join("figures").join("paper");
+    let figs = paper::figures::all_figures(&fig_dir, &res, &nees)?;
+    let text = paper::doc::document(&res, &figs, &nees, "figures/paper");
+    let path = cli.out.join("paper-reproduction.md");
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+    eprintln!("wrote {} and {} figures in {:.0} s", path.display(), figs.len(), res.wall_s);
+    Ok(())
+}

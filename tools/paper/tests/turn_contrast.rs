@@ -1,0 +1,53 @@
+//! The paper's central contrast on a shortened case (5 h, turn at 1 h): a 90° turn
+//! makes the horizontal gyro drifts observable, a 10° turn practically does not
+//! (method.md "Results to reproduce"). One simulation per turn, default filter.
+
+use paper::cases::{Case, main_case, maneuver_on};
+use paper::harness::{RunResult, run_case};
+use paper::metrics::{DRIFT_XY_ERR, DRIFT_XY_SIGMA, sigma_ratio, value_at};
+use shared_types::units::HOUR;
+
+/// The main case shortened to 5 h with the turn at 1 h (`angle` degrees at 1°/s).
+fn short_case(angle: f64, ramp: f64) -> Case {
+    let mut c = main_case(1).expect("embedded scenario parses");
+    c.scenario.duration_s = 5.0 * HOUR;
+    c.scenario.turns[0].start_s = HOUR;
+    c.scenario.turns[0].angle_deg = angle;
+    c.scenario.turns[0].ramp_s = ramp;
+    c
+}
+
+fn run(c: &Case) -> RunResult {
+    let mut r = run_case(&c.name, &c.scenario, &[maneuver_on()], 10.0).expect("case runs");
+    r.pop().expect("one variant")
+}
+
+#[test]
+fn ninety_degree_turn_estimates_the_horizontal_drifts() {
+    let c = short_case(90.0, 10.0);
+    let r = run(&c);
+    let (ts, te) = (c.turn_start(), c.turn_end());
+    for (axis, (e, s)) in DRIFT_XY_ERR.into_iter().zip(DRIFT_XY_SIGMA).enumerate() {
+        // Paper: the relative σ "drops sharply" after 90° (its Fig. 4 goes well
+        // below 0.5); < 0.5 at the end of the 3 h window is a loose reading of that.
+        let ratio = sigma_ratio(&r.samples, te + 3.0 * HOUR, ts, s);
+        assert!(ratio < 0.5, "axis {axis}: σ ratio {ratio}");
+        // Paper: 0.003–0.004 °/h after a 90° turn; 0.006 leaves 50 % for the
+        // spread of a single run (the Monte Carlo RMS is in docs/paper-reproduction.md).
+        let err = value_at(&r.samples, te + 2.0 * HOUR, e).abs();
+        assert!(err < 0.006, "axis {axis}: drift error {err} °/h at t_e + 2 h");
+    }
+}
+
+#[test]
+fn ten_degree_turn_practically_does_not_estimate_them() {
+    let c = short_case(10.0, 5.0);
+    let r = run(&c);
+    let (ts, te) = (c.turn_start(), c.turn_end());
+    for (axis, s) in DRIFT_XY_SIGMA.into_iter().enumerate() {
+        // Paper: "a 10° turn practically does not estimate the drifts": σ stays
+        // near its value before the turn (> 0.8 of it).
+        let ratio = sigma_ratio(&r.samples, te + 3.0 * HOUR, ts, s);
+        assert!(ratio > 0.8, "axis {axis}: σ ratio {ratio}");
+    }
+}
