@@ -11,9 +11,12 @@
 //! turns, so this is also a sign test of the method — the observability of the
 //! drifts depends on the heading change, not on its direction.
 //!
-//! Measured (seed 1, this commit, printed with `--nocapture`):
-//! * −90°: σ ratio x 0.211, y 0.234; |estimate − truth| x 0.0045, y 0.0014 °/h;
-//! * −10°: σ ratio x 0.873, y 0.825 (estimates 0.006/0.003 °/h against true
+//! Measured (seed 1, navigator of commit 3038982, printed with `--nocapture`):
+//! * −90°: σ ratio x 0.212, y 0.235; |estimate − truth| x 0.0056, y 0.0009 °/h
+//!   (the filter's own σ there: 0.0037 / 0.0028 °/h, so the 0.006 °/h bound is
+//!   only ~1.6σ on x: it holds for this seed, and a change of the filter that
+//!   moves the x error by 0.0005 °/h will trip it — look at σ before "fixing" it);
+//! * −10°: σ ratio x 0.873, y 0.821 (estimates 0.006/0.003 °/h against true
 //!   0.016/0.011 °/h: not estimated).
 
 use e2e_tests::{Streams, first_at_or_after, run_config, run_in_memory, sensor_truth_at, simulate_in_memory};
