@@ -10,8 +10,7 @@ use std::path::Path;
 /// and write the report into `out/run/report`.
 pub fn demo(out: &Path, hours: f64) -> anyhow::Result<()> {
     anyhow::ensure!(hours > 0.0 && hours.is_finite(), "--hours must be positive, got {hours}");
-    let mut scenario = sim::Scenario::default();
-    scenario.duration_s = hours * 3600.0;
+    let mut scenario = sim::Scenario { duration_s: hours * 3600.0, ..Default::default() };
     scenario.turns.retain(|t| t.start_s < scenario.duration_s);
     let rec = out.join("recording");
     let run_dir = out.join("run");
@@ -28,6 +27,39 @@ pub fn demo(out: &Path, hours: f64) -> anyhow::Result<()> {
         summary.counters.gate_rejections,
         run_dir.display()
     );
-    super::report::report(&run_dir, &rec)?;
+    let summary = super::report::report(&run_dir, &rec)?;
+    print_summary(&summary);
     Ok(())
+}
+
+/// The numbers a navigator looks at first, per window of the report.
+fn print_summary(summary: &report::ReportSummary) {
+    let keys = [
+        ("heading_error_arcmin", "heading RMS ′"),
+        ("pitch_error_arcmin", "pitch RMS ′"),
+        ("roll_error_arcmin", "roll RMS ′"),
+        ("gyro_drift_x_error_dph", "drift x err °/h (final)"),
+        ("gyro_drift_y_error_dph", "drift y err °/h (final)"),
+    ];
+    println!(
+        "\n{:<28} {:>14} {:>12} {:>11} {:>24} {:>24}",
+        "window", keys[0].1, keys[1].1, keys[2].1, keys[3].1, keys[4].1
+    );
+    for w in &summary.windows {
+        let cell = |k: &str, final_value: bool| {
+            w.get(k).map_or_else(
+                || "-".to_owned(),
+                |s| format!("{:.4}", if final_value { s.final_value } else { s.rms }),
+            )
+        };
+        println!(
+            "{:<28} {:>14} {:>12} {:>11} {:>24} {:>24}",
+            w.window.name,
+            cell(keys[0].0, false),
+            cell(keys[1].0, false),
+            cell(keys[2].0, false),
+            cell(keys[3].0, true),
+            cell(keys[4].0, true)
+        );
+    }
 }
