@@ -109,6 +109,16 @@ pub fn maneuver_off() -> Variant {
 pub fn alternatives() -> Vec<Variant> {
     vec![
         Variant {
+            // The simulator's in-run drift and bias are first-order Markov (σ, τ = 2 h):
+            // over times ≪ τ they grow like a random walk of σ·√(2/τ[h]) per √h,
+            // 0.003 °/h/√h and 1e-4 m/s²/√h, vs the defaults 1e-3 and 3e-5.
+            name: "sensor rw = sim Markov".into(),
+            edit: |c: &mut RunConfig| {
+                c.estimator.gyro_drift_rw_dph_rthr = 0.003;
+                c.estimator.accel_bias_rw_mps2_rthr = 1e-4;
+            },
+        },
+        Variant {
             name: "longitudinal-only log".into(),
             edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::LongitudinalOnly,
         },
@@ -117,10 +127,11 @@ pub fn alternatives() -> Vec<Variant> {
             edit: |c: &mut RunConfig| c.estimator.current_rw_mps_rthr *= 2.0,
         },
         Variant {
-            name: "log σ ×2".into(),
+            // The simulator's log noise is 0.05 m/s; the default filter assumes 0.1.
+            name: "log σ = sim (0.05)".into(),
             edit: |c: &mut RunConfig| {
-                c.estimator.log_long_sigma_mps *= 2.0;
-                c.estimator.log_trans_sigma_mps *= 2.0;
+                c.estimator.log_long_sigma_mps = 0.05;
+                c.estimator.log_trans_sigma_mps = 0.05;
             },
         },
     ]

@@ -402,6 +402,22 @@ pub fn document(res: &StudyResults, figs: &[Figure], nees: &[(String, NeesSeries
         }
         let _ = writeln!(
             o,
+            "\nWhich attitude axis makes the NEES: φ_i²/P_ii averaged over the runs and the phase (1 dof each; 95 % bounds \
+             of an average of {n_mc}: [{:.2}, {:.2}]).\n\n| filter | phase | φ_E (level) | φ_N (level) | φ_U (heading) |\n|---|---|---|---|---|",
+            montecarlo::nees_bounds(n_mc, 1).0,
+            montecarlo::nees_bounds(n_mc, 1).1
+        );
+        for (name, s) in nees {
+            for p in &ph {
+                let m = |k: usize| {
+                    let v: Vec<f64> = s.attitude_axes.iter().map(|a| a[k]).collect();
+                    f(montecarlo::window_mean(&s.t_s, &v, p.t0, p.t1), 2)
+                };
+                let _ = writeln!(o, "| {name} | {} | {} | {} | {} |", p.name, m(0), m(1), m(2));
+            }
+        }
+        let _ = writeln!(
+            o,
             "\nNormalized innovations (mean over each run, then over the {n_mc} runs; min–max of the per-run means; 95 % bounds for \
              white innovations):\n\n| filter | measurement | dof | mean NIS | per-run range | bounds | updates |\n|---|---|---|---|---|---|---|"
         );

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use report::plot::{Decorations, Panel, Series, draw_figure};
+use report::plot::{Decorations, Panel, Series, decimate, draw_figure};
 use shared_types::units::HOUR;
 
 use crate::harness::{RunResult, Sample, StudyError};
@@ -20,8 +20,13 @@ pub struct Figure {
     pub caption: String,
 }
 
+/// Most points per drawn series: min/max pairs per bucket keep the envelope, and
+/// fewer line segments keep each PNG under ~150 KB (they are committed).
+const MAX_POINTS: usize = 600;
+
 fn series(label: &str, samples: &[Sample], pick: impl Fn(&Sample) -> f64) -> Series {
-    Series { label: label.into(), points: samples.iter().map(|s| (s.t_s, pick(s))).collect() }
+    let pts: Vec<(f64, f64)> = samples.iter().map(|s| (s.t_s, pick(s))).collect();
+    Series { label: label.into(), points: decimate(&pts, MAX_POINTS) }
 }
 
 fn deco(c: &CaseResult) -> Decorations {
@@ -47,6 +52,7 @@ fn sigma_ratio_figure(
     res: &StudyResults,
     file: &str,
     what: &str,
+    whats: &str,
     picks: [Pick; 2],
 ) -> Result<Option<Figure>, StudyError> {
     let names = ["10deg-1dps-1c", "90deg-1dps-1c", "180deg-1dps-1c", "90deg-0.15dps-1c"];
@@ -70,11 +76,11 @@ fn sigma_ratio_figure(
             log_y: false,
         });
     }
-    draw(dir, file, &format!("Relative σ of the {what}s (single runs, seed 1, one-component log)"), &panels, &deco(main))?;
+    draw(dir, file, &format!("Relative σ of the {whats} (single runs, seed 1, one-component log)"), &panels, &deco(main))?;
     Ok(Some(Figure {
         file: file.into(),
         caption: format!(
-            "Relative σ √(P/P0) of the {what}s x, y with P0 = P at the start of the turn (t = 2 h), for 10°, 90°, 180° at 1°/s \
+            "Relative σ √(P/P0) of the {whats} x, y with P0 = P at the start of the turn (t = 2 h), for 10°, 90°, 180° at 1°/s \
              and 90° at 0.15°/s (method.md Figs. 4–5). Grey: the 90° turn; thin lines: end of GNSS (0.3 h) and end of the \
              estimation window (turn end + 3 h)."
         ),
@@ -151,7 +157,14 @@ fn nees_panels(series_of: &[(&str, &NeesSeries)], bounds: [(f64, f64); 2], with_
             .iter()
             .map(|(l, n)| Series {
                 label: (*l).into(),
-                points: n.t_s.iter().zip(if k == 0 { &n.attitude } else { &n.drift_xy }).map(|(t, v)| (*t, *v)).collect(),
+                points: decimate(
+                    &n.t_s
+                        .iter()
+                        .zip(if k == 0 { &n.attitude } else { &n.drift_xy })
+                        .map(|(t, v)| (*t, *v))
+                        .collect::<Vec<_>>(),
+                    MAX_POINTS,
+                ),
             })
             .collect();
         if with_bounds && let Some((_, n)) = series_of.first() {
@@ -174,8 +187,8 @@ pub fn all_figures(dir: &Path, res: &StudyResults, nees: &[(String, NeesSeries)]
     std::fs::create_dir_all(dir)
         .map_err(|e| StudyError::Output { what: dir.display().to_string(), message: e.to_string() })?;
     let mut figs = Vec::new();
-    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-drift.png", "gyro drift", metrics::DRIFT_XY_SIGMA)?);
-    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-bias.png", "accelerometer bias", metrics::BIAS_XY_SIGMA)?);
+    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-drift.png", "gyro drift", "gyro drifts", metrics::DRIFT_XY_SIGMA)?);
+    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-bias.png", "accelerometer bias", "accelerometer biases", metrics::BIAS_XY_SIGMA)?);
     figs.extend(error_figure(
         dir,
         res,
@@ -256,12 +269,13 @@ fn mc_drift_figure(dir: &Path, runs: &[&RunResult], d: &Decorations) -> Result<O
     let mut panels = Vec::new();
     for (axis, (e, s)) in ["x", "y"].iter().zip(metrics::DRIFT_XY_ERR.into_iter().zip(metrics::DRIFT_XY_SIGMA)) {
         let rms_of = |p: Pick| -> Vec<(f64, f64)> {
-            (0..n)
+            let v: Vec<(f64, f64)> = (0..n)
                 .map(|i| {
                     let m = runs.iter().map(|r| p(&r.samples[i]).powi(2)).sum::<f64>() / runs.len() as f64;
                     (first.samples[i].t_s, m.sqrt())
                 })
-                .collect()
+                .collect();
+            decimate(&v, MAX_POINTS)
         };
         panels.push(Panel {
             title: format!("gyro drift {axis}"),

@@ -17,6 +17,9 @@ pub struct NeesSeries {
     pub attitude: Vec<f64>,
     /// Average horizontal-drift NEES (2 dof).
     pub drift_xy: Vec<f64>,
+    /// Per-component normalized squared attitude errors φ_i²/P_ii (E, N, U), averaged
+    /// over runs: which axis makes the attitude NEES (1 dof each).
+    pub attitude_axes: Vec<[f64; 3]>,
     /// Number of runs averaged.
     pub runs: usize,
 }
@@ -50,6 +53,14 @@ pub fn average_nees(runs: &[&RunResult]) -> NeesSeries {
             (a + r.samples[i].nees_attitude(), d + r.samples[i].nees_drift_xy())
         });
         out.attitude.push(a / runs.len() as f64);
+        let mut axes = [0.0; 3];
+        for r in runs {
+            let sm = &r.samples[i];
+            for (k, ax) in axes.iter_mut().enumerate() {
+                *ax += sm.phi[k].powi(2) / sm.p_att[(k, k)] / runs.len() as f64;
+            }
+        }
+        out.attitude_axes.push(axes);
         out.drift_xy.push(d / runs.len() as f64);
     }
     out
