@@ -1,6 +1,6 @@
 //! IMU samples per second of `sinsctl run` on a 1 h recording of the paper's case
-//! (method.md "Simulation case": 100 Hz IMU, GNSS for the first 0.3 h, then the
-//! one-component log; here a 90° turn at 1°/s starts at t = 0.5 h so that the
+//! (method.md "Simulation case": 100 Hz IMU, GNSS and log for the first 0.3 h,
+//! then the one-component log alone; here a 90° turn at 1°/s starts at t = 0.5 h so that the
 //! detector, the schedule and the estimation phase are all exercised within 1 h).
 //!
 //! The project brief's target is 500 000 IMU samples/s for the in-process run on
