@@ -201,3 +201,25 @@ fn nav_toml_negative_estimator_sigma_is_named() {
     let msg = config_error(|t| format!("{t}\n[estimator]\ngnss_position_sigma_horizontal_m = -2.0\n"));
     assert!(msg.contains("gnss_position_sigma_horizontal_m") && msg.contains("-2"), "{msg}");
 }
+
+#[test]
+fn free_inertial_csv_run_leaves_the_filter_sigmas_empty_and_reports() {
+    // `[filter] enabled = false`: no filter, so no σ exists. The writer refuses NaN
+    // (docs/formats.md), so those fields must be empty — and the report must still
+    // read the run. Mode column: 0 = free inertial (docs/formats.md).
+    let (_tmp, rec, out) = recording();
+    let text =
+        std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml") + "\n[filter]\nenabled = false\n";
+    let cfg = RunConfig::from_toml_str(&text, "nav.toml").expect("config");
+    let summary = sinsctl::commands::run::run(&rec, cfg, &out).expect("free-inertial run");
+    assert_eq!(summary.counters.filter_epochs, 0);
+    assert!(!out.join("estimates.csv").exists(), "no filter, no estimates.csv");
+    let body = std::fs::read_to_string(out.join("nav.csv")).expect("nav.csv");
+    let second = body.lines().nth(1).expect("first data row");
+    let fields: Vec<&str> = second.split(',').collect();
+    assert_eq!(fields.len(), 10 + NAV_EXTRA_COLUMNS.len());
+    assert_eq!(fields[10], "0.0", "mode column of a free-inertial run");
+    assert!(fields[13..].iter().all(|f| f.is_empty()), "σ fields must be empty: {second}");
+    let rs = report(&out, &rec).expect("report of a free-inertial run");
+    assert_eq!(rs.nav_rows, 1201);
+}

@@ -9,7 +9,7 @@
 use anyhow::Context;
 use recording::estimates_columns;
 use recording::{
-    CsvWriter, GnssReader, GnssRow, ImuRow, LogReader, LogRow, NavWriter, Recording, RecordingError,
+    CsvWriter, GnssReader, GnssRow, ImuRow, LogReader, LogRow, NavRow, Recording, RecordingError, RowKind,
 };
 use std::io::Write;
 use std::iter::Peekable;
@@ -35,7 +35,10 @@ pub struct RunSummary {
 
 /// CSV outputs of a run.
 struct FileOutputs {
-    nav: NavWriter,
+    /// `nav.csv`: the ten contract columns, then the status columns; a σ that
+    /// does not exist (free inertial) is written as an empty field, never NaN.
+    nav: CsvWriter,
+    nav_row: Vec<Option<f64>>,
     estimates: Option<CsvWriter>,
     events: std::io::BufWriter<std::fs::File>,
     row: Vec<f64>,
@@ -43,7 +46,11 @@ struct FileOutputs {
 
 impl NavSink for FileOutputs {
     fn nav(&mut self, out: &NavOutput) -> anyhow::Result<()> {
-        Ok(self.nav.write_with_extras(&out.row, &out.extras())?)
+        let mut slots = [0.0; 10];
+        out.row.to_slots(&mut slots);
+        self.nav_row.clear();
+        self.nav_row.extend(slots.iter().chain(out.extras().iter()).map(|&v| v.is_finite().then_some(v)));
+        Ok(self.nav.write_row_opt(&self.nav_row)?)
     }
     fn estimates(&mut self, out: &EstimatesOutput) -> anyhow::Result<()> {
         if let Some(w) = self.estimates.as_mut() {
@@ -66,7 +73,9 @@ impl NavSink for FileOutputs {
 impl FileOutputs {
     fn create(out: &Path, with_filter: bool) -> anyhow::Result<Self> {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-        let nav = NavWriter::create(out.join("nav.csv"), &NAV_EXTRA_COLUMNS)?;
+        let columns: Vec<&str> =
+            NavRow::COLUMNS.iter().map(|c| c.name).chain(NAV_EXTRA_COLUMNS.iter().copied()).collect();
+        let nav = CsvWriter::create(out.join("nav.csv"), &columns)?;
         let estimates = if with_filter {
             Some(CsvWriter::create(out.join("estimates.csv"), &estimates_columns())?)
         } else {
@@ -76,7 +85,13 @@ impl FileOutputs {
         let file = std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
         let mut events = std::io::BufWriter::new(file);
         writeln!(events, "t_s,kind,detail")?;
-        Ok(Self { nav, estimates, events, row: Vec::with_capacity(17) })
+        Ok(Self {
+            nav,
+            nav_row: Vec::with_capacity(columns.len()),
+            estimates,
+            events,
+            row: Vec::with_capacity(17),
+        })
     }
 
     fn flush(&mut self) -> anyhow::Result<()> {
