@@ -160,18 +160,20 @@ pub struct FilterConfig {
     pub max_predict_interval_s: f64,
     /// GNSS counts as available for this long after the last fix [s].
     pub gnss_timeout_s: f64,
-    /// R multiplier of a one-component log update while the turn flag is up: the
-    /// log does not see the sideslip of a turn (method.md, up to 6°: 1 m/s at
-    /// 10 m/s), so its noise is raised rather than feeding the error into the very
-    /// estimates the turn should give. 100 = σ × 10.
+    /// R multiplier of a `zero_transverse` log update while turning: that model
+    /// ignores the sideslip of a turn (method.md, up to 6°: 1 m/s at 10 m/s), so
+    /// its noise is raised rather than feeding the error into the very estimates
+    /// the turn should give. 100 = σ × 10.
     pub log_turn_noise_scale: f64,
     /// Use the transverse speed of a two-component log when `log.csv` has it.
     pub use_log_transverse: bool,
-    /// How a one-component log (no `v_trans_mps`) is used: `"zero_transverse"`
-    /// (default, method.md eq. 3: the water velocity lies along the heading, so the
-    /// transverse speed through the water is measured as 0 with the transverse σ)
-    /// or `"longitudinal_only"` (the bow component alone; the cross-track current
-    /// is then observable only through turns).
+    /// How a one-component log (no `v_trans_mps`) is used: `"longitudinal_only"`
+    /// (default: the bow component of the water velocity, which is what the log
+    /// measures whatever the drift angle) or `"zero_transverse"` (method.md eq. 3:
+    /// the water velocity lies along the heading, so the transverse speed through
+    /// the water is measured as 0 with the transverse σ — wrong by V·sin(drift
+    /// angle) in turns, yaw oscillation and leeway; docs/paper-reproduction.md shows
+    /// the attitude NEES it costs).
     pub one_component_log: OneComponentLog,
     /// The log is also de-weighted while the heading rate smoothed by two lags of
     /// this time constant exceeds `sideslip_rate_threshold_dps` [s] (a turn is
@@ -191,11 +193,11 @@ pub struct FilterConfig {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum OneComponentLog {
-    /// Longitudinal speed plus a zero transverse speed (method.md eq. 3).
+    /// Longitudinal speed only (exact for a one-component log).
     #[default]
-    ZeroTransverse,
-    /// Longitudinal speed only.
     LongitudinalOnly,
+    /// Longitudinal speed plus a zero transverse speed (method.md eq. 3).
+    ZeroTransverse,
 }
 
 impl Default for FilterConfig {
@@ -206,7 +208,7 @@ impl Default for FilterConfig {
             gnss_timeout_s: 2.5,
             log_turn_noise_scale: 100.0,
             use_log_transverse: true,
-            one_component_log: OneComponentLog::ZeroTransverse,
+            one_component_log: OneComponentLog::LongitudinalOnly,
             log_in_observation: true,
             sideslip_lag_time_constant_s: 3.0,
             sideslip_rate_threshold_dps: 0.25,

@@ -650,26 +650,26 @@ fn measurement_dof(k: MeasurementKind) -> usize {
     }
 }
 
-/// The log measurement of one sample and its R scale (method.md eq. 3 and the
-/// sideslip handling of docs/decisions.md).
+/// The log measurement of one sample and its R scale (docs/decisions.md,
+/// "One-component log").
 fn log_measurement(l: &LogRow, fcfg: &crate::config::FilterConfig, turning: bool) -> (Measurement, f64) {
-    // The turn de-weighting applies to whatever carries the sideslip: the
-    // zero-transverse assumption of a one-component log.
-    let turn_scale = if turning { fcfg.log_turn_noise_scale } else { 1.0 };
     match (l.v_trans_mps, fcfg.one_component_log) {
         (Some(v_trans), _) if fcfg.use_log_transverse => {
             (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans }, 1.0)
         }
-        // method.md eq. 3: the water velocity is taken along the heading, i.e. a
-        // zero transverse speed through the water is part of the measurement —
-        // both current components are then observable. During a turn the ship
-        // slips sideways (up to 6°), so the update is de-weighted while turning.
-        (_, OneComponentLog::ZeroTransverse) => {
-            (Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans: 0.0 }, turn_scale)
-        }
+        // The bow component of the water velocity is what the log measures,
+        // whatever the drift angle: exact through a turn, no de-weighting.
         (_, OneComponentLog::LongitudinalOnly) => {
-            (Measurement::LogOneComponent { v_long: l.v_long_mps }, turn_scale)
+            (Measurement::LogOneComponent { v_long: l.v_long_mps }, 1.0)
         }
+        // method.md eq. 3: the water velocity taken along the heading, i.e. a zero
+        // transverse speed through the water is part of the measurement. The
+        // sideslip of a turn (up to 6°) makes that wrong, so the update is
+        // de-weighted while turning.
+        (_, OneComponentLog::ZeroTransverse) => (
+            Measurement::LogTwoComponent { v_long: l.v_long_mps, v_trans: 0.0 },
+            if turning { fcfg.log_turn_noise_scale } else { 1.0 },
+        ),
     }
 }
 
