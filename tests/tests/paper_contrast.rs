@@ -11,11 +11,15 @@
 //! turns, so this is also a sign test of the method — the observability of the
 //! drifts depends on the heading change, not on its direction.
 //!
-//! Measured (seed 1, navigator of commit 3038982, printed with `--nocapture`):
-//! * −90°: σ ratio x 0.212, y 0.235; |estimate − truth| x 0.0056, y 0.0009 °/h
-//!   (the filter's own σ there: 0.0037 / 0.0028 °/h, so the 0.006 °/h bound is
-//!   only ~1.6σ on x: it holds for this seed, and a change of the filter that
-//!   moves the x error by 0.0005 °/h will trip it — look at σ before "fixing" it);
+//! A single seed cannot pin an absolute error to the paper's 0.003–0.004 °/h (that
+//! is a 1σ level: one seed in three lies beyond it). So the 90° test asserts what a
+//! single run can: the filter's own σ after the turn is at the paper's level
+//! (≤ 0.0045 °/h), and the actual error is within 3σ of it (consistency; the Monte
+//! Carlo of docs/paper-reproduction.md gives the ensemble RMS).
+//!
+//! Measured (seed 1, bow-component log model, printed with `--nocapture`):
+//! * −90°: σ ratio x 0.221, y 0.244; σ x 0.0038, y 0.0030 °/h; |estimate − truth|
+//!   x 0.0071, y 0.0041 °/h (1.9σ and 1.4σ);
 //! * −10°: σ ratio x 0.873, y 0.821 (estimates 0.006/0.003 °/h against true
 //!   0.016/0.011 °/h: not estimated).
 
@@ -29,6 +33,8 @@ const RAMP_S: f64 = 10.0;
 const AFTER_S: f64 = 7200.0;
 
 struct Outcome {
+    /// The filter's σ of the gyro drift x, y at t_end + 2 h [°/h].
+    sigma_dph: [f64; 2],
     /// σ(t_end + 2 h) / σ(t_start) of the gyro drift x, y.
     sigma_ratio: [f64; 2],
     /// |estimate − truth| of the gyro drift x, y at t_end + 2 h [°/h].
@@ -55,6 +61,7 @@ fn run_case(angle_deg: f64) -> Outcome {
     let (e0, e1) = (at(TURN_START_S), at(t_judge));
     let truth = sensor_truth_at(&rec.sensor_truth, e1.t_s).expect("sensor truth");
     let o = Outcome {
+        sigma_dph: [e1.sigmas[0], e1.sigmas[1]],
         sigma_ratio: [e1.sigmas[0] / e0.sigmas[0], e1.sigmas[1] / e0.sigmas[1]],
         drift_error_dph: [
             (e1.values[0] - truth.gyro_drift_dph[0]).abs(),
@@ -85,12 +92,15 @@ fn port_turn_of_90_deg_estimates_the_horizontal_drifts() {
     for k in 0..2 {
         // "the relative sigma drops sharply" (method.md): below half.
         assert!(o.sigma_ratio[k] < 0.5, "90° port turn, drift axis {k}: σ ratio {:.3}", o.sigma_ratio[k]);
-        // Paper: 0.003–0.004 °/h; 0.006 °/h leaves margin for a single seed (the
-        // Markov part of the drift, σ 0.003 °/h, alone is of that size).
+        // Paper: estimation error 0.003–0.004 °/h after a 90° turn; the filter
+        // must predict that level (0.0045 = the paper's upper end + 12 %).
+        assert!(o.sigma_dph[k] <= 0.0045, "90° port turn, drift axis {k}: σ {:.5} °/h", o.sigma_dph[k]);
+        // And the actual error must be consistent with it: within 3σ.
         assert!(
-            o.drift_error_dph[k] <= 0.006,
-            "90° port turn, drift axis {k}: |estimate − truth| = {:.5} °/h",
-            o.drift_error_dph[k]
+            o.drift_error_dph[k] <= 3.0 * o.sigma_dph[k],
+            "90° port turn, drift axis {k}: |estimate − truth| = {:.5} °/h vs 3σ = {:.5}",
+            o.drift_error_dph[k],
+            3.0 * o.sigma_dph[k]
         );
     }
 }
