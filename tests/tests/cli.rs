@@ -219,7 +219,8 @@ fn free_inertial_csv_run_leaves_the_filter_sigmas_empty_and_reports() {
     let fields: Vec<&str> = second.split(',').collect();
     assert_eq!(fields.len(), 10 + NAV_EXTRA_COLUMNS.len());
     assert_eq!(fields[10], "0.0", "mode column of a free-inertial run");
-    assert!(fields[13..].iter().all(|f| f.is_empty()), "σ fields must be empty: {second}");
+    assert!(fields[13..16].iter().all(|f| f.is_empty()), "σ fields must be empty: {second}");
+    assert!(fields[16..].iter().all(|f| f.parse::<f64>().is_ok()), "attitude rates are numbers: {second}");
     let rs = report(&out, &rec).expect("report of a free-inertial run");
     assert_eq!(rs.nav_rows, 1201);
 }

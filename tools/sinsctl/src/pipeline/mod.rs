@@ -61,16 +61,28 @@ pub struct NavOutput {
     pub level_sigma_deg: f64,
     /// 1σ horizontal position, DRMS [m] (NaN free inertial).
     pub position_sigma_m: f64,
+    /// Heading, pitch and roll rates of the ship over the last IMU step
+    /// [deg/s] (conventions.rs `Attitude::euler_rates`, eq. 1 for the heading).
+    pub rates_dps: [f64; 3],
 }
 
 /// Extra `nav.csv` column names after the ten contract columns, in order.
-pub const NAV_EXTRA_COLUMNS: [&str; 6] =
-    ["mode", "turn", "smoothed_heading_rate_dps", "heading_sigma_deg", "level_sigma_deg", "position_sigma_m"];
+pub const NAV_EXTRA_COLUMNS: [&str; 9] = [
+    "mode",
+    "turn",
+    "smoothed_heading_rate_dps",
+    "heading_sigma_deg",
+    "level_sigma_deg",
+    "position_sigma_m",
+    "heading_rate_dps",
+    "pitch_rate_dps",
+    "roll_rate_dps",
+];
 
 impl NavOutput {
     /// The extra columns as numbers, in [`NAV_EXTRA_COLUMNS`] order.
     #[must_use]
-    pub fn extras(&self) -> [f64; 6] {
+    pub fn extras(&self) -> [f64; 9] {
         [
             f64::from(self.mode as u8),
             f64::from(u8::from(self.turn)),
@@ -78,6 +90,9 @@ impl NavOutput {
             self.heading_sigma_deg,
             self.level_sigma_deg,
             self.position_sigma_m,
+            self.rates_dps[0],
+            self.rates_dps[1],
+            self.rates_dps[2],
         ]
     }
 }
@@ -603,6 +618,7 @@ impl Navigator {
                 heading_sigma_deg: hs,
                 level_sigma_deg: ls,
                 position_sigma_m: ps,
+                rates_dps: integ.euler_rates().map(f64::to_degrees),
             };
             sink.nav(&out).map_err(NavError::Output)?;
         }
