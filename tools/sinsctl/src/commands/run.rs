@@ -193,20 +193,23 @@ where
         nav.on_imu(&row, sink)?;
         // Measurements older than the first IMU row cannot be used.
         let t_start = *t0.get_or_insert(row.t_s);
-        while let Some(g) = gnss.next_due(row.t_s) {
-            let g = g?;
-            if g.t_s < t_start - 1e-9 {
-                skipped_before_start += 1;
-            } else {
-                nav.on_gnss(&g, sink)?;
+        // Every measurement due at this sample, GNSS and log paired into one epoch.
+        loop {
+            let mut g = gnss.next_due(row.t_s).transpose()?;
+            let mut l = log.next_due(row.t_s).transpose()?;
+            if g.is_none() && l.is_none() {
+                break;
             }
-        }
-        while let Some(l) = log.next_due(row.t_s) {
-            let l = l?;
-            if l.t_s < t_start - 1e-9 {
+            if g.is_some_and(|g| g.t_s < t_start - 1e-9) {
                 skipped_before_start += 1;
-            } else {
-                nav.on_log(&l, sink)?;
+                g = None;
+            }
+            if l.is_some_and(|l| l.t_s < t_start - 1e-9) {
+                skipped_before_start += 1;
+                l = None;
+            }
+            if g.is_some() || l.is_some() {
+                nav.on_measurements(g.as_ref(), l.as_ref(), sink)?;
             }
         }
     }

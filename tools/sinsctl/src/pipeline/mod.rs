@@ -146,9 +146,9 @@ pub enum NavError {
     /// A sink failed to write.
     #[error("writing output: {0:#}")]
     Output(anyhow::Error),
-    /// A measurement arrived out of time order.
-    #[error("{what} at t = {t_s} s is earlier than the navigation time {nav_t_s} s")]
-    Late {
+    /// A measurement handed over before the navigation reached its time.
+    #[error("{what} at t = {t_s} s is later than the navigation time {nav_t_s} s (handed over too early)")]
+    Early {
         /// Which stream.
         what: &'static str,
         /// Its time.
@@ -345,9 +345,12 @@ impl Navigator {
             Ok(None) => {}
             Err(e) => return Err(NavError::Config(format!("turn detector: {e}"))),
         }
-        // Keep the covariance propagating through long gaps in the measurements.
+        // Keep the covariance propagating through gaps in the measurements. The
+        // margin of half a step keeps this from firing at a sample where a
+        // measurement on the regular grid is about to be handed over (1 Hz
+        // measurements with the default 1 s interval): that epoch predicts anyway.
         if let Some(f) = self.filter.as_ref()
-            && row.t_s - f.last_epoch_t >= self.cfg.filter.max_predict_interval_s
+            && row.t_s - f.last_epoch_t > self.cfg.filter.max_predict_interval_s + 0.5 * dt
         {
             self.epoch(row.t_s, None, None, sink)?;
         }
@@ -389,31 +392,46 @@ impl Navigator {
         self.emit(row.t_s, sink)
     }
 
-    /// A GNSS fix. It is used at the first IMU sample at or after its time; call
-    /// this once the navigator's time has reached the fix time.
-    pub fn on_gnss(&mut self, fix: &GnssRow, sink: &mut impl NavSink) -> Result<(), NavError> {
-        self.counters.gnss_fixes += 1;
-        self.check_late("gnss.csv row", fix.t_s)?;
-        if let Some(f) = self.filter.as_mut() {
-            f.last_gnss_t = Some(fix.t_s);
+    /// The measurements due at the current IMU sample — at most one GNSS fix and
+    /// one log sample, both with times at or before the navigation time (the
+    /// first IMU sample at or after their time) — in ONE filter epoch: one
+    /// predict, the updates of the current mode, one feedback.
+    pub fn on_measurements(
+        &mut self,
+        gnss: Option<&GnssRow>,
+        log: Option<&LogRow>,
+        sink: &mut impl NavSink,
+    ) -> Result<(), NavError> {
+        if let Some(g) = gnss {
+            self.counters.gnss_fixes += 1;
+            self.check_late("gnss.csv row", g.t_s)?;
+            if let Some(f) = self.filter.as_mut() {
+                f.last_gnss_t = Some(g.t_s);
+            }
         }
-        let t = self.last_t.unwrap_or(fix.t_s);
-        self.epoch(t, Some(fix), None, sink)
+        if let Some(l) = log {
+            self.counters.log_samples += 1;
+            self.check_late("log.csv row", l.t_s)?;
+        }
+        let Some(t) = self.last_t.or(gnss.map(|g| g.t_s)).or(log.map(|l| l.t_s)) else { return Ok(()) };
+        self.epoch(t, gnss, log, sink)
     }
 
-    /// A log sample, used like [`Navigator::on_gnss`].
+    /// A GNSS fix alone ([`Navigator::on_measurements`]).
+    pub fn on_gnss(&mut self, fix: &GnssRow, sink: &mut impl NavSink) -> Result<(), NavError> {
+        self.on_measurements(Some(fix), None, sink)
+    }
+
+    /// A log sample alone ([`Navigator::on_measurements`]).
     pub fn on_log(&mut self, log: &LogRow, sink: &mut impl NavSink) -> Result<(), NavError> {
-        self.counters.log_samples += 1;
-        self.check_late("log.csv row", log.t_s)?;
-        let t = self.last_t.unwrap_or(log.t_s);
-        self.epoch(t, None, Some(log), sink)
+        self.on_measurements(None, Some(log), sink)
     }
 
     fn check_late(&self, what: &'static str, t_s: f64) -> Result<(), NavError> {
-        // A measurement may be at most one IMU interval older than the navigation
-        // time (it is used at the first sample at or after it).
+        // A measurement is used at the first IMU sample at or after its time, so it
+        // must not be later than the navigation time (it would be used early).
         match self.last_t {
-            Some(nav_t) if t_s > nav_t + 1e-9 => Err(NavError::Late { what, t_s, nav_t_s: nav_t }),
+            Some(nav_t) if t_s > nav_t + 1e-9 => Err(NavError::Early { what, t_s, nav_t_s: nav_t }),
             _ => Ok(()),
         }
     }
@@ -446,9 +464,13 @@ impl Navigator {
         };
         let fcfg = self.cfg.filter;
         let dt = t - f.last_epoch_t;
-        let snap = Self::snapshot(integ, &mut self.means);
+        // The error model (F, Q) takes the interval means of C_b^n and f_n; the
+        // measurement models refer to the attitude at t (a 1 s mean lags the
+        // heading by K̇/2: 0.09 m/s of transverse log speed in a 1°/s turn).
+        let mean_snap = Self::snapshot(integ, &mut self.means);
+        let snap = NavSnapshot { c_b_n: integ.c_b_n(), f_n: integ.f_n(), ..mean_snap };
         if dt > 0.0 {
-            if let Err(e) = f.estimator.predict(dt, &snap) {
+            if let Err(e) = f.estimator.predict(dt, &mean_snap) {
                 sink.event(&Event { t_s: t, kind: "filter_error", detail: e.to_string() })
                     .map_err(NavError::Output)?;
             }
