@@ -72,11 +72,19 @@ pub fn paper_cases(seed: u64) -> Result<Vec<Case>, StudyError> {
             sc.seed = seed;
             sc.log.two_component = two;
             let (suffix, what) = if two { ("2c", "two-component log") } else { ("1c", "one-component log") };
-            out.push(Case { name: format!("{name}-{suffix}"), label: format!("{label}, {what}"), scenario: sc });
+            out.push(Case {
+                name: format!("{name}-{suffix}"),
+                label: format!("{label}, {what}"),
+                scenario: sc,
+            });
         }
     }
     let bench = parse("bench", BENCH)?;
-    out.push(Case { name: "bench".into(), label: "bench test (90° at 0.1°/s, moored)".into(), scenario: bench });
+    out.push(Case {
+        name: "bench".into(),
+        label: "bench test (90° at 0.1°/s, moored)".into(),
+        scenario: bench,
+    });
     Ok(out)
 }
 
@@ -87,7 +95,11 @@ pub fn paper_cases(seed: u64) -> Result<Vec<Case>, StudyError> {
 pub fn main_case(seed: u64) -> Result<Case, StudyError> {
     let mut sc = parse("90deg-1dps", PAPER_90_1)?;
     sc.seed = seed;
-    Ok(Case { name: format!("90deg-1dps-1c-seed{seed}"), label: "90° at 1°/s, one-component log".into(), scenario: sc })
+    Ok(Case {
+        name: format!("90deg-1dps-1c-seed{seed}"),
+        label: "90° at 1°/s, one-component log".into(),
+        scenario: sc,
+    })
 }
 
 /// The default navigator (maneuver estimation on, every other key default).
@@ -121,6 +133,11 @@ pub fn alternatives() -> Vec<Variant> {
         Variant {
             name: "longitudinal-only log".into(),
             edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::LongitudinalOnly,
+        },
+        Variant {
+            // method.md eq. 3: the zero transverse speed through the water measured too.
+            name: "zero-transverse log".into(),
+            edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::ZeroTransverse,
         },
         Variant {
             name: "current rw ×2".into(),

@@ -30,7 +30,8 @@ mod tests {
     use super::*;
 
     /// Table values of χ² quantiles (Abramowitz & Stegun table 26.8).
-    const TABLE: [(f64, f64, f64); 3] = [(10.0, 3.247, 20.483), (50.0, 32.357, 71.420), (100.0, 74.222, 129.561)];
+    const TABLE: [(f64, f64, f64); 3] =
+        [(10.0, 3.247, 20.483), (50.0, 32.357, 71.420), (100.0, 74.222, 129.561)];
 
     #[test]
     fn wilson_hilferty_matches_the_table() {

@@ -33,16 +33,21 @@ fn deco(c: &CaseResult) -> Decorations {
     Decorations {
         t_range_s: (c.case.scenario.start_time_s, c.case.end()),
         shaded_s: vec![(c.case.turn_start(), c.case.turn_end())],
-        markers_s: [c.case.scenario.gnss.available_until_s.unwrap_or(f64::NAN), c.case.turn_end() + 3.0 * HOUR]
-            .into_iter()
-            .filter(|t| t.is_finite() && *t < c.case.end())
-            .collect(),
+        markers_s: [
+            c.case.scenario.gnss.available_until_s.unwrap_or(f64::NAN),
+            c.case.turn_end() + 3.0 * HOUR,
+        ]
+        .into_iter()
+        .filter(|t| t.is_finite() && *t < c.case.end())
+        .collect(),
     }
 }
 
 fn draw(dir: &Path, file: &str, title: &str, panels: &[Panel], d: &Decorations) -> Result<(), StudyError> {
     let path = dir.join(file);
     draw_figure(&path, title, panels, d)
+        .map_err(|e| StudyError::Output { what: path.display().to_string(), message: e.to_string() })?;
+    crate::palette::to_palette(&path)
         .map_err(|e| StudyError::Output { what: path.display().to_string(), message: e.to_string() })
 }
 
@@ -76,7 +81,13 @@ fn sigma_ratio_figure(
             log_y: false,
         });
     }
-    draw(dir, file, &format!("Relative σ of the {whats} (single runs, seed 1, one-component log)"), &panels, &deco(main))?;
+    draw(
+        dir,
+        file,
+        &format!("Relative σ of the {whats} (single runs, seed 1, one-component log)"),
+        &panels,
+        &deco(main),
+    )?;
     Ok(Some(Figure {
         file: file.into(),
         caption: format!(
@@ -97,7 +108,9 @@ fn error_figure(
     err: [Pick; 2],
     sig: [Pick; 2],
 ) -> Result<Option<Figure>, StudyError> {
-    let (Some(c90), Some(c10)) = (res.case("90deg-1dps-1c"), res.case("10deg-1dps-1c")) else { return Ok(None) };
+    let (Some(c90), Some(c10)) = (res.case("90deg-1dps-1c"), res.case("10deg-1dps-1c")) else {
+        return Ok(None);
+    };
     let (Some(r90), Some(r10)) = (c90.run("maneuver"), c10.run("maneuver")) else { return Ok(None) };
     let panels: Vec<Panel> = ["x", "y"]
         .iter()
@@ -152,7 +165,9 @@ fn attitude_figure(dir: &Path, c: &CaseResult, file: &str, what: &str) -> Result
 
 fn nees_panels(series_of: &[(&str, &NeesSeries)], bounds: [(f64, f64); 2], with_bounds: bool) -> Vec<Panel> {
     let mut out = Vec::new();
-    for (k, (title, dof)) in [("attitude NEES (3 dof)", 3.0), ("horizontal drift NEES (2 dof)", 2.0)].iter().enumerate() {
+    for (k, (title, dof)) in
+        [("attitude NEES (3 dof)", 3.0), ("horizontal drift NEES (2 dof)", 2.0)].iter().enumerate()
+    {
         let mut ss: Vec<Series> = series_of
             .iter()
             .map(|(l, n)| Series {
@@ -169,10 +184,17 @@ fn nees_panels(series_of: &[(&str, &NeesSeries)], bounds: [(f64, f64); 2], with_
             .collect();
         if with_bounds && let Some((_, n)) = series_of.first() {
             let (lo, hi) = bounds[k];
-            let t: Vec<f64> = vec![n.t_s.first().copied().unwrap_or(0.0), n.t_s.last().copied().unwrap_or(1.0)];
-            ss.push(Series { label: format!("95 % bounds [{lo:.2}, {hi:.2}]"), points: t.iter().map(|t| (*t, hi)).collect() });
+            let t: Vec<f64> =
+                vec![n.t_s.first().copied().unwrap_or(0.0), n.t_s.last().copied().unwrap_or(1.0)];
+            ss.push(Series {
+                label: format!("95 % upper bound {hi:.2}"),
+                points: t.iter().map(|t| (*t, hi)).collect(),
+            });
             ss.push(Series { label: format!("dof = {dof}"), points: t.iter().map(|t| (*t, *dof)).collect() });
-            ss.push(Series { label: String::new(), points: t.iter().map(|t| (*t, lo)).collect() });
+            ss.push(Series {
+                label: format!("95 % lower bound {lo:.2}"),
+                points: t.iter().map(|t| (*t, lo)).collect(),
+            });
         }
         out.push(Panel { title: (*title).into(), y_label: "average NEES".into(), series: ss, log_y: true });
     }
@@ -183,12 +205,30 @@ fn nees_panels(series_of: &[(&str, &NeesSeries)], bounds: [(f64, f64); 2], with_
 ///
 /// # Errors
 /// A figure cannot be written.
-pub fn all_figures(dir: &Path, res: &StudyResults, nees: &[(String, NeesSeries)]) -> Result<Vec<Figure>, StudyError> {
+pub fn all_figures(
+    dir: &Path,
+    res: &StudyResults,
+    nees: &[(String, NeesSeries)],
+) -> Result<Vec<Figure>, StudyError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| StudyError::Output { what: dir.display().to_string(), message: e.to_string() })?;
     let mut figs = Vec::new();
-    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-drift.png", "gyro drift", "gyro drifts", metrics::DRIFT_XY_SIGMA)?);
-    figs.extend(sigma_ratio_figure(dir, res, "sigma-ratio-bias.png", "accelerometer bias", "accelerometer biases", metrics::BIAS_XY_SIGMA)?);
+    figs.extend(sigma_ratio_figure(
+        dir,
+        res,
+        "sigma-ratio-drift.png",
+        "gyro drift",
+        "gyro drifts",
+        metrics::DRIFT_XY_SIGMA,
+    )?);
+    figs.extend(sigma_ratio_figure(
+        dir,
+        res,
+        "sigma-ratio-bias.png",
+        "accelerometer bias",
+        "accelerometer biases",
+        metrics::BIAS_XY_SIGMA,
+    )?);
     figs.extend(error_figure(
         dir,
         res,
@@ -236,7 +276,11 @@ pub fn all_figures(dir: &Path, res: &StudyResults, nees: &[(String, NeesSeries)]
             });
         }
         let alts: Vec<(&str, &NeesSeries)> =
-            nees.iter().filter(|(n, _)| n != "no-maneuver").take(4).map(|(n, s)| (n.as_str(), s)).collect();
+            ["maneuver", "sensor rw = sim Markov", "longitudinal-only log", "zero-transverse log"]
+                .iter()
+                .filter_map(|w| nees.iter().find(|(n, _)| n == w))
+                .map(|(n, s)| (n.as_str(), s))
+                .collect();
         if alts.len() > 1 {
             draw(
                 dir,
@@ -267,7 +311,9 @@ fn mc_drift_figure(dir: &Path, runs: &[&RunResult], d: &Decorations) -> Result<O
     let Some(first) = runs.first() else { return Ok(None) };
     let n = runs.iter().map(|r| r.samples.len()).min().unwrap_or(0);
     let mut panels = Vec::new();
-    for (axis, (e, s)) in ["x", "y"].iter().zip(metrics::DRIFT_XY_ERR.into_iter().zip(metrics::DRIFT_XY_SIGMA)) {
+    for (axis, (e, s)) in
+        ["x", "y"].iter().zip(metrics::DRIFT_XY_ERR.into_iter().zip(metrics::DRIFT_XY_SIGMA))
+    {
         let rms_of = |p: Pick| -> Vec<(f64, f64)> {
             let v: Vec<(f64, f64)> = (0..n)
                 .map(|i| {
@@ -288,7 +334,13 @@ fn mc_drift_figure(dir: &Path, runs: &[&RunResult], d: &Decorations) -> Result<O
         });
     }
     let file = "mc-drift.png";
-    draw(dir, file, &format!("Horizontal drift errors over {} Monte Carlo runs (90° at 1°/s)", runs.len()), &panels, d)?;
+    draw(
+        dir,
+        file,
+        &format!("Horizontal drift errors over {} Monte Carlo runs (90° at 1°/s)", runs.len()),
+        &panels,
+        d,
+    )?;
     Ok(Some(Figure {
         file: file.into(),
         caption: format!(

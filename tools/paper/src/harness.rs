@@ -30,8 +30,8 @@ pub enum StudyError {
     Sim {
         /// The case name.
         case: String,
-        /// The cause.
-        source: sim::SimError,
+        /// The cause (boxed: it is large and rare).
+        source: Box<sim::SimError>,
     },
     /// The nav.toml built from the truth did not parse.
     #[error("run configuration of case `{case}`: {message}")]
@@ -228,7 +228,8 @@ pub fn sample(nav: &Navigator, tr: &NavRow, st: &SensorTruthRow) -> Option<Sampl
         bias_sigma[i] = sg[BIAS.at(i)];
     }
     let p_att = p.fixed_view::<3, 3>(ATT.at(0), ATT.at(0)).into_owned();
-    let p_drift_xy = p.fixed_view::<2, 2>(DRIFT.at(0), DRIFT.at(0)).into_owned() / (DEG_PER_HOUR * DEG_PER_HOUR);
+    let p_drift_xy =
+        p.fixed_view::<2, 2>(DRIFT.at(0), DRIFT.at(0)).into_owned() / (DEG_PER_HOUR * DEG_PER_HOUR);
     Some(Sample {
         t_s: tr.t_s,
         phi,
@@ -295,13 +296,13 @@ pub fn run_case(
         sensor_truth: None,
         epoch_closed: false,
     };
-    sim::simulate(scenario, &mut h).map_err(|source| StudyError::Sim { case: case.into(), source })?;
+    sim::simulate(scenario, &mut h)
+        .map_err(|source| StudyError::Sim { case: case.into(), source: Box::new(source) })?;
     h.flush().map_err(|e| StudyError::Config { case: case.into(), message: e.to_string() })?;
     if h.truth.is_none() {
         return Err(StudyError::Empty { case: case.into() });
     }
-    Ok(h
-        .lanes
+    Ok(h.lanes
         .into_iter()
         .map(|l| RunResult {
             variant: l.variant.name,

@@ -9,13 +9,16 @@
 //! * [`chi2`]: χ² bounds for the NEES/NIS tests;
 //! * [`montecarlo`]: NEES/NIS over seeds;
 //! * [`study`]: the whole study (threads, jobs);
-//! * [`figures`], [`doc`]: the PNG figures and the Markdown document.
+//! * [`figures`], [`doc`]: the PNG figures and the Markdown document;
+//! * [`palette`]: palette re-encoding of the committed PNGs.
 
 pub mod cases;
+pub mod chi2;
+pub mod discussion;
 pub mod doc;
 pub mod figures;
-pub mod chi2;
 pub mod harness;
 pub mod metrics;
 pub mod montecarlo;
+pub mod palette;
 pub mod study;

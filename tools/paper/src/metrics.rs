@@ -48,11 +48,7 @@ pub fn rms(samples: &[Sample], t0: f64, t1: f64, pick: Pick) -> f64 {
 /// Largest |`pick`| over `t0 ≤ t ≤ t1` (NaN if empty).
 #[must_use]
 pub fn max_abs(samples: &[Sample], t0: f64, t1: f64, pick: Pick) -> f64 {
-    samples
-        .iter()
-        .filter(|s| s.t_s >= t0 && s.t_s <= t1)
-        .map(|s| pick(s).abs())
-        .fold(f64::NAN, f64::max)
+    samples.iter().filter(|s| s.t_s >= t0 && s.t_s <= t1).map(|s| pick(s).abs()).fold(f64::NAN, f64::max)
 }
 
 /// σ ratio `σ(t)/σ(t_ref)` (the relative σ √(P/P0) with P0 = P(t_ref)).
@@ -77,9 +73,19 @@ pub fn settle_time(samples: &[Sample], t_from: f64, t_until: f64, threshold: f64
 /// σ-based transient: the time after `t_from` \[s\] at which σ first falls to
 /// `factor`·σ(`t_ref`) (σ(`t_ref`) is the value the estimation ends with).
 #[must_use]
-pub fn sigma_settle_time(samples: &[Sample], t_from: f64, t_ref: f64, factor: f64, pick: Pick) -> Option<f64> {
+pub fn sigma_settle_time(
+    samples: &[Sample],
+    t_from: f64,
+    t_ref: f64,
+    factor: f64,
+    pick: Pick,
+) -> Option<f64> {
     let target = factor * value_at(samples, t_ref, pick);
-    samples.iter().filter(|s| s.t_s >= t_from && s.t_s <= t_ref).find(|s| pick(s) <= target).map(|s| s.t_s - t_from)
+    samples
+        .iter()
+        .filter(|s| s.t_s >= t_from && s.t_s <= t_ref)
+        .find(|s| pick(s) <= target)
+        .map(|s| s.t_s - t_from)
 }
 
 #[cfg(test)]

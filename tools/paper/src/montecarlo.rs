@@ -5,8 +5,13 @@ use crate::chi2::mean_bounds_95;
 use crate::harness::RunResult;
 
 /// Names of the measurement kinds, in `RunCounters::nis` order (sinsctl `kind_index`).
-pub const KIND_NAMES: [&str; 5] =
-    ["GNSS position", "GNSS velocity", "log, one component", "log, two components (eq. 3 zero transverse)", "height"];
+pub const KIND_NAMES: [&str; 5] = [
+    "GNSS position",
+    "GNSS velocity",
+    "log, one component",
+    "log, two components (eq. 3 zero transverse)",
+    "height",
+];
 
 /// Average NEES over runs at each epoch.
 #[derive(Debug, Clone, Default)]
@@ -69,18 +74,21 @@ pub fn average_nees(runs: &[&RunResult]) -> NeesSeries {
 /// Fraction of the epochs with `t0 ≤ t ≤ t1` whose value lies in `bounds`.
 #[must_use]
 pub fn fraction_inside(t_s: &[f64], v: &[f64], t0: f64, t1: f64, bounds: (f64, f64)) -> f64 {
-    let (inside, n) = t_s
-        .iter()
-        .zip(v)
-        .filter(|(t, _)| **t >= t0 && **t <= t1)
-        .fold((0usize, 0usize), |(i, n), (_, x)| (i + usize::from(*x >= bounds.0 && *x <= bounds.1), n + 1));
+    let (inside, n) =
+        t_s.iter().zip(v).filter(|(t, _)| **t >= t0 && **t <= t1).fold((0usize, 0usize), |(i, n), (_, x)| {
+            (i + usize::from(*x >= bounds.0 && *x <= bounds.1), n + 1)
+        });
     if n == 0 { f64::NAN } else { inside as f64 / n as f64 }
 }
 
 /// Mean of `v` over `t0 ≤ t ≤ t1`.
 #[must_use]
 pub fn window_mean(t_s: &[f64], v: &[f64], t0: f64, t1: f64) -> f64 {
-    let (s, n) = t_s.iter().zip(v).filter(|(t, _)| **t >= t0 && **t <= t1).fold((0.0, 0usize), |(s, n), (_, x)| (s + x, n + 1));
+    let (s, n) = t_s
+        .iter()
+        .zip(v)
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .fold((0.0, 0usize), |(s, n), (_, x)| (s + x, n + 1));
     if n == 0 { f64::NAN } else { s / n as f64 }
 }
 
@@ -105,7 +113,13 @@ pub fn nis_stats(runs: &[&RunResult]) -> [Option<NisStat>; 5] {
         // Each run's mean is over its own count; for equal counts the mean of the
         // means is the mean of all `count` values, whose 95 % bounds are those of
         // the average of `count` χ²(dof) values if the innovations are white.
-        Some(NisStat { dof, mean, count, bounds: mean_bounds_95(count as f64, dof as f64), run_range: (lo, hi) })
+        Some(NisStat {
+            dof,
+            mean,
+            count,
+            bounds: mean_bounds_95(count as f64, dof as f64),
+            run_range: (lo, hi),
+        })
     })
 }
 

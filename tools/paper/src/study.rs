@@ -74,11 +74,18 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
     let mut jobs = Vec::new();
     for case in cases::paper_cases(1)? {
         let main = case.name == "90deg-1dps-1c";
-        let variants = if main { mc_variants.clone() } else { vec![cases::maneuver_on(), cases::maneuver_off()] };
+        let variants =
+            if main { mc_variants.clone() } else { vec![cases::maneuver_on(), cases::maneuver_off()] };
         jobs.push(Job { seed: case.scenario.seed, case, variants, in_grid: true, in_mc: main });
     }
     for seed in 2..=opts.seeds.max(1) {
-        jobs.push(Job { case: cases::main_case(seed)?, seed, variants: mc_variants.clone(), in_grid: false, in_mc: true });
+        jobs.push(Job {
+            case: cases::main_case(seed)?,
+            seed,
+            variants: mc_variants.clone(),
+            in_grid: false,
+            in_mc: true,
+        });
     }
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<(usize, Result<CaseResult, StudyError>)>> = Mutex::new(Vec::new());

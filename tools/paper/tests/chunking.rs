@@ -20,10 +20,12 @@ fn chunked_run_equals_one_whole_run() {
 
     let mut rec = VecSink::default();
     sim::simulate(&c.scenario, &mut rec).expect("simulates");
-    let cfg = RunConfig::from_toml_str(&nav_toml_text(&rec.truth[0], &c.scenario), "nav.toml").expect("config");
+    let cfg =
+        RunConfig::from_toml_str(&nav_toml_text(&rec.truth[0], &c.scenario), "nav.toml").expect("config");
     let mut nav = Navigator::new(cfg, true, true).expect("navigator");
     let mut sink = MemorySink::default();
-    let skipped = navigate_rows(&mut nav, &rec.imu, Some(&rec.gnss), Some(&rec.log), &mut sink).expect("navigates");
+    let skipped =
+        navigate_rows(&mut nav, &rec.imu, Some(&rec.gnss), Some(&rec.log), &mut sink).expect("navigates");
     assert_eq!(skipped, 0);
     let whole = sample(&nav, &rec.truth[rec.truth.len() - 1], &rec.sensor_truth[rec.sensor_truth.len() - 1])
         .expect("sample at the last epoch");
