@@ -320,8 +320,11 @@ impl Default for FileConfig {
             initial_current_sigma_mps: 0.3,
             gyro_noise_dph_rthz: 0.02,
             accel_noise_mps2_rthz: 3e-4,
-            gyro_drift_rw_dph_rthr: 1e-3,
-            accel_bias_rw_mps2_rthr: 3e-5,
+            // In-run variability (method.md: 0.003–0.01 °/h, (1–3)e-4 m/s²) as a
+            // random walk that reaches its lower end in 1 h; 3× smaller walks left
+            // the drift NEES at 3.8 for 2 dof after a turn (docs/paper-reproduction.md).
+            gyro_drift_rw_dph_rthr: 3e-3,
+            accel_bias_rw_mps2_rthr: 1e-4,
             current_rw_mps_rthr: 0.2,
             gnss_position_sigma_horizontal_m: 3.0,
             gnss_position_sigma_vertical_m: 5.0,
