@@ -26,6 +26,7 @@
 //! # }
 //! ```
 
+pub mod binary;
 pub mod error;
 pub mod kinds;
 mod lines;
