@@ -1,0 +1,44 @@
+//! Plumbing shared by every sinsd daemon, so that each daemon's `main` is a few
+//! lines over its math library (see `README.md` and `examples/daemon.rs`):
+//!
+//! * [`config`]: the daemon's TOML file (`--config PATH`, `deny_unknown_fields`,
+//!   errors naming file, line and key) with the common `[ipc]` and `[log]` tables,
+//!   and the iceoryx2 configuration loaded explicitly (never the CWD lookup);
+//! * [`logging`]: `tracing` to journald under systemd, to stderr otherwise;
+//! * [`node`]: the iceoryx2 node (signal handling disabled) after dead-node cleanup;
+//! * [`message`] and [`port`]: typed publishers/subscribers for the
+//!   `shared_types::messages`, each paired with an event service for wake-ups and
+//!   guarded by the layout-hash attribute;
+//! * [`signals`]: SIGTERM/SIGINT/SIGHUP through signal-hook's self-pipe, attachable
+//!   to a WaitSet;
+//! * [`event_loop`]: the blocking WaitSet loop (inputs, stall deadline, tick,
+//!   signals, watchdog pings only while inputs flow);
+//! * [`systemd`]: `sd_notify` READY / WATCHDOG / STOPPING / STATUS;
+//! * [`health`]: the periodic `Health` report;
+//! * [`clock`]: CLOCK_MONOTONIC nanoseconds for message headers.
+//!
+//! Every port uses `iceoryx2::service::ipc::Service` ([`Svc`]): its ports are
+//! `!Send`, so a daemon creates and uses them on one thread.
+
+pub mod clock;
+pub mod config;
+pub mod event_loop;
+pub mod health;
+pub mod logging;
+pub mod message;
+pub mod node;
+pub mod port;
+pub mod signals;
+pub mod systemd;
+
+/// The iceoryx2 service type of all sinsd ports (inter-process, single-threaded ports).
+pub type Svc = iceoryx2::service::ipc::Service;
+
+pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, load_toml};
+pub use event_loop::{EventLoop, Exit, Flow, LoopError, LoopOptions, Wake};
+pub use health::HealthReporter;
+pub use message::Message;
+pub use node::{NodeError, create_node};
+pub use port::{Delivery, PortConfig, PortError, Publisher, Subscriber};
+pub use signals::{SignalError, Signals};
+pub use systemd::Systemd;

@@ -1,0 +1,78 @@
+//! The [`Message`] trait: what a port needs to know about a `shared_types` message.
+
+use core::fmt::Debug;
+
+use iceoryx2::prelude::ZeroCopySend;
+use shared_types::messages::{
+    Correction, Estimates, GnssFix, Header, Health, ImuSample, LogSpeed, ManeuverState, NavState,
+};
+use shared_types::services::{self, Topic};
+
+/// A fixed-layout message with its services, type name and layout hash.
+///
+/// Implemented for every message of `shared_types::messages`; the identity comes
+/// from the message itself (`TYPE_NAME`, `LAYOUT_HASH`) and from `shared_types::services`,
+/// so no service name is typed twice.
+pub trait Message: ZeroCopySend + Copy + Debug + 'static {
+    /// The topic: publish-subscribe and event service names, type name, size, layout hash.
+    const TOPIC: Topic;
+
+    /// The common header.
+    fn header(&self) -> &Header;
+    /// The common header, for the publisher to stamp sequence and publish time.
+    fn header_mut(&mut self) -> &mut Header;
+}
+
+macro_rules! message {
+    ($t:ident, $service:ident, $event:ident) => {
+        impl Message for $t {
+            const TOPIC: Topic = Topic {
+                service: services::$service,
+                event: services::$event,
+                type_name: $t::TYPE_NAME,
+                size: core::mem::size_of::<$t>(),
+                layout_hash: $t::LAYOUT_HASH,
+            };
+            fn header(&self) -> &Header {
+                &self.header
+            }
+            fn header_mut(&mut self) -> &mut Header {
+                &mut self.header
+            }
+        }
+    };
+}
+
+message!(ImuSample, IMU, IMU_EVENT);
+message!(GnssFix, GNSS, GNSS_EVENT);
+message!(LogSpeed, LOG, LOG_EVENT);
+message!(NavState, NAV_STATE, NAV_STATE_EVENT);
+message!(Correction, CORRECTION, CORRECTION_EVENT);
+message!(Estimates, ESTIMATES, ESTIMATES_EVENT);
+message!(ManeuverState, MANEUVER, MANEUVER_EVENT);
+message!(Health, HEALTH, HEALTH_EVENT);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every `Message` impl agrees with the system's topic table `services::TOPICS`
+    /// (the independent listing in shared-types), and every topic has an impl.
+    #[test]
+    fn impls_match_the_topic_table() {
+        let impls = [
+            ImuSample::TOPIC,
+            GnssFix::TOPIC,
+            LogSpeed::TOPIC,
+            NavState::TOPIC,
+            Correction::TOPIC,
+            Estimates::TOPIC,
+            ManeuverState::TOPIC,
+            Health::TOPIC,
+        ];
+        assert_eq!(impls.len(), services::TOPICS.len());
+        for t in impls {
+            assert!(services::TOPICS.contains(&t), "{t:?}");
+        }
+    }
+}

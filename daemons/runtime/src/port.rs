@@ -1,0 +1,391 @@
+//! Typed publish-subscribe ports for the `shared_types` messages, each paired with
+//! an event service for wake-ups (iceoryx2 publish-subscribe has no wake-up of its
+//! own; docs/iceoryx2-notes.md).
+//!
+//! * Services are opened with `open_or_create` and the layout-hash attribute
+//!   ([`LAYOUT_HASH_ATTRIBUTE`]) is *required*: a creator defines it, an opener
+//!   must find the same value. iceoryx2 itself compares only type name, size and
+//!   alignment, so a struct with other fields would otherwise be misread.
+//! * Every port of one topic must use the same [`PortConfig`] delivery mode: iceoryx2
+//!   refuses to open a safe-overflow service without safe overflow and vice versa.
+//! * A [`Subscriber`] creates its listener *before* its subscriber, so that no
+//!   notification can be lost between the two; the [`crate::EventLoop`] then reports
+//!   every input once at start, so the daemon drains what arrived before.
+//! * Drops are counted from sequence gaps in `Header::sequence` per publisher: the
+//!   [`Publisher`] stamps the sequence (and the publish time) on every message.
+
+use std::cell::{Cell, RefCell};
+use std::fmt;
+
+use iceoryx2::identifiers::UniquePublisherId;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher as IoxPublisher;
+use iceoryx2::port::subscriber::Subscriber as IoxSubscriber;
+use iceoryx2::prelude::{AttributeVerifier, BackpressureStrategy, Node, PortFactory, SemanticString, ServiceName};
+use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
+use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError};
+use shared_types::messages::Header;
+use shared_types::services::{LAYOUT_HASH_ATTRIBUTE, layout_hash_text};
+
+use crate::Svc;
+use crate::clock::monotonic_ns;
+use crate::message::Message;
+
+/// What happens when a subscriber's buffer is full.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delivery {
+    /// Real time: the oldest unread sample is overwritten (iceoryx2 safe overflow),
+    /// the publisher never blocks; the subscriber counts the loss as drops.
+    SafeOverflow,
+    /// Lockstep replay: no sample is lost; the publisher retries until the slowest
+    /// subscriber has room (it blocks while a subscriber does not read).
+    Backpressure,
+}
+
+/// Sizes and delivery mode of one topic's ports. All ports of a topic must agree on
+/// `delivery`; the sizes are minimum requirements when the service already exists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PortConfig {
+    /// Samples a late-joining subscriber receives (delivered on the publisher's next send).
+    pub history: usize,
+    /// Capacity of each subscriber's queue.
+    pub buffer: usize,
+    /// Full-queue behaviour.
+    pub delivery: Delivery,
+    /// Maximum publishers of the service.
+    pub max_publishers: usize,
+    /// Maximum subscribers of the service.
+    pub max_subscribers: usize,
+}
+
+impl PortConfig {
+    /// Real-time defaults: history 1, 256 samples of buffer (2.56 s at 100 Hz), safe overflow.
+    #[must_use]
+    pub const fn realtime() -> Self {
+        Self { history: 1, buffer: 256, delivery: Delivery::SafeOverflow, max_publishers: 8, max_subscribers: 8 }
+    }
+
+    /// Lockstep defaults: no history, 256 samples of buffer, back-pressure.
+    #[must_use]
+    pub const fn lockstep() -> Self {
+        Self { history: 0, buffer: 256, delivery: Delivery::Backpressure, max_publishers: 8, max_subscribers: 8 }
+    }
+}
+
+impl Default for PortConfig {
+    fn default() -> Self {
+        Self::realtime()
+    }
+}
+
+/// A port could not be opened or used; every variant names the service.
+#[derive(Debug, thiserror::Error)]
+pub enum PortError {
+    /// The service exists with another layout hash (or none): the other side was built
+    /// from a different message definition.
+    #[error(
+        "service `{service}` carries layout hash {found} but this build's {type_name} has {expected}: \
+         the processes were built from different message definitions"
+    )]
+    LayoutMismatch {
+        /// Service name.
+        service: &'static str,
+        /// Payload type name.
+        type_name: &'static str,
+        /// This build's hash (16 hex digits).
+        expected: String,
+        /// The service's hash, or `none` if it has no such attribute.
+        found: String,
+    },
+    /// The service exists with another payload type, size or alignment.
+    #[error("service `{service}` exists with a payload type other than {type_name} ({size} bytes)")]
+    IncompatibleType {
+        /// Service name.
+        service: &'static str,
+        /// Payload type name.
+        type_name: &'static str,
+        /// This build's payload size.
+        size: usize,
+    },
+    /// Any other failure opening or creating a service or port.
+    #[error("service `{service}`: cannot {what}: {message}")]
+    Open {
+        /// Service name.
+        service: &'static str,
+        /// What was attempted.
+        what: &'static str,
+        /// iceoryx2's error.
+        message: String,
+    },
+    /// Sending failed.
+    #[error("service `{service}`: send failed: {message}")]
+    Send {
+        /// Service name.
+        service: &'static str,
+        /// iceoryx2's error.
+        message: String,
+    },
+    /// Receiving failed.
+    #[error("service `{service}`: receive failed: {message}")]
+    Receive {
+        /// Service name.
+        service: &'static str,
+        /// iceoryx2's error.
+        message: String,
+    },
+}
+
+fn open_err<E: fmt::Debug>(service: &'static str, what: &'static str) -> impl FnOnce(E) -> PortError {
+    move |e| PortError::Open { service, what, message: format!("{e:?}") }
+}
+
+fn hash_key() -> Result<AttributeKey, PortError> {
+    AttributeKey::new(LAYOUT_HASH_ATTRIBUTE.as_bytes()).map_err(open_err("-", "build the layout attribute key"))
+}
+
+/// The publish-subscribe service of `T`, opened or created with the layout hash
+/// required (and defined if created).
+fn pubsub_service<T: Message>(
+    node: &Node<Svc>,
+    cfg: &PortConfig,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>, PortError> {
+    let topic = T::TOPIC;
+    let name = ServiceName::new(topic.service).map_err(open_err(topic.service, "form the service name"))?;
+    let key = hash_key()?;
+    let value = AttributeValue::new(layout_hash_text(topic.layout_hash).as_bytes())
+        .map_err(open_err(topic.service, "build the layout attribute value"))?;
+    let verifier =
+        AttributeVerifier::new().require(&key, &value).map_err(open_err(topic.service, "require the layout attribute"))?;
+    let builder = || {
+        node.service_builder(&name)
+            .publish_subscribe::<T>()
+            .history_size(cfg.history)
+            .subscriber_max_buffer_size(cfg.buffer)
+            .max_publishers(cfg.max_publishers)
+            .max_subscribers(cfg.max_subscribers)
+            .enable_safe_overflow(cfg.delivery == Delivery::SafeOverflow)
+    };
+    let factory = builder().open_or_create_with_attributes(&verifier).map_err(|e| match e {
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::IncompatibleAttributes,
+        ) => {
+            // Open without requirements only to read the hash the service carries.
+            let found = node
+                .service_builder(&name)
+                .publish_subscribe::<T>()
+                .open()
+                .ok()
+                .and_then(|f| f.attributes().key_value(&key, 0).map(ToString::to_string))
+                .unwrap_or_else(|| "none".to_string());
+            PortError::LayoutMismatch {
+                service: topic.service,
+                type_name: topic.type_name,
+                expected: layout_hash_text(topic.layout_hash),
+                found,
+            }
+        }
+        PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+            PublishSubscribeOpenError::IncompatibleTypes,
+        ) => PortError::IncompatibleType { service: topic.service, type_name: topic.type_name, size: topic.size },
+        other => PortError::Open { service: topic.service, what: "open or create", message: format!("{other:?}") },
+    })?;
+    let declared = factory.static_config().message_type_details().payload.type_name().to_string();
+    if declared != topic.type_name {
+        return Err(PortError::IncompatibleType { service: topic.service, type_name: topic.type_name, size: topic.size });
+    }
+    Ok(factory)
+}
+
+/// The companion event service of `T`.
+fn event_service<T: Message>(
+    node: &Node<Svc>,
+    cfg: &PortConfig,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, PortError> {
+    let topic = T::TOPIC;
+    let name = ServiceName::new(topic.event).map_err(open_err(topic.event, "form the service name"))?;
+    node.service_builder(&name)
+        .event()
+        .max_notifiers(cfg.max_publishers)
+        .max_listeners(cfg.max_subscribers)
+        .open_or_create()
+        .map_err(open_err(topic.event, "open or create the event service"))
+}
+
+/// Publishes `T` and notifies the topic's listeners after each message.
+pub struct Publisher<T: Message> {
+    publisher: IoxPublisher<Svc, T, ()>,
+    notifier: Notifier<Svc>,
+    sequence: Cell<u64>,
+    sent: Cell<u64>,
+}
+
+impl<T: Message> fmt::Debug for Publisher<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Publisher").field("service", &T::TOPIC.service).field("sent", &self.sent.get()).finish()
+    }
+}
+
+impl<T: Message> Publisher<T> {
+    /// Open (or create) `T`'s services and create a publisher and a notifier.
+    pub fn create(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
+        let service = T::TOPIC.service;
+        let factory = pubsub_service::<T>(node, cfg)?;
+        let strategy = match cfg.delivery {
+            Delivery::SafeOverflow => BackpressureStrategy::DiscardData,
+            Delivery::Backpressure => BackpressureStrategy::RetryUntilDelivered,
+        };
+        let publisher = factory
+            .publisher_builder()
+            .backpressure_strategy(strategy)
+            .create()
+            .map_err(open_err(service, "create a publisher"))?;
+        let notifier = event_service::<T>(node, cfg)?
+            .notifier_builder()
+            .create()
+            .map_err(open_err(T::TOPIC.event, "create a notifier"))?;
+        Ok(Self { publisher, notifier, sequence: Cell::new(0), sent: Cell::new(0) })
+    }
+
+    /// Send `msg` with `header.sequence` set to this publisher's counter and
+    /// `header.publish_time_ns` to now (CLOCK_MONOTONIC), then notify the listeners.
+    /// Returns the stamped header.
+    pub fn send(&self, mut msg: T) -> Result<Header, PortError> {
+        let service = T::TOPIC.service;
+        let header = msg.header_mut();
+        header.sequence = self.sequence.get();
+        header.publish_time_ns = monotonic_ns();
+        let stamped = *header;
+        self.publisher.send_copy(msg).map_err(|e| PortError::Send { service, message: format!("{e:?}") })?;
+        self.sequence.set(self.sequence.get().wrapping_add(1));
+        self.sent.set(self.sent.get() + 1);
+        self.notifier
+            .notify()
+            .map_err(|e| PortError::Send { service: T::TOPIC.event, message: format!("{e:?}") })?;
+        Ok(stamped)
+    }
+
+    /// Messages sent so far.
+    #[must_use]
+    pub fn sent(&self) -> u64 {
+        self.sent.get()
+    }
+}
+
+/// Receives `T`, with a listener on the topic's event service for wake-ups.
+pub struct Subscriber<T: Message> {
+    listener: Listener<Svc>,
+    subscriber: IoxSubscriber<Svc, T, ()>,
+    last: RefCell<Vec<(UniquePublisherId, u64)>>,
+    received: Cell<u64>,
+    drops: Cell<u64>,
+}
+
+impl<T: Message> fmt::Debug for Subscriber<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Subscriber")
+            .field("service", &T::TOPIC.service)
+            .field("received", &self.received.get())
+            .field("drops", &self.drops.get())
+            .finish()
+    }
+}
+
+impl<T: Message> Subscriber<T> {
+    /// Create the listener, then open (or create) `T`'s service and the subscriber
+    /// (in this order: a notification sent before the listener exists is lost).
+    pub fn create(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
+        let listener = event_service::<T>(node, cfg)?
+            .listener_builder()
+            .create()
+            .map_err(open_err(T::TOPIC.event, "create a listener"))?;
+        let subscriber = pubsub_service::<T>(node, cfg)?
+            .subscriber_builder()
+            .buffer_size(cfg.buffer)
+            .create()
+            .map_err(open_err(T::TOPIC.service, "create a subscriber"))?;
+        Ok(Self { listener, subscriber, last: RefCell::new(Vec::new()), received: Cell::new(0), drops: Cell::new(0) })
+    }
+
+    /// The next message, if any (copied out of shared memory; ≤ 328 bytes).
+    pub fn receive(&self) -> Result<Option<T>, PortError> {
+        let service = T::TOPIC.service;
+        let Some(sample) =
+            self.subscriber.receive().map_err(|e| PortError::Receive { service, message: format!("{e:?}") })?
+        else {
+            return Ok(None);
+        };
+        let msg = *sample.payload();
+        self.count(sample.origin(), msg.header());
+        Ok(Some(msg))
+    }
+
+    /// Receive every queued message into `f`; returns how many.
+    pub fn drain(&self, mut f: impl FnMut(T)) -> Result<usize, PortError> {
+        let mut n = 0;
+        while let Some(msg) = self.receive()? {
+            f(msg);
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// Receive every queued message and return the newest.
+    pub fn latest(&self) -> Result<Option<T>, PortError> {
+        let mut last = None;
+        self.drain(|m| last = Some(m))?;
+        Ok(last)
+    }
+
+    /// Update the counters from one received header: a gap in the sequence of the
+    /// same publisher counts as drops (safe overflow overwrote them or they were
+    /// never delivered); a sequence that does not follow (a restarted publisher
+    /// reusing an id) restarts the tracking without counting.
+    fn count(&self, origin: UniquePublisherId, header: &Header) {
+        self.received.set(self.received.get() + 1);
+        let mut last = self.last.borrow_mut();
+        match last.iter_mut().find(|(id, _)| *id == origin) {
+            Some((_, seq)) => {
+                let previous = Header { sequence: *seq, ..Header::default() };
+                if header.is_after(&previous) {
+                    self.drops.set(self.drops.get() + header.lost_since(&previous));
+                }
+                *seq = header.sequence;
+            }
+            None => {
+                // A publisher seen for the first time: messages it sent before we
+                // subscribed (beyond the history) are not drops of ours.
+                if last.len() >= 64 {
+                    last.remove(0);
+                }
+                last.push((origin, header.sequence));
+            }
+        }
+    }
+
+    /// Messages received so far.
+    #[must_use]
+    pub fn received(&self) -> u64 {
+        self.received.get()
+    }
+
+    /// Messages lost so far (sequence gaps).
+    #[must_use]
+    pub fn drops(&self) -> u64 {
+        self.drops.get()
+    }
+
+    /// The listener, to attach to a WaitSet.
+    #[must_use]
+    pub fn listener(&self) -> &Listener<Svc> {
+        &self.listener
+    }
+
+    /// Consume pending notifications (after a wake-up; otherwise the WaitSet
+    /// reports the listener ready again at once and the loop spins).
+    pub fn consume_notifications(&self) -> Result<u64, PortError> {
+        self.listener
+            .try_wait(|_| {})
+            .map_err(|e| PortError::Receive { service: T::TOPIC.event, message: format!("{e:?}") })
+    }
+}
