@@ -38,7 +38,7 @@ pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, lo
 pub use event_loop::{EventLoop, Exit, Flow, LoopError, LoopOptions, Wake};
 pub use health::HealthReporter;
 pub use message::Message;
-pub use node::{NodeError, create_node};
+pub use node::{Cleanup, NodeError, create_node, remove_global_segment};
 pub use port::{Delivery, PortConfig, PortError, Publisher, Subscriber};
 pub use signals::{SignalError, Signals};
 pub use systemd::Systemd;

@@ -71,3 +71,33 @@ pub fn create_node(name: &str, cfg: &IoxConfig) -> Result<(Node<Svc>, Cleanup), 
         .map_err(|e| NodeError::Create { name: name.to_string(), message: format!("{e:?}") })?;
     Ok((node, cleanup))
 }
+
+/// Remove the per-prefix global management segment `/dev/shm/<prefix>…node.<version>.global_mgmt`
+/// that iceoryx2 0.10 keeps after the last node of a prefix is gone (a node counter,
+/// created with `has_ownership(false)`; everything else is removed when the nodes
+/// and ports drop). Returns the number of files removed.
+///
+/// Only for a prefix that no running process uses any more (tests, `sinsctl demo`
+/// with its isolated prefix): iceoryx2's own `testing::remove_global_mgmt_segment`
+/// does the same `shm_unlink` but is `unsafe` and hidden. Refuses an empty prefix and
+/// the default `iox2_` prefix, which other iceoryx2 applications share.
+pub fn remove_global_segment(cfg: &IoxConfig) -> std::io::Result<usize> {
+    let prefix = cfg.global.prefix.to_string();
+    if prefix.is_empty() || prefix == "iox2_" {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("refusing to remove the global segment of the shared prefix `{prefix}`"),
+        ));
+    }
+    let suffix = cfg.global.node.global_mgmt_suffix.to_string();
+    let mut removed = 0;
+    for entry in std::fs::read_dir("/dev/shm")? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with(&prefix) && name.ends_with(&suffix) {
+            std::fs::remove_file(entry.path())?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
