@@ -15,7 +15,8 @@ use recording::{GnssRow, ImuRow, LogRow};
 const B: usize = 8;
 
 fn file<K: BinaryKind>(rows: &[K]) -> Vec<u8> {
-    let info = CreationInfo { tool: Some("fuzz".into()), source: Some("seeded".into()), created_unix_s: Some(1) };
+    let info =
+        CreationInfo { tool: Some("fuzz".into()), source: Some("seeded".into()), created_unix_s: Some(1) };
     let mut w = BinaryWriter::<K, Vec<u8>>::from_writer("f", Vec::new(), &info, B as u32).expect("header");
     for r in rows {
         w.write(r).expect("write");
@@ -114,7 +115,10 @@ fn every_bit_after_header<K: BinaryKind + PartialEq + std::fmt::Debug>(rows: &[K
         for bit in 0..8 {
             let mut b = good.clone();
             b[pos] ^= 1 << bit;
-            assert!(BinaryReader::<K, &[u8]>::from_reader("f", &b[..]).is_err(), "header byte {pos} bit {bit}");
+            assert!(
+                BinaryReader::<K, &[u8]>::from_reader("f", &b[..]).is_err(),
+                "header byte {pos} bit {bit}"
+            );
         }
     }
     for pos in h..good.len() {

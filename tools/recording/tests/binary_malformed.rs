@@ -147,7 +147,10 @@ fn unknown_major_version_names_both_versions() {
     b[10..12].copy_from_slice(&4u16.to_le_bytes());
     let e = open_err(&b);
     assert!(
-        matches!(e, BinaryError::UnsupportedVersion { found_major: 2, found_minor: 4, supported_major: 1, .. }),
+        matches!(
+            e,
+            BinaryError::UnsupportedVersion { found_major: 2, found_minor: 4, supported_major: 1, .. }
+        ),
         "{e}"
     );
     message_has(&e, &[FILE, "version 2.4", "1.x"]);

@@ -81,8 +81,9 @@ fn bits<K: RowKind>(row: &K) -> Vec<u64> {
 }
 
 fn write_all<K: BinaryKind>(rows: &[K], block: u32) -> Vec<u8> {
-    let mut w = BinaryWriter::<K, Vec<u8>>::from_writer("x.sinsrec", Vec::new(), &CreationInfo::default(), block)
-        .expect("header");
+    let mut w =
+        BinaryWriter::<K, Vec<u8>>::from_writer("x.sinsrec", Vec::new(), &CreationInfo::default(), block)
+            .expect("header");
     for r in rows {
         w.write(r).expect("write");
     }
@@ -168,7 +169,8 @@ fn bytes_are_laid_out_as_documented() {
 #[test]
 fn crc_is_ieee_and_field_hash_is_crc_of_the_field_list() {
     assert_eq!(crc32fast::hash(b"123456789"), 0xCBF4_3926);
-    let imu = "t_s:f64,dtheta_x_rad:f64,dtheta_y_rad:f64,dtheta_z_rad:f64,dv_x_mps:f64,dv_y_mps:f64,dv_z_mps:f64";
+    let imu =
+        "t_s:f64,dtheta_x_rad:f64,dtheta_y_rad:f64,dtheta_z_rad:f64,dv_x_mps:f64,dv_y_mps:f64,dv_z_mps:f64";
     assert_eq!(field_hash::<ImuRow>(), crc32fast::hash(imu.as_bytes()));
     let log = "t_s:f64,v_long_mps:f64,v_trans_mps:f64?";
     assert_eq!(field_hash::<LogRow>(), crc32fast::hash(log.as_bytes()));

@@ -155,7 +155,11 @@ fn to_binary<K: BinaryKind>(
 ///
 /// # Errors
 /// The first CSV or binary error; files converted before it are complete.
-pub fn csv_to_binary(dir_in: &Path, out_dir: &Path, info: &CreationInfo) -> Result<ConvertSummary, ConvertError> {
+pub fn csv_to_binary(
+    dir_in: &Path,
+    out_dir: &Path,
+    info: &CreationInfo,
+) -> Result<ConvertSummary, ConvertError> {
     let rec = Recording::open(dir_in)?;
     create_dir(out_dir)?;
     let info_for = |kind: FileKind| {

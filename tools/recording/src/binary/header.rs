@@ -120,10 +120,8 @@ impl CreationInfo {
     /// `tool` = this crate's name and version, creation time = now.
     #[must_use]
     pub fn now(source: impl Into<String>) -> Self {
-        let created = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .ok()
-            .map(|d| d.as_secs());
+        let created =
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).ok().map(|d| d.as_secs());
         Self {
             tool: Some(format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"))),
             source: Some(source.into()),
@@ -323,7 +321,8 @@ pub(crate) fn read<R: Read>(file: &Path, r: &mut R) -> Result<Header, BinaryErro
         }
         let bytes = &h[start..start + flen];
         let text = || {
-            String::from_utf8(bytes.to_vec()).map_err(|_| bad(start, format!("optional field {tag} is not UTF-8")))
+            String::from_utf8(bytes.to_vec())
+                .map_err(|_| bad(start, format!("optional field {tag} is not UTF-8")))
         };
         match tag {
             TAG_TOOL => info.tool = Some(text()?),

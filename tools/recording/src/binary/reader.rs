@@ -82,7 +82,12 @@ impl<K: BinaryKind, R: Read> BinaryReader<K, R> {
         }
         let expected = field_hash::<K>();
         if header.field_hash != expected {
-            return Err(BinaryError::WrongFieldList { file, kind: K::KIND, expected, found: header.field_hash });
+            return Err(BinaryError::WrongFieldList {
+                file,
+                kind: K::KIND,
+                expected,
+                found: header.field_hash,
+            });
         }
         let next_offset = u64::from(header.len);
         Ok(Self {

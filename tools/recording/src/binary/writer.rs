@@ -47,7 +47,8 @@ impl<K: BinaryKind> BinaryWriter<K, File> {
     /// The file cannot be created, or writing the header fails.
     pub fn create(path: impl AsRef<Path>, info: &CreationInfo) -> Result<Self, BinaryError> {
         let path = path.as_ref();
-        let f = File::create(path).map_err(|source| BinaryError::Open { file: path.to_path_buf(), source })?;
+        let f =
+            File::create(path).map_err(|source| BinaryError::Open { file: path.to_path_buf(), source })?;
         Self::from_writer(path, f, info, DEFAULT_BLOCK_RECORDS)
     }
 }
@@ -95,10 +96,14 @@ impl<K: BinaryKind, W: Write> BinaryWriter<K, W> {
         row.encode(&mut self.block[start..]);
         // The reader's own check, on the bytes that will be stored.
         let refused = match K::decode(&self.block[start..]) {
-            Err(f) => Some((f.field, f.value, match f.kind {
-                FaultKind::NotFinite => "not finite",
-                FaultKind::FlagMismatch => "presence flag disagrees",
-            })),
+            Err(f) => Some((
+                f.field,
+                f.value,
+                match f.kind {
+                    FaultKind::NotFinite => "not finite",
+                    FaultKind::FlagMismatch => "presence flag disagrees",
+                },
+            )),
             Ok(_) if row.time() <= self.prev_time => {
                 Some(("t_s", row.time(), "time not after the previous row's"))
             }
