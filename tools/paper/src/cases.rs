@@ -123,16 +123,13 @@ pub fn alternatives() -> Vec<Variant> {
         Variant {
             // The simulator's in-run drift and bias are first-order Markov (σ, τ = 2 h):
             // over times ≪ τ they grow like a random walk of σ·√(2/τ[h]) per √h,
-            // 0.003 °/h/√h and 1e-4 m/s²/√h, vs the defaults 1e-3 and 3e-5.
-            name: "sensor rw = sim Markov".into(),
+            // 0.003 °/h/√h and 1e-4 m/s²/√h — the defaults. This variant is the
+            // earlier, 3× smaller walks.
+            name: "sensor rw ÷3".into(),
             edit: |c: &mut RunConfig| {
-                c.estimator.gyro_drift_rw_dph_rthr = 0.003;
-                c.estimator.accel_bias_rw_mps2_rthr = 1e-4;
+                c.estimator.gyro_drift_rw_dph_rthr = 0.001;
+                c.estimator.accel_bias_rw_mps2_rthr = 3e-5;
             },
-        },
-        Variant {
-            name: "longitudinal-only log".into(),
-            edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::LongitudinalOnly,
         },
         Variant {
             // method.md eq. 3: the zero transverse speed through the water measured too.

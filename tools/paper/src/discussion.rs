@@ -82,7 +82,7 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
     }
     let _ = writeln!(o, "\n## Known deviations and their likely causes\n");
     let mut k = 1;
-    if let (Some(lo), Some(zt)) = (get("longitudinal-only log"), get("zero-transverse log")) {
+    if let (Some(lo), Some(zt)) = (Some(def), get("zero-transverse log")) {
         let e_zt = axis(zt, 0, ts, w1);
         let e_lo = axis(lo, 0, ts, w1);
         let a_zt = window(zt, &zt.attitude, ts, w1);
@@ -105,21 +105,23 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         );
         k += 1;
     }
-    if let Some(rw) = get("sensor rw = sim Markov") {
-        let d = window(rw, &rw.drift_xy, ts, w1);
-        let d2 = window(rw, &rw.drift_xy, w1, end);
+    if let Some(rw) = get("sensor rw ÷3") {
+        let (d, d2) = (window(def, &def.drift_xy, ts, w1), window(def, &def.drift_xy, w1, end));
+        let (r, r2) = (window(rw, &rw.drift_xy, ts, w1), window(rw, &rw.drift_xy, w1, end));
         let _ = writeln!(
             o,
-            "{k}. **Drift NEES too high in and after the window.** The simulator's in-run drifts are first-order Markov \
-             (σ 0.003 °/h, τ 2 h; biases 1e-4 m/s², 2 h); the filter's random walks (`gyro_drift_rw_dph_rthr` = 1e-3 °/h/√h, \
-             `accel_bias_rw_mps2_rthr` = 3e-5) grow 3× slower than σ√(2/τ) = 0.003 °/h/√h and 1e-4 m/s²/√h. With those \
-             matched values (variant \"sensor rw = sim Markov\") the drift NEES is {d:.2} in the window and {d2:.2} after it \
-             (bounds [{:.2}, {:.2}]): {} / {}. Recommendation: defaults 0.003 °/h/√h and 1e-4 m/s²/√h for the paper's IMU \
-             class (the in-run 0.003–0.01 °/h over hours), or a Markov drift state.",
+            "{k}. **Drift random walk.** The simulator's in-run drifts are first-order Markov (σ 0.003 °/h, τ 2 h; \
+             biases 1e-4 m/s², 2 h), which over hours grow like random walks of σ√(2/τ) = 0.003 °/h/√h and \
+             1e-4 m/s²/√h: the defaults (`gyro_drift_rw_dph_rthr`, `accel_bias_rw_mps2_rthr`). With them the drift \
+             NEES is {d:.2} in the window and {d2:.2} after it (bounds [{:.2}, {:.2}]): {} / {}. With 3× smaller walks \
+             (variant \"sensor rw ÷3\", the first defaults) it is {r:.2} / {r2:.2}: {} / {}. A random walk cannot match a \
+             Markov process at every horizon; a Markov drift state would.",
             b2.0,
             b2.1,
             verdict(d, b2),
-            verdict(d2, b2)
+            verdict(d2, b2),
+            verdict(r, b2),
+            verdict(r2, b2)
         );
         k += 1;
     }
@@ -163,10 +165,12 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
             "{k}. **Log NIS {:.3} for 2 dof** (slightly below 2, outside the white-noise bounds). The filter's log σ (0.1 m/s) \
              is twice the simulator's 0.05 m/s, but the residual is dominated by the current model (random walk vs the \
              simulator's Markov current) and the ship's oscillation: with σ = 0.05 m/s the log NIS rises to {} and the \
-             attitude NEES in the window to {}. The default 0.1 m/s is the better setting.",
+             attitude NEES in the window is {} (bounds [{:.2}, {:.2}]).",
             l.mean,
             alt_nis.map_or("–".into(), |a| format!("{a:.2}")),
-            alt.map_or("–".into(), |a| format!("{a:.1}"))
+            alt.map_or("–".into(), |a| format!("{a:.2}")),
+            b3.0,
+            b3.1
         );
         k += 1;
     }
@@ -185,9 +189,8 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         o,
         "{k}. **Transient time.** The filter's σ settles within 1.2× of its window-end value in about 0.3 h (table above), far \
          faster than the paper's 1.5–2 h; the error-based reading (below {} °/h for good) is reached in only part of the runs \
-         inside the window, because the true drift itself moves (Markov, σ 0.003 °/h, τ 2 h) by about that much over 3 h \
-         while the estimate is held by the small random walk of item 2. The paper does not define its transient; the \
-         two readings bracket it.",
+         inside the window, because the true drift itself moves (Markov, σ 0.003 °/h, τ 2 h) by about that much over 3 h. \
+         The paper does not define its transient; the two readings bracket it.",
         crate::doc::SETTLE_THRESHOLD_DPH
     );
     k += 1;
