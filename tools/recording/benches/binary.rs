@@ -1,7 +1,8 @@
 //! Binary (`.sinsrec`) vs CSV read throughput on the same 2 000 000 IMU rows
 //! (100 Hz, full-precision values as a simulator writes them, 5.6 h of data).
 //! Criterion prints rows/s as "elem/s"; the ratio binary/CSV is printed at
-//! the end. Files live in a temp dir that is removed at the end.
+//! the end, and the time of the CRC-32 alone over the binary file's bytes
+//! (its share of the binary read). Files live in a temp dir that is removed at the end.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -93,7 +94,11 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("binary", |b| b.iter(|| black_box(read_binary(&bin))));
     g.bench_function("csv", |b| b.iter(|| black_box(read_csv(&csv))));
+    // The CRC-32 share of the binary read: the checksum alone over the file's bytes in memory.
+    let bytes = std::fs::read(&bin).expect("read binary file");
+    g.bench_function("crc32_only", |b| b.iter(|| black_box(crc32fast::hash(black_box(&bytes)))));
     g.finish();
+    drop(bytes);
 
     let tb = best_of(3, || read_binary(&bin));
     let tc = best_of(3, || read_csv(&csv));

@@ -288,6 +288,39 @@ fn csv_binary_csv_is_byte_identical() {
     assert_eq!(g.len(), 200);
 }
 
+/// Either format through one reader type: the same rows, the format detected.
+#[test]
+fn sensor_streams_of_either_format_give_the_same_rows() {
+    use recording::binary::{Format, SensorStreams, open_sensor_streams};
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let src = tempfile::tempdir().expect("temp dir");
+    let (imu, log) = (imu_rows(&mut rng, 300), log_rows(&mut rng, 40));
+    let none: &[&str] = &[];
+    let mut w = ImuWriter::create(src.path().join("imu.csv"), none).expect("imu.csv");
+    imu.iter().for_each(|r| w.write(r).expect("write"));
+    w.flush().expect("flush");
+    let mut w = LogWriter::create(src.path().join("log.csv"), none).expect("log.csv");
+    log.iter().for_each(|r| w.write(r).expect("write"));
+    w.flush().expect("flush");
+    let bin = tempfile::tempdir().expect("temp dir");
+    csv_to_binary(src.path(), bin.path(), &CreationInfo::default()).expect("convert");
+
+    let collect = |s: SensorStreams| {
+        let imu: Vec<ImuRow> = s.imu.collect::<Result<_, _>>().expect("imu rows");
+        let log: Vec<LogRow> = s.log.expect("log stream").collect::<Result<_, _>>().expect("log rows");
+        assert!(s.gnss.is_none());
+        (imu, log)
+    };
+    let c = open_sensor_streams(src.path(), None).expect("csv");
+    assert_eq!(c.format, Format::Csv);
+    let b = open_sensor_streams(bin.path(), None).expect("binary");
+    assert_eq!(b.format, Format::Binary);
+    assert_eq!(collect(c), (imu.clone(), log.clone()));
+    assert_eq!(collect(b), (imu, log));
+    let e = open_sensor_streams(src.path(), Some(Format::Binary)).expect_err("no imu.sinsrec");
+    assert!(e.to_string().contains("imu.sinsrec"), "{e}");
+}
+
 #[test]
 fn missing_imu_file_is_named() {
     let dir = tempfile::tempdir().expect("temp dir");

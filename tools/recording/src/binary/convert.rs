@@ -14,9 +14,10 @@ use crate::kinds::RowKind;
 use crate::recording::{FileKind, Recording};
 use crate::writer::RowWriter;
 
-/// An error of a conversion: from the CSV side or the binary side.
+/// An error from either recording format: the CSV side or the binary side of
+/// a conversion, or a [`super::SensorReader`] of either kind.
 #[derive(Debug, thiserror::Error)]
-pub enum ConvertError {
+pub enum FormatError {
     /// Reading or writing a CSV file.
     #[error(transparent)]
     Csv(#[from] RecordingError),
@@ -121,8 +122,8 @@ impl BinaryRecording {
     }
 }
 
-fn create_dir(dir: &Path) -> Result<(), ConvertError> {
-    std::fs::create_dir_all(dir).map_err(|source| ConvertError::CreateDir { dir: dir.to_path_buf(), source })
+fn create_dir(dir: &Path) -> Result<(), FormatError> {
+    std::fs::create_dir_all(dir).map_err(|source| FormatError::CreateDir { dir: dir.to_path_buf(), source })
 }
 
 /// Copies CSV rows into a new binary file. On a CSV error the complete blocks
@@ -132,7 +133,7 @@ fn to_binary<K: BinaryKind>(
     rows: impl Iterator<Item = Result<K, RecordingError>>,
     out: &Path,
     info: &CreationInfo,
-) -> Result<u64, ConvertError> {
+) -> Result<u64, FormatError> {
     let mut w = BinaryWriter::<K>::create(out, info)?;
     for row in rows {
         match row {
@@ -159,7 +160,7 @@ pub fn csv_to_binary(
     dir_in: &Path,
     out_dir: &Path,
     info: &CreationInfo,
-) -> Result<ConvertSummary, ConvertError> {
+) -> Result<ConvertSummary, FormatError> {
     let rec = Recording::open(dir_in)?;
     create_dir(out_dir)?;
     let info_for = |kind: FileKind| {
@@ -187,7 +188,7 @@ pub fn csv_to_binary(
 fn to_csv<K: BinaryKind + RowKind>(
     rows: impl Iterator<Item = Result<K, BinaryError>>,
     out: &Path,
-) -> Result<u64, ConvertError> {
+) -> Result<u64, FormatError> {
     let mut w = RowWriter::<K>::create(out, &[] as &[&str])?;
     let mut n = 0;
     for row in rows {
@@ -211,7 +212,7 @@ fn to_csv<K: BinaryKind + RowKind>(
 ///
 /// # Errors
 /// The first binary or CSV error; the rows before it are in the CSV file.
-pub fn binary_to_csv(dir_in: &Path, out_dir: &Path) -> Result<ConvertSummary, ConvertError> {
+pub fn binary_to_csv(dir_in: &Path, out_dir: &Path) -> Result<ConvertSummary, FormatError> {
     let rec = BinaryRecording::open(dir_in)?;
     create_dir(out_dir)?;
     let out = |k: FileKind| out_dir.join(k.file_name());

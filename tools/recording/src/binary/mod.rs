@@ -30,11 +30,13 @@ pub mod error;
 pub mod header;
 pub mod layout;
 pub mod reader;
+pub mod source;
 pub mod writer;
 
-pub use convert::{BinaryRecording, ConvertError, ConvertSummary, binary_to_csv, csv_to_binary};
+pub use convert::{BinaryRecording, ConvertSummary, FormatError, binary_to_csv, csv_to_binary};
 pub use error::BinaryError;
 pub use header::{CreationInfo, Header, StreamKind, VERSION_MAJOR, VERSION_MINOR};
 pub use layout::{BinaryKind, field_hash};
 pub use reader::{BinaryReader, GnssBinReader, ImuBinReader, LogBinReader};
+pub use source::{Format, SensorReader, SensorStreams, open_sensor_streams};
 pub use writer::{BinaryWriter, GnssBinWriter, ImuBinWriter, LogBinWriter};
