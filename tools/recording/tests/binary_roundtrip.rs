@@ -321,6 +321,14 @@ fn sensor_streams_of_either_format_give_the_same_rows() {
     assert!(e.to_string().contains("imu.sinsrec"), "{e}");
 }
 
+/// `?` into `anyhow::Error` (sinsctl) needs `Error + Send + Sync + 'static`.
+#[test]
+fn errors_convert_into_anyhow() {
+    fn is_anyhow_compatible<E: std::error::Error + Send + Sync + 'static>() {}
+    is_anyhow_compatible::<BinaryError>();
+    is_anyhow_compatible::<recording::binary::FormatError>();
+}
+
 #[test]
 fn missing_imu_file_is_named() {
     let dir = tempfile::tempdir().expect("temp dir");

@@ -140,8 +140,16 @@ impl<K: BinaryKind, W: Write> BinaryWriter<K, W> {
         &self.file
     }
 
+    /// The underlying writer, e.g. to `sync_data()` a `File` after
+    /// [`BinaryWriter::flush`] when rows must survive a power loss too.
+    #[must_use]
+    pub fn get_ref(&self) -> &W {
+        &self.out
+    }
+
     /// Closes the current block (if it holds records) and flushes `W`: after
-    /// it, every row written so far is readable even if the process dies.
+    /// it, every row written so far is readable even if the process dies
+    /// (it is in the OS; `flush` does not `fsync`).
     ///
     /// # Errors
     /// Writing fails.
