@@ -224,3 +224,24 @@ fn free_inertial_csv_run_leaves_the_filter_sigmas_empty_and_reports() {
     let rs = report(&out, &rec).expect("report of a free-inertial run");
     assert_eq!(rs.nav_rows, 1201);
 }
+
+#[test]
+fn binary_recording_gives_the_same_run_as_csv() {
+    // `sinsctl convert --to binary` then `sinsctl run` on the `.sinsrec` streams:
+    // the rows are bit-exact (docs/formats.md), so nav.csv must be byte-identical.
+    let (tmp, rec, out) = recording();
+    let bin = tmp.path().join("bin");
+    let info = recording::binary::CreationInfo::now("e2e test");
+    recording::binary::csv_to_binary(&rec, &bin, &info).expect("convert");
+    std::fs::copy(rec.join("nav.toml"), bin.join("nav.toml")).expect("nav.toml");
+    assert!(bin.join("imu.sinsrec").is_file() && !bin.join("imu.csv").exists());
+    let out_bin = tmp.path().join("out-bin");
+    let a = default_run(&rec, &out).expect("csv run");
+    let b = default_run(&bin, &out_bin).expect("binary run");
+    assert_eq!(a.counters.imu_samples, b.counters.imu_samples);
+    for f in ["nav.csv", "estimates.csv", "events.csv"] {
+        let x = std::fs::read(out.join(f)).expect("csv output");
+        let y = std::fs::read(out_bin.join(f)).expect("binary output");
+        assert!(x == y, "{f} differs between the CSV and the binary run");
+    }
+}

@@ -48,6 +48,17 @@ pub enum Command {
         #[arg(long)]
         truth: PathBuf,
     },
+    /// Convert a recording between CSV and the binary `.sinsrec` format (docs/formats.md).
+    Convert {
+        /// Input recording directory.
+        dir: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Target format: `binary` (imu/gnss/log.csv → .sinsrec) or `csv` (the reverse).
+        #[arg(long, value_parser = ["binary", "csv"])]
+        to: String,
+    },
     /// End to end on the built-in paper scenario: simulate, run, report.
     Demo {
         /// Working directory for the recording, the run and the report.
@@ -113,6 +124,25 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                 c.gate_rejections,
                 c.turns,
                 s.out_dir.display()
+            );
+        }
+        Command::Convert { dir, out, to } => {
+            let s = if to == "binary" {
+                recording::binary::csv_to_binary(
+                    &dir,
+                    &out,
+                    &recording::binary::CreationInfo::now("sinsctl convert"),
+                )?
+            } else {
+                recording::binary::binary_to_csv(&dir, &out)?
+            };
+            let n = |x: Option<u64>| x.map_or_else(|| "no".to_owned(), |n| n.to_string());
+            println!(
+                "converted {} IMU, {} GNSS, {} log rows into {} ({to})",
+                s.imu,
+                n(s.gnss),
+                n(s.log),
+                out.display()
             );
         }
         Command::Report { out_dir, truth } => {

@@ -1,6 +1,6 @@
 //! `sinsctl run DIR --config nav.toml --out OUTDIR`: the in-process navigation run.
 //!
-//! Streams `imu.csv` and merges `gnss.csv` / `log.csv` by time: a measurement is
+//! Streams `imu.csv` (or `imu.sinsrec`) and merges `gnss` / `log` by time: a measurement is
 //! handed to the navigator at the first IMU sample at or after its time. Writes
 //! `nav.csv`, `estimates.csv` (when the filter runs) and `events.csv`. On a bad
 //! input row the outputs written so far are flushed (nothing accepted is lost)
@@ -8,9 +8,7 @@
 
 use anyhow::Context;
 use recording::estimates_columns;
-use recording::{
-    CsvWriter, GnssReader, GnssRow, ImuRow, LogReader, LogRow, NavRow, Recording, RecordingError, RowKind,
-};
+use recording::{CsvWriter, GnssRow, ImuRow, LogRow, NavRow, RecordingError, RowKind};
 use std::io::Write;
 use std::iter::Peekable;
 use std::path::{Path, PathBuf};
@@ -108,9 +106,9 @@ struct Stream<I: Iterator> {
     rows: Option<Peekable<I>>,
 }
 
-impl<T: Copy + HasTime, I: Iterator<Item = Result<T, RecordingError>>> Stream<I> {
+impl<T: Copy + HasTime, E, I: Iterator<Item = Result<T, E>>> Stream<I> {
     /// The next row due at or before `t`, if any. Errors are returned as they come.
-    fn next_due(&mut self, t: f64) -> Option<Result<T, RecordingError>> {
+    fn next_due(&mut self, t: f64) -> Option<Result<T, E>> {
         let rows = self.rows.as_mut()?;
         match rows.peek()? {
             Ok(r) if r.time() <= t + 1e-9 => rows.next(),
@@ -136,15 +134,15 @@ impl HasTime for recording::LogRow {
 
 /// Run the navigation on recording `dir` with configuration `cfg`, writing into `out`.
 pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary> {
-    let rec = Recording::open(dir)?;
-    let imu = rec.imu()?;
-    let gnss: Option<GnssReader> = rec.gnss()?;
-    let log: Option<LogReader> = rec.log()?;
+    // CSV or the binary `.sinsrec` streams (chosen by what the directory holds:
+    // binary when `imu.sinsrec` exists); both yield the same rows.
+    let streams = recording::binary::open_sensor_streams(dir, None)?;
+    let (imu, gnss, log) = (streams.imu, streams.gnss, streams.log);
     let mut ignored: Vec<String> = Vec::new();
     for (name, cols) in [
-        ("imu.csv", imu.ignored_columns().to_vec()),
-        ("gnss.csv", gnss.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
-        ("log.csv", log.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
+        ("imu", imu.ignored_columns().to_vec()),
+        ("gnss", gnss.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
+        ("log", log.as_ref().map(|r| r.ignored_columns().to_vec()).unwrap_or_default()),
     ] {
         for c in cols {
             tracing::warn!(file = name, column = %c, "column not recognised, ignored");
@@ -171,7 +169,7 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
 /// over at the first IMU sample at or after its time. Returns the number of
 /// measurement rows older than the first IMU row (unusable, skipped). This is the
 /// one merge loop of `sinsctl run`, the tests and the replay tools.
-pub fn navigate<S, I, G, L>(
+pub fn navigate<S, E, I, G, L>(
     nav: &mut Navigator,
     imu: I,
     gnss: Option<G>,
@@ -180,9 +178,10 @@ pub fn navigate<S, I, G, L>(
 ) -> anyhow::Result<u64>
 where
     S: NavSink,
-    I: IntoIterator<Item = Result<ImuRow, RecordingError>>,
-    G: Iterator<Item = Result<GnssRow, RecordingError>>,
-    L: Iterator<Item = Result<LogRow, RecordingError>>,
+    E: std::error::Error + Send + Sync + 'static,
+    I: IntoIterator<Item = Result<ImuRow, E>>,
+    G: Iterator<Item = Result<GnssRow, E>>,
+    L: Iterator<Item = Result<LogRow, E>>,
 {
     let mut gnss = Stream { rows: gnss.map(Iterator::peekable) };
     let mut log = Stream { rows: log.map(Iterator::peekable) };
@@ -227,7 +226,7 @@ pub fn navigate_rows<S: NavSink>(
 ) -> anyhow::Result<u64> {
     navigate(
         nav,
-        imu.iter().copied().map(Ok),
+        imu.iter().copied().map(Ok::<_, RecordingError>),
         gnss.map(|g| g.iter().copied().map(Ok)),
         log.map(|l| l.iter().copied().map(Ok)),
         sink,
