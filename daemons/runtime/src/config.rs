@@ -130,13 +130,12 @@ impl IpcConfig {
     pub fn iceoryx2(&self, file: &Path) -> Result<IoxConfig, ConfigError> {
         let mut cfg = match &self.iceoryx2_config {
             Some(path) => {
-                let iox_path = FilePath::new(path.as_os_str().as_encoded_bytes()).map_err(|e| {
-                    ConfigError::Invalid {
+                let iox_path =
+                    FilePath::new(path.as_os_str().as_encoded_bytes()).map_err(|e| ConfigError::Invalid {
                         file: file.to_path_buf(),
                         key: "ipc.iceoryx2_config",
                         message: format!("not a valid file path ({e:?})"),
-                    }
-                })?;
+                    })?;
                 IoxConfig::from_file(&iox_path)
                     .map_err(|e| ConfigError::Iceoryx2 { file: path.clone(), message: format!("{e:?}") })?
             }
@@ -222,7 +221,8 @@ mod tests {
         let c = parse("rate_hz = 100.0\n")?;
         assert_eq!(c.ipc, IpcConfig::default());
         assert_eq!(c.log, LogConfig { level: "info".into(), journald: JournaldMode::Auto });
-        let c = parse("rate_hz = 1.0\n[ipc]\nprefix = \"t_\"\n[log]\nlevel = \"debug\"\njournald = \"off\"\n")?;
+        let c =
+            parse("rate_hz = 1.0\n[ipc]\nprefix = \"t_\"\n[log]\nlevel = \"debug\"\njournald = \"off\"\n")?;
         assert_eq!(c.ipc.prefix.as_deref(), Some("t_"));
         assert_eq!(c.log.journald, JournaldMode::Off);
         Ok(())
@@ -248,14 +248,19 @@ mod tests {
 
     #[test]
     fn iceoryx2_overrides_and_bad_values() -> Result<(), ConfigError> {
-        let ipc = IpcConfig { prefix: Some("sinsd_x_".into()), root_path: Some("/tmp/sinsd_rt/".into()), ..IpcConfig::default() };
+        let ipc = IpcConfig {
+            prefix: Some("sinsd_x_".into()),
+            root_path: Some("/tmp/sinsd_rt/".into()),
+            ..IpcConfig::default()
+        };
         let cfg = ipc.iceoryx2(Path::new("d.toml"))?;
         assert_eq!(cfg.global.prefix.to_string(), "sinsd_x_");
         assert_eq!(cfg.global.root_path().to_string(), "/tmp/sinsd_rt/");
         let bad = IpcConfig::with_prefix("a/b");
         let e = bad.iceoryx2(Path::new("d.toml")).expect_err("a slash is not a file name");
         assert!(e.to_string().contains("ipc.prefix"), "{e}");
-        let missing = IpcConfig { iceoryx2_config: Some("/nonexistent/iox2.toml".into()), ..IpcConfig::default() };
+        let missing =
+            IpcConfig { iceoryx2_config: Some("/nonexistent/iox2.toml".into()), ..IpcConfig::default() };
         let e = missing.iceoryx2(Path::new("d.toml")).expect_err("missing file");
         assert!(e.to_string().contains("/nonexistent/iox2.toml"), "{e}");
         Ok(())

@@ -145,8 +145,10 @@ impl EventLoop {
             .map_err(ws_err("attach an input listener"))?;
             guards.push(guard);
         }
-        let signal_guard = signals.map(|s| ws.attach_notification(s)).transpose().map_err(ws_err("attach signals"))?;
-        let tick_guard = self.options.tick.map(|t| ws.attach_interval(t)).transpose().map_err(ws_err("attach tick"))?;
+        let signal_guard =
+            signals.map(|s| ws.attach_notification(s)).transpose().map_err(ws_err("attach signals"))?;
+        let tick_guard =
+            self.options.tick.map(|t| ws.attach_interval(t)).transpose().map_err(ws_err("attach tick"))?;
         let mut gate = WatchdogGate::new(inputs.is_empty());
         let ping_guard = systemd
             .watchdog_period()

@@ -2,8 +2,8 @@
 
 use std::time::{Duration, Instant};
 
-use shared_types::messages::{Header, Health, TIME_NONE_NS};
 use shared_types::messages::TextTooLong;
+use shared_types::messages::{Header, Health, TIME_NONE_NS};
 
 use crate::clock::monotonic_ns;
 use crate::port::{PortError, Publisher};

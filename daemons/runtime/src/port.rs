@@ -22,9 +22,14 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher as IoxPublisher;
 use iceoryx2::port::subscriber::Subscriber as IoxSubscriber;
-use iceoryx2::prelude::{AttributeVerifier, BackpressureStrategy, Node, PortFactory, SemanticString, ServiceName};
+use iceoryx2::prelude::{
+    AttributeVerifier, BackpressureStrategy, Node, PortFactory, SemanticString, ServiceName,
+};
 use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
-use iceoryx2::service::builder::publish_subscribe::{PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError};
+use iceoryx2::service::builder::event::{EventOpenError, EventOpenOrCreateError};
+use iceoryx2::service::builder::publish_subscribe::{
+    PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
+};
 use shared_types::messages::Header;
 use shared_types::services::{LAYOUT_HASH_ATTRIBUTE, layout_hash_text};
 
@@ -63,13 +68,25 @@ impl PortConfig {
     /// Real-time defaults: history 1, 256 samples of buffer (2.56 s at 100 Hz), safe overflow.
     #[must_use]
     pub const fn realtime() -> Self {
-        Self { history: 1, buffer: 256, delivery: Delivery::SafeOverflow, max_publishers: 8, max_subscribers: 8 }
+        Self {
+            history: 1,
+            buffer: 256,
+            delivery: Delivery::SafeOverflow,
+            max_publishers: 8,
+            max_subscribers: 8,
+        }
     }
 
     /// Lockstep defaults: no history, 256 samples of buffer, back-pressure.
     #[must_use]
     pub const fn lockstep() -> Self {
-        Self { history: 0, buffer: 256, delivery: Delivery::Backpressure, max_publishers: 8, max_subscribers: 8 }
+        Self {
+            history: 0,
+            buffer: 256,
+            delivery: Delivery::Backpressure,
+            max_publishers: 8,
+            max_subscribers: 8,
+        }
     }
 }
 
@@ -141,7 +158,8 @@ fn open_err<E: fmt::Debug>(service: &'static str, what: &'static str) -> impl Fn
 }
 
 fn hash_key() -> Result<AttributeKey, PortError> {
-    AttributeKey::new(LAYOUT_HASH_ATTRIBUTE.as_bytes()).map_err(open_err("-", "build the layout attribute key"))
+    AttributeKey::new(LAYOUT_HASH_ATTRIBUTE.as_bytes())
+        .map_err(open_err("-", "build the layout attribute key"))
 }
 
 /// The publish-subscribe service of `T`, opened or created with the layout hash
@@ -155,8 +173,9 @@ fn pubsub_service<T: Message>(
     let key = hash_key()?;
     let value = AttributeValue::new(layout_hash_text(topic.layout_hash).as_bytes())
         .map_err(open_err(topic.service, "build the layout attribute value"))?;
-    let verifier =
-        AttributeVerifier::new().require(&key, &value).map_err(open_err(topic.service, "require the layout attribute"))?;
+    let verifier = AttributeVerifier::new()
+        .require(&key, &value)
+        .map_err(open_err(topic.service, "require the layout attribute"))?;
     let builder = || {
         node.service_builder(&name)
             .publish_subscribe::<T>()
@@ -166,7 +185,19 @@ fn pubsub_service<T: Message>(
             .max_subscribers(cfg.max_subscribers)
             .enable_safe_overflow(cfg.delivery == Delivery::SafeOverflow)
     };
-    let factory = builder().open_or_create_with_attributes(&verifier).map_err(|e| match e {
+    let factory = retry_transient(
+        || builder().open_or_create_with_attributes(&verifier),
+        |e| {
+            matches!(
+                e,
+                PublishSubscribeOpenOrCreateError::SystemInFlux
+                    | PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
+                        PublishSubscribeOpenError::IsMarkedForDestruction
+                    )
+            )
+        },
+    )
+    .map_err(|e| match e {
         PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
             PublishSubscribeOpenError::IncompatibleAttributes,
         ) => {
@@ -187,12 +218,22 @@ fn pubsub_service<T: Message>(
         }
         PublishSubscribeOpenOrCreateError::PublishSubscribeOpenError(
             PublishSubscribeOpenError::IncompatibleTypes,
-        ) => PortError::IncompatibleType { service: topic.service, type_name: topic.type_name, size: topic.size },
-        other => PortError::Open { service: topic.service, what: "open or create", message: format!("{other:?}") },
+        ) => PortError::IncompatibleType {
+            service: topic.service,
+            type_name: topic.type_name,
+            size: topic.size,
+        },
+        other => {
+            PortError::Open { service: topic.service, what: "open or create", message: format!("{other:?}") }
+        }
     })?;
     let declared = factory.static_config().message_type_details().payload.type_name().to_string();
     if declared != topic.type_name {
-        return Err(PortError::IncompatibleType { service: topic.service, type_name: topic.type_name, size: topic.size });
+        return Err(PortError::IncompatibleType {
+            service: topic.service,
+            type_name: topic.type_name,
+            size: topic.size,
+        });
     }
     Ok(factory)
 }
@@ -204,12 +245,46 @@ fn event_service<T: Message>(
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, PortError> {
     let topic = T::TOPIC;
     let name = ServiceName::new(topic.event).map_err(open_err(topic.event, "form the service name"))?;
-    node.service_builder(&name)
-        .event()
-        .max_notifiers(cfg.max_publishers)
-        .max_listeners(cfg.max_subscribers)
-        .open_or_create()
-        .map_err(open_err(topic.event, "open or create the event service"))
+    retry_transient(
+        || {
+            node.service_builder(&name)
+                .event()
+                .max_notifiers(cfg.max_publishers)
+                .max_listeners(cfg.max_subscribers)
+                .open_or_create()
+        },
+        |e| {
+            matches!(
+                e,
+                EventOpenOrCreateError::SystemInFlux
+                    | EventOpenOrCreateError::EventOpenError(EventOpenError::IsMarkedForDestruction)
+            )
+        },
+    )
+    .map_err(open_err(topic.event, "open or create the event service"))
+}
+
+/// Attempts of [`retry_transient`], 10 ms apart (0.5 s in all).
+const TRANSIENT_ATTEMPTS: u32 = 50;
+
+/// Repeat `f` while it fails with an error `transient` accepts: a service that its
+/// last user is removing right now ("marked for destruction", e.g. when a daemon
+/// restarts just as the others stop) or one created and removed concurrently
+/// ("system in flux"); iceoryx2 says to repeat the call after a short delay.
+fn retry_transient<V, E>(
+    mut f: impl FnMut() -> Result<V, E>,
+    transient: impl Fn(&E) -> bool,
+) -> Result<V, E> {
+    let mut attempt = 1;
+    loop {
+        match f() {
+            Err(e) if transient(&e) && attempt < TRANSIENT_ATTEMPTS => {
+                attempt += 1;
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            result => return result,
+        }
+    }
 }
 
 /// Publishes `T` and notifies the topic's listeners after each message.
@@ -222,7 +297,10 @@ pub struct Publisher<T: Message> {
 
 impl<T: Message> fmt::Debug for Publisher<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Publisher").field("service", &T::TOPIC.service).field("sent", &self.sent.get()).finish()
+        f.debug_struct("Publisher")
+            .field("service", &T::TOPIC.service)
+            .field("sent", &self.sent.get())
+            .finish()
     }
 }
 
@@ -304,14 +382,22 @@ impl<T: Message> Subscriber<T> {
             .buffer_size(cfg.buffer)
             .create()
             .map_err(open_err(T::TOPIC.service, "create a subscriber"))?;
-        Ok(Self { listener, subscriber, last: RefCell::new(Vec::new()), received: Cell::new(0), drops: Cell::new(0) })
+        Ok(Self {
+            listener,
+            subscriber,
+            last: RefCell::new(Vec::new()),
+            received: Cell::new(0),
+            drops: Cell::new(0),
+        })
     }
 
     /// The next message, if any (copied out of shared memory; ≤ 328 bytes).
     pub fn receive(&self) -> Result<Option<T>, PortError> {
         let service = T::TOPIC.service;
-        let Some(sample) =
-            self.subscriber.receive().map_err(|e| PortError::Receive { service, message: format!("{e:?}") })?
+        let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| PortError::Receive { service, message: format!("{e:?}") })?
         else {
             return Ok(None);
         };

@@ -96,7 +96,10 @@ impl Signals {
                 Err(_) => break, // WouldBlock: empty
             }
         }
-        Requests { stop: self.stop.swap(false, Ordering::SeqCst), reload: self.reload.swap(false, Ordering::SeqCst) }
+        Requests {
+            stop: self.stop.swap(false, Ordering::SeqCst),
+            reload: self.reload.swap(false, Ordering::SeqCst),
+        }
     }
 }
 

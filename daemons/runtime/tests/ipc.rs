@@ -10,13 +10,21 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::attribute::{AttributeKey, AttributeValue};
 use runtime::event_loop::Input;
 use runtime::systemd::Systemd;
-use runtime::{Delivery, EventLoop, Exit, Flow, HealthReporter, LoopOptions, PortConfig, PortError, Publisher, Subscriber, Wake, create_node};
+use runtime::{
+    Delivery, EventLoop, Exit, Flow, HealthReporter, LoopOptions, PortConfig, PortError, Publisher,
+    Subscriber, Wake, create_node,
+};
 use shared_types::messages::{Header, Health, ImuSample};
 use shared_types::services::{self, LAYOUT_HASH_ATTRIBUTE, layout_hash_text};
 
 fn imu(i: u32) -> ImuSample {
     let x = f64::from(i);
-    ImuSample::new(Header::new(0, 10_000_000 * i64::from(i), 999, 0, 0), [x, -x, 0.5 * x], [9.8, x, -x], 10_000_000)
+    ImuSample::new(
+        Header::new(0, 10_000_000 * i64::from(i), 999, 0, 0),
+        [x, -x, 0.5 * x],
+        [9.8, x, -x],
+        10_000_000,
+    )
 }
 
 #[test]
@@ -30,7 +38,8 @@ fn a_thread_publishes_and_the_loop_wakes_and_receives() -> anyhow::Result<()> {
     let thread = std::thread::spawn(move || -> Result<(), String> {
         // Ports are !Send: the thread makes its own node and publisher.
         let (node, _) = create_node("pub", &publisher_cfg).map_err(|e| e.to_string())?;
-        let publisher = Publisher::<ImuSample>::create(&node, &PortConfig::realtime()).map_err(|e| e.to_string())?;
+        let publisher =
+            Publisher::<ImuSample>::create(&node, &PortConfig::realtime()).map_err(|e| e.to_string())?;
         for i in 0..3 {
             publisher.send(imu(i)).map_err(|e| e.to_string())?;
         }
@@ -58,7 +67,10 @@ fn a_thread_publishes_and_the_loop_wakes_and_receives() -> anyhow::Result<()> {
     for (i, m) in got.iter().enumerate() {
         let sent = imu(i as u32);
         // Payload intact; the publisher stamped sequence 0, 1, 2 and a publish time.
-        assert_eq!((m.delta_angle_b, m.delta_velocity_b, m.dt_ns), (sent.delta_angle_b, sent.delta_velocity_b, sent.dt_ns));
+        assert_eq!(
+            (m.delta_angle_b, m.delta_velocity_b, m.dt_ns),
+            (sent.delta_angle_b, sent.delta_velocity_b, sent.dt_ns)
+        );
         assert_eq!(m.header.sensor_time_ns, sent.header.sensor_time_ns);
         assert_eq!(m.header.sequence, i as u64);
         assert!(m.header.publish_time_ns > 0);
@@ -77,7 +89,9 @@ fn a_thread_publishes_and_the_loop_wakes_and_receives() -> anyhow::Result<()> {
 fn foreign_imu_service(
     node: &Node<ipc::Service>,
     hash: Option<&str>,
-) -> anyhow::Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, ImuSample, ()>> {
+) -> anyhow::Result<
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, ImuSample, ()>,
+> {
     let cfg = PortConfig::realtime();
     let builder = node
         .service_builder(&ServiceName::new(services::IMU)?)
@@ -89,7 +103,10 @@ fn foreign_imu_service(
         .enable_safe_overflow(true);
     let mut spec = AttributeSpecifier::new();
     if let Some(h) = hash {
-        spec = spec.define(&AttributeKey::new(LAYOUT_HASH_ATTRIBUTE.as_bytes())?, &AttributeValue::new(h.as_bytes())?)?;
+        spec = spec.define(
+            &AttributeKey::new(LAYOUT_HASH_ATTRIBUTE.as_bytes())?,
+            &AttributeValue::new(h.as_bytes())?,
+        )?;
     }
     Ok(builder.create_with_attributes(&spec)?)
 }
@@ -112,7 +129,10 @@ fn a_service_with_another_layout_hash_is_refused_with_both_hashes() -> anyhow::R
         other => panic!("expected LayoutMismatch, got {other}"),
     }
     assert!(text.contains(services::IMU) && text.contains(&wrong), "{text}");
-    assert!(Publisher::<ImuSample>::create(&node, &PortConfig::realtime()).is_err(), "publishers are refused too");
+    assert!(
+        Publisher::<ImuSample>::create(&node, &PortConfig::realtime()).is_err(),
+        "publishers are refused too"
+    );
     drop(foreign);
 
     // A service without the attribute (a build that does not check) is refused too.
@@ -211,5 +231,45 @@ fn ticks_publish_health_reports() -> anyhow::Result<()> {
         assert_eq!((h.header.sequence, h.drops), (i as u64, i as u64 + 1));
         assert!(h.input_rate_hz > 0.0 && h.input_rate_hz.is_finite(), "7 inputs over a positive period");
     }
+    Ok(())
+}
+
+#[test]
+fn backpressure_delivers_everything_through_a_small_queue() -> anyhow::Result<()> {
+    let domain = common::Domain::new("bp")?;
+    let cfg = &domain.cfg;
+    let ports = PortConfig { history: 0, buffer: 2, ..PortConfig::lockstep() };
+    let (node, _) = create_node("bp_sub", cfg)?;
+    let sub = Subscriber::<ImuSample>::create(&node, &ports)?;
+    const N: u32 = 50;
+    let (done_tx, done_rx) = mpsc::channel::<()>();
+    let publisher_cfg = cfg.clone();
+    let thread = std::thread::spawn(move || -> Result<(), String> {
+        let (node, _) = create_node("bp_pub", &publisher_cfg).map_err(|e| e.to_string())?;
+        let publisher = Publisher::<ImuSample>::create(&node, &ports).map_err(|e| e.to_string())?;
+        // 50 messages into a queue of 2: each send waits until the reader made room.
+        for i in 0..N {
+            publisher.send(imu(i)).map_err(|e| e.to_string())?;
+        }
+        done_rx.recv().map_err(|e| e.to_string())
+    });
+    let ev = EventLoop::new(LoopOptions { stall_timeout: Some(Duration::from_secs(2)), tick: None })?;
+    let mut seqs = Vec::new();
+    let inputs: [&dyn Input; 1] = [&sub];
+    ev.run(&inputs, None, &Systemd::without_watchdog(), |w| {
+        if let Wake::Stalled(_) = w {
+            let pending = sub.receive().map(|m| m.map(|m| m.header.sequence));
+            let notes = sub.consume_notifications();
+            panic!("stalled after {} messages; pending sample {pending:?}, notifications {notes:?}", seqs.len());
+        }
+        if let Err(e) = sub.drain(|m| seqs.push(m.header.sequence)) {
+            panic!("{e}");
+        }
+        if seqs.len() == N as usize { Flow::Stop } else { Flow::Continue }
+    })?;
+    done_tx.send(())?;
+    thread.join().map_err(|_| anyhow::anyhow!("publisher thread panicked"))?.map_err(anyhow::Error::msg)?;
+    assert_eq!(seqs, (0..u64::from(N)).collect::<Vec<_>>(), "every message, in order");
+    assert_eq!(sub.drops(), 0);
     Ok(())
 }
