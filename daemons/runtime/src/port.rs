@@ -143,6 +143,22 @@ pub enum PortError {
         /// iceoryx2's error.
         message: String,
     },
+    /// Back-pressure mode: a message reached fewer subscribers than the service has
+    /// (a subscriber whose queue was full had not connected yet; see [`Publisher::send`]).
+    #[error(
+        "service `{service}`: message {sequence} reached {delivered} of {subscribers} subscribers \
+         (lossless delivery failed: a subscriber had not connected yet and its queue was full)"
+    )]
+    NotDelivered {
+        /// Service name.
+        service: &'static str,
+        /// The message's sequence number.
+        sequence: u64,
+        /// Subscribers that got it.
+        delivered: usize,
+        /// Subscribers of the service.
+        subscribers: usize,
+    },
     /// Receiving failed.
     #[error("service `{service}`: receive failed: {message}")]
     Receive {
@@ -289,6 +305,8 @@ fn retry_transient<V, E>(
 
 /// Publishes `T` and notifies the topic's listeners after each message.
 pub struct Publisher<T: Message> {
+    factory: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>,
+    delivery: Delivery,
     publisher: IoxPublisher<Svc, T, ()>,
     notifier: Notifier<Svc>,
     sequence: Cell<u64>,
@@ -322,25 +340,61 @@ impl<T: Message> Publisher<T> {
             .notifier_builder()
             .create()
             .map_err(open_err(T::TOPIC.event, "create a notifier"))?;
-        Ok(Self { publisher, notifier, sequence: Cell::new(0), sent: Cell::new(0) })
+        Ok(Self {
+            factory,
+            delivery: cfg.delivery,
+            publisher,
+            notifier,
+            sequence: Cell::new(0),
+            sent: Cell::new(0),
+        })
     }
 
     /// Send `msg` with `header.sequence` set to this publisher's counter and
     /// `header.publish_time_ns` to now (CLOCK_MONOTONIC), then notify the listeners.
     /// Returns the stamped header.
+    ///
+    /// With [`Delivery::Backpressure`], a message that reached fewer subscribers than
+    /// the service has is an error ([`PortError::NotDelivered`], after the
+    /// notification): iceoryx2 0.10 blocks on a full queue only once the subscriber
+    /// has connected its end, which it does on its first `receive` after this
+    /// publisher appeared; until then a full queue silently discards
+    /// (`NoConnectedReceiverAndBufferIsFull` in iceoryx2-cal's `blocking_send`). A
+    /// lockstep source must therefore send at most [`PortConfig::buffer`] messages
+    /// before it has seen a reaction of each consumer (see `README.md`).
     pub fn send(&self, mut msg: T) -> Result<Header, PortError> {
         let service = T::TOPIC.service;
         let header = msg.header_mut();
         header.sequence = self.sequence.get();
         header.publish_time_ns = monotonic_ns();
         let stamped = *header;
-        self.publisher.send_copy(msg).map_err(|e| PortError::Send { service, message: format!("{e:?}") })?;
+        let delivered = self
+            .publisher
+            .send_copy(msg)
+            .map_err(|e| PortError::Send { service, message: format!("{e:?}") })?;
         self.sequence.set(self.sequence.get().wrapping_add(1));
         self.sent.set(self.sent.get() + 1);
         self.notifier
             .notify()
             .map_err(|e| PortError::Send { service: T::TOPIC.event, message: format!("{e:?}") })?;
+        if self.delivery == Delivery::Backpressure {
+            let subscribers = self.factory.dynamic_config().number_of_subscribers();
+            if delivered < subscribers {
+                return Err(PortError::NotDelivered {
+                    service,
+                    sequence: stamped.sequence,
+                    delivered,
+                    subscribers,
+                });
+            }
+        }
         Ok(stamped)
+    }
+
+    /// Subscribers the service has now (connected or not).
+    #[must_use]
+    pub fn subscribers(&self) -> usize {
+        self.factory.dynamic_config().number_of_subscribers()
     }
 
     /// Messages sent so far.

@@ -242,28 +242,32 @@ fn backpressure_delivers_everything_through_a_small_queue() -> anyhow::Result<()
     let (node, _) = create_node("bp_sub", cfg)?;
     let sub = Subscriber::<ImuSample>::create(&node, &ports)?;
     const N: u32 = 50;
+    let (connected_tx, connected_rx) = mpsc::channel::<()>();
     let (done_tx, done_rx) = mpsc::channel::<()>();
     let publisher_cfg = cfg.clone();
     let thread = std::thread::spawn(move || -> Result<(), String> {
         let (node, _) = create_node("bp_pub", &publisher_cfg).map_err(|e| e.to_string())?;
         let publisher = Publisher::<ImuSample>::create(&node, &ports).map_err(|e| e.to_string())?;
-        // 50 messages into a queue of 2: each send waits until the reader made room.
-        for i in 0..N {
+        // The lockstep handshake (see Publisher::send): one message, then wait until
+        // the consumer has reacted, i.e. has received and thereby connected.
+        publisher.send(imu(0)).map_err(|e| e.to_string())?;
+        connected_rx.recv().map_err(|e| e.to_string())?;
+        // 49 more into a queue of 2: each send waits until the reader made room.
+        for i in 1..N {
             publisher.send(imu(i)).map_err(|e| e.to_string())?;
         }
         done_rx.recv().map_err(|e| e.to_string())
     });
-    let ev = EventLoop::new(LoopOptions { stall_timeout: Some(Duration::from_secs(2)), tick: None })?;
+    let ev = EventLoop::new(LoopOptions::default())?;
     let mut seqs = Vec::new();
     let inputs: [&dyn Input; 1] = [&sub];
-    ev.run(&inputs, None, &Systemd::without_watchdog(), |w| {
-        if let Wake::Stalled(_) = w {
-            let pending = sub.receive().map(|m| m.map(|m| m.header.sequence));
-            let notes = sub.consume_notifications();
-            panic!("stalled after {} messages; pending sample {pending:?}, notifications {notes:?}", seqs.len());
-        }
+    ev.run(&inputs, None, &Systemd::without_watchdog(), |_| {
+        let before = seqs.len();
         if let Err(e) = sub.drain(|m| seqs.push(m.header.sequence)) {
             panic!("{e}");
+        }
+        if before == 0 && !seqs.is_empty() {
+            let _ = connected_tx.send(());
         }
         if seqs.len() == N as usize { Flow::Stop } else { Flow::Continue }
     })?;
@@ -271,5 +275,29 @@ fn backpressure_delivers_everything_through_a_small_queue() -> anyhow::Result<()
     thread.join().map_err(|_| anyhow::anyhow!("publisher thread panicked"))?.map_err(anyhow::Error::msg)?;
     assert_eq!(seqs, (0..u64::from(N)).collect::<Vec<_>>(), "every message, in order");
     assert_eq!(sub.drops(), 0);
+    Ok(())
+}
+
+#[test]
+fn backpressure_reports_a_message_lost_before_the_subscriber_connected() -> anyhow::Result<()> {
+    let domain = common::Domain::new("bpl")?;
+    let cfg = &domain.cfg;
+    let ports = PortConfig { history: 0, buffer: 2, ..PortConfig::lockstep() };
+    let (node, _) = create_node("bpl", cfg)?;
+    let sub = Subscriber::<ImuSample>::create(&node, &ports)?;
+    let publisher = Publisher::<ImuSample>::create(&node, &ports)?;
+    // The subscriber never receives, so its end of the connection is not attached:
+    // two messages fill its queue, the third is discarded by iceoryx2 — and reported.
+    publisher.send(imu(0))?;
+    publisher.send(imu(1))?;
+    match publisher.send(imu(2)) {
+        Err(PortError::NotDelivered { sequence, delivered, subscribers, .. }) => {
+            assert_eq!((sequence, delivered, subscribers), (2, 0, 1));
+        }
+        other => panic!("expected NotDelivered, got {other:?}"),
+    }
+    let mut seqs = Vec::new();
+    sub.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, [0, 1]);
     Ok(())
 }
