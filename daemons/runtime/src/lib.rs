@@ -35,10 +35,11 @@ pub mod systemd;
 pub type Svc = iceoryx2::service::ipc::Service;
 
 pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, load_toml};
-pub use event_loop::{EventLoop, Exit, Flow, LoopError, LoopOptions, Wake};
+pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake};
 pub use health::HealthReporter;
 pub use message::Message;
 pub use node::{Cleanup, NodeError, create_node, remove_global_segment};
 pub use port::{Delivery, PortConfig, PortError, Publisher, Subscriber};
-pub use signals::{SignalError, Signals};
-pub use systemd::Systemd;
+pub use logging::LogError;
+pub use signals::{Requests, SignalError, Signals};
+pub use systemd::{Systemd, WatchdogGate};
