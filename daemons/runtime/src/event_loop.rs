@@ -224,7 +224,8 @@ impl EventLoop {
                 // EINTR: with iceoryx2's signal handling disabled, a signal that
                 // interrupts the wait returns here; our handlers have already
                 // written to the self-pipe if it was one of ours.
-                WaitSetRunResult::Interrupt | WaitSetRunResult::AllEventsHandled => {}
+                WaitSetRunResult::Interrupt => tracing::debug!("wait interrupted (EINTR), waiting again"),
+                WaitSetRunResult::AllEventsHandled => {}
                 WaitSetRunResult::TerminationRequest => return Ok(Exit::Signal),
                 WaitSetRunResult::StopRequest => return Ok(Exit::Requested),
             }

@@ -361,7 +361,9 @@ impl<T: Message> Publisher<T> {
     /// publisher appeared; until then a full queue silently discards
     /// (`NoConnectedReceiverAndBufferIsFull` in iceoryx2-cal's `blocking_send`). A
     /// lockstep source must therefore send at most [`PortConfig::buffer`] messages
-    /// before it has seen a reaction of each consumer (see `README.md`).
+    /// before it has seen a reaction of each consumer (see `README.md`). The
+    /// subscriber count is read after the send, so a subscriber joining at that very
+    /// moment is also reported: in lockstep, create every consumer before the source.
     pub fn send(&self, mut msg: T) -> Result<Header, PortError> {
         let service = T::TOPIC.service;
         let header = msg.header_mut();
