@@ -13,7 +13,7 @@
 use anyhow::Context;
 use recording::{NavRow, SensorTruthRow};
 use report::interp::bracket;
-use report::nav_error::{NavError, NavState, interpolate_state, nav_error};
+use report::nav_error::{NavError, interpolate_state, nav_error};
 use sim::{Scenario, VecSink};
 use sinsctl::commands::run::navigate_rows;
 use sinsctl::commands::simulate::nav_toml_text;
@@ -88,20 +88,6 @@ pub fn run_in_memory(
     Ok((nav, out))
 }
 
-/// A recording row as the report crate's state.
-#[must_use]
-pub fn nav_state(r: &NavRow) -> NavState {
-    NavState {
-        t_s: r.t_s,
-        lat_deg: r.lat_deg,
-        lon_deg: r.lon_deg,
-        h_m: r.h_m,
-        vel_enu_mps: r.v_enu_mps,
-        heading_deg: r.heading_deg,
-        pitch_deg: r.pitch_deg,
-        roll_deg: r.roll_deg,
-    }
-}
 
 /// Errors (computed − true) of every navigation output, the truth interpolated to
 /// its time (exact where the times coincide, `report::nav_error::interpolate_state`).
@@ -109,13 +95,12 @@ pub fn nav_state(r: &NavRow) -> NavState {
 /// # Errors
 /// An output outside the truth's time span.
 pub fn nav_errors(nav: &[NavOutput], truth: &[NavRow]) -> anyhow::Result<Vec<NavError>> {
-    let states: Vec<NavState> = truth.iter().map(nav_state).collect();
     let times: Vec<f64> = truth.iter().map(|r| r.t_s).collect();
     nav.iter()
         .map(|o| {
             let b = bracket(&times, o.row.t_s)
                 .with_context(|| format!("nav output at t = {} s is outside the truth", o.row.t_s))?;
-            Ok(nav_error(&nav_state(&o.row), &interpolate_state(&states, &b)))
+            Ok(nav_error(&o.row, &interpolate_state(truth, &b)))
         })
         .collect()
 }

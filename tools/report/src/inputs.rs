@@ -48,7 +48,7 @@ pub(crate) fn read_nav_file(path: &Path) -> Result<NavFile, ReportError> {
             lat_deg: cols[1][i],
             lon_deg: cols[2][i],
             h_m: cols[3][i],
-            vel_enu_mps: [cols[4][i], cols[5][i], cols[6][i]],
+            v_enu_mps: [cols[4][i], cols[5][i], cols[6][i]],
             heading_deg: cols[7][i],
             pitch_deg: cols[8][i],
             roll_deg: cols[9][i],

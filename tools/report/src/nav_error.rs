@@ -7,33 +7,14 @@ use shared_types::earth::delta_geodetic_to_enu;
 
 use crate::interp::{Bracket, wrap_deg_180};
 
-/// One row of `nav.csv` or `truth.csv` (the first ten columns), in file units.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct NavState {
-    /// Time \[s\].
-    pub t_s: f64,
-    /// Geodetic latitude \[deg\].
-    pub lat_deg: f64,
-    /// Longitude \[deg\].
-    pub lon_deg: f64,
-    /// Ellipsoidal height \[m\].
-    pub h_m: f64,
-    /// Velocity over ground `[v_E, v_N, v_U]` \[m/s\].
-    pub vel_enu_mps: [f64; 3],
-    /// Heading K, clockwise from true north \[deg\].
-    pub heading_deg: f64,
-    /// Pitch ψ, bow up \[deg\].
-    pub pitch_deg: f64,
-    /// Roll θ, starboard down \[deg\].
-    pub roll_deg: f64,
-}
+/// One row of `nav.csv` or `truth.csv` (the first ten columns), in file units:
+/// the recording crate's row, so the report and the readers share one definition.
+pub use recording::NavRow as NavState;
 
-impl NavState {
-    /// The attitude in the project's convention (radians).
-    #[must_use]
-    pub fn attitude(&self) -> Attitude {
-        Attitude::from_degrees(self.heading_deg, self.pitch_deg, self.roll_deg)
-    }
+/// The attitude of a navigation row in the project's convention (radians).
+#[must_use]
+pub fn attitude(s: &NavState) -> Attitude {
+    Attitude::from_degrees(s.heading_deg, s.pitch_deg, s.roll_deg)
 }
 
 /// Navigation error at one time, computed − true, SI units (rad, m, m/s).
@@ -78,7 +59,7 @@ pub fn interpolate_state(truth: &[NavState], b: &Bracket) -> NavState {
         lat_deg: lin(s0.lat_deg, s1.lat_deg),
         lon_deg: ang(s0.lon_deg, s1.lon_deg),
         h_m: lin(s0.h_m, s1.h_m),
-        vel_enu_mps: std::array::from_fn(|k| lin(s0.vel_enu_mps[k], s1.vel_enu_mps[k])),
+        v_enu_mps: std::array::from_fn(|k| lin(s0.v_enu_mps[k], s1.v_enu_mps[k])),
         heading_deg: ang(s0.heading_deg, s1.heading_deg),
         pitch_deg: lin(s0.pitch_deg, s1.pitch_deg),
         roll_deg: ang(s0.roll_deg, s1.roll_deg),
@@ -116,7 +97,7 @@ pub fn position_error_enu(computed: &NavState, truth: &NavState) -> Vector3<f64>
 /// All navigation errors of one computed state against the truth at its time.
 #[must_use]
 pub fn nav_error(computed: &NavState, truth: &NavState) -> NavError {
-    let (ac, at) = (computed.attitude(), truth.attitude());
+    let (ac, at) = (attitude(computed), attitude(truth));
     let phi = attitude_error_vector(&ac.c_o_n(), &at.c_o_n());
     let pos = position_error_enu(computed, truth);
     NavError {
@@ -128,7 +109,7 @@ pub fn nav_error(computed: &NavState, truth: &NavState) -> NavError {
         east_m: pos.x,
         north_m: pos.y,
         height_m: pos.z,
-        vel_enu_mps: std::array::from_fn(|k| computed.vel_enu_mps[k] - truth.vel_enu_mps[k]),
+        vel_enu_mps: std::array::from_fn(|k| computed.v_enu_mps[k] - truth.v_enu_mps[k]),
     }
 }
 
@@ -146,7 +127,7 @@ mod tests {
             lat_deg: 59.9,
             lon_deg: 30.3,
             h_m: 10.0,
-            vel_enu_mps: [5.0, 8.66, 0.0],
+            v_enu_mps: [5.0, 8.66, 0.0],
             heading_deg: heading,
             pitch_deg: pitch,
             roll_deg: roll,
@@ -175,14 +156,14 @@ mod tests {
         // re-orthonormalised through the Euler angles of the perturbed matrix.
         let truth = state(0.0, 123.0, 4.0, 7.0);
         let phi = Vector3::new(1e-4, -2e-4, 3e-4);
-        let c = truth.attitude().c_o_n();
+        let c = attitude(&truth).c_o_n();
         let c_err = (Matrix3::identity() - skew(&phi)) * c;
         let a = Attitude::from_c_o_n(&c_err);
         let got = attitude_error_vector(&a.c_o_n(), &c);
         // Euler angles of a non-orthogonal matrix reconstruct it to O(φ²) = 1e-8.
         assert!((got - phi).norm() < 5e-8, "{got} vs {phi}");
         // And the heading error from the angles agrees with φ_U to O(φ · level).
-        assert!((wrap_pi(a.heading - truth.attitude().heading) - phi.z).abs() < 5e-5);
+        assert!((wrap_pi(a.heading - attitude(&truth).heading) - phi.z).abs() < 5e-5);
         // A heading-only rotation about n-up is exactly a φ_U (conventions sign).
         let got = attitude_error_vector(&(rot_z(-2e-4) * c), &c);
         assert!((got - Vector3::new(0.0, 0.0, 2e-4)).norm() < 1e-11);
@@ -221,7 +202,7 @@ mod tests {
             heading_deg: 359.0,
             pitch_deg: 1.5,
             roll_deg: -179.5,
-            vel_enu_mps: [5.1, 8.56, 0.02],
+            v_enu_mps: [5.1, 8.56, 0.02],
             ..truth
         };
         let e = nav_error(&computed, &truth);
