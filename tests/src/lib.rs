@@ -88,7 +88,6 @@ pub fn run_in_memory(
     Ok((nav, out))
 }
 
-
 /// Errors (computed − true) of every navigation output, the truth interpolated to
 /// its time (exact where the times coincide, `report::nav_error::interpolate_state`).
 ///
