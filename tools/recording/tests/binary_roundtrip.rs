@@ -3,7 +3,10 @@
 //! one of docs/formats.md (checked against hand-computed offsets, not against
 //! the writer); CSV → binary → CSV reproduces the CSV writer's bytes.
 
-use rand::{RngExt, SeedableRng};
+mod common;
+
+use common::{any_finite, maybe, times};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use recording::binary::{
     BinaryError, BinaryKind, BinaryReader, BinaryWriter, CreationInfo, GnssBinReader, ImuBinReader,
@@ -11,37 +14,8 @@ use recording::binary::{
 };
 use recording::{GnssRow, GnssWriter, ImuReader, ImuRow, ImuWriter, LogRow, LogWriter, RowKind};
 
-/// A random finite f64 from random bits (every exponent equally likely, so
-/// subnormals and huge values occur), mixed with hand-picked awkward ones.
-fn any_finite(rng: &mut ChaCha8Rng) -> f64 {
-    const SPECIAL: [f64; 8] = [0.0, -0.0, f64::MIN_POSITIVE, 5e-324, -5e-324, f64::MAX, f64::MIN, 0.1];
-    if rng.random_range(0..6) == 0 {
-        return SPECIAL[rng.random_range(0..SPECIAL.len())];
-    }
-    loop {
-        let v = f64::from_bits(rng.random::<u64>());
-        if v.is_finite() {
-            return v;
-        }
-    }
-}
-
-fn times(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
-    let mut t = rng.random_range(-1e3..1e3);
-    (0..n)
-        .map(|_| {
-            t += rng.random_range(1e-9..10.0);
-            t
-        })
-        .collect()
-}
-
-fn maybe(rng: &mut ChaCha8Rng) -> Option<f64> {
-    if rng.random_bool(0.3) { None } else { Some(any_finite(rng)) }
-}
-
 fn imu_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<ImuRow> {
-    times(rng, n)
+    times(rng, n, 1e-9)
         .into_iter()
         .map(|t_s| ImuRow {
             t_s,
@@ -52,7 +26,7 @@ fn imu_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<ImuRow> {
 }
 
 fn gnss_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<GnssRow> {
-    times(rng, n)
+    times(rng, n, 1e-9)
         .into_iter()
         .map(|t_s| GnssRow {
             t_s,
@@ -67,7 +41,7 @@ fn gnss_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<GnssRow> {
 }
 
 fn log_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<LogRow> {
-    times(rng, n)
+    times(rng, n, 1e-9)
         .into_iter()
         .map(|t_s| LogRow { t_s, v_long_mps: any_finite(rng), v_trans_mps: maybe(rng) })
         .collect()

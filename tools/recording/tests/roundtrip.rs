@@ -2,7 +2,10 @@
 //! including awkward values (subnormals, −0.0, extremes, 17-digit values).
 //! Writers must refuse what the readers would reject.
 
-use rand::{RngExt, SeedableRng};
+mod common;
+
+use common::{any_finite, maybe, times};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use recording::{
     CsvWriter, GnssReader, GnssRow, GnssWriter, ImuReader, ImuRow, ImuWriter, LogReader, LogRow, LogWriter,
@@ -11,36 +14,6 @@ use recording::{
 };
 
 const NONE: &[&str] = &[];
-
-/// A random finite f64 from random bits (every exponent equally likely, so
-/// subnormals and huge values occur), mixed with a few hand-picked ones.
-fn any_finite(rng: &mut ChaCha8Rng) -> f64 {
-    const SPECIAL: [f64; 8] = [0.0, -0.0, f64::MIN_POSITIVE, 5e-324, f64::MAX, f64::MIN, 0.1, 1.0 / 3.0];
-    if rng.random_range(0..8) == 0 {
-        return SPECIAL[rng.random_range(0..SPECIAL.len())];
-    }
-    loop {
-        let v = f64::from_bits(rng.random::<u64>());
-        if v.is_finite() {
-            return v;
-        }
-    }
-}
-
-/// Strictly increasing times with full-precision fractions.
-fn times(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
-    let mut t = rng.random_range(-1e3..1e3);
-    (0..n)
-        .map(|_| {
-            t += rng.random_range(1e-6..10.0);
-            t
-        })
-        .collect()
-}
-
-fn maybe(rng: &mut ChaCha8Rng) -> Option<f64> {
-    if rng.random_bool(0.3) { None } else { Some(any_finite(rng)) }
-}
 
 /// Bit patterns of a row's slots (NaN = None).
 fn bits<K: RowKind>(row: &K) -> Vec<u64> {
@@ -68,7 +41,7 @@ fn roundtrip<K: RowKind>(rows: &[K], file: &str) {
 fn every_row_kind_roundtrips_bit_exactly() {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let n = 2000;
-    let t = times(&mut rng, n);
+    let t = times(&mut rng, n, 1e-6);
     let r = &mut rng;
     let imu: Vec<ImuRow> = t
         .iter()
