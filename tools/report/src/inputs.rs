@@ -9,20 +9,7 @@ use crate::nav_error::{NavState, interpolate_state};
 use crate::sensors::{SENSOR_STATES, SIGMA_SUFFIX};
 use crate::table::Table;
 use crate::text_table::TextTable;
-
-/// The first ten columns of nav.csv and truth.csv (the file contract).
-pub const NAV_COLUMNS: [&str; 10] = [
-    "t_s",
-    "lat_deg",
-    "lon_deg",
-    "h_m",
-    "ve_mps",
-    "vn_mps",
-    "vu_mps",
-    "heading_deg",
-    "pitch_deg",
-    "roll_deg",
-];
+use recording::RowKind;
 
 /// nav.csv column with the navigation mode (0 free inertial, 1 GNSS, 2 log).
 pub const MODE_COLUMN: &str = "mode";
@@ -40,18 +27,17 @@ pub(crate) struct NavFile {
 
 /// Reads nav.csv or truth.csv by column name (extra columns tolerated).
 pub(crate) fn read_nav_file(path: &Path) -> Result<NavFile, ReportError> {
-    let table = Table::read(path, &NAV_COLUMNS)?;
-    let cols: Vec<Vec<f64>> = NAV_COLUMNS.iter().map(|c| table.column(c)).collect::<Result<_, _>>()?;
+    // The ten contract columns, as the recording crate defines them.
+    let names: Vec<&str> = NavState::COLUMNS.iter().map(|c| c.name).collect();
+    let table = Table::read(path, &names)?;
+    let cols: Vec<Vec<f64>> = names.iter().map(|c| table.column(c)).collect::<Result<_, _>>()?;
+    let mut slots = vec![0.0; names.len()];
     let states = (0..table.len())
-        .map(|i| NavState {
-            t_s: cols[0][i],
-            lat_deg: cols[1][i],
-            lon_deg: cols[2][i],
-            h_m: cols[3][i],
-            v_enu_mps: [cols[4][i], cols[5][i], cols[6][i]],
-            heading_deg: cols[7][i],
-            pitch_deg: cols[8][i],
-            roll_deg: cols[9][i],
+        .map(|i| {
+            for (slot, col) in slots.iter_mut().zip(&cols) {
+                *slot = col[i];
+            }
+            NavState::from_slots(&slots)
         })
         .collect();
     let mode = table.optional_column(MODE_COLUMN)?;
