@@ -8,30 +8,13 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+mod common;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use recording::binary::{CreationInfo, ImuBinReader, ImuBinWriter};
-use recording::{ImuReader, ImuRow, ImuWriter};
+use recording::{ImuReader, ImuWriter};
 
 const ROWS: usize = 2_000_000;
-
-/// A ship at rest: Earth rate and gravity increments over 10 ms plus white
-/// noise, so every value needs ~17 significant digits in CSV.
-fn rows() -> Vec<ImuRow> {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let dt = 0.01;
-    (0..ROWS)
-        .map(|i| {
-            let mut n = || rng.random_range(-1e-7..1e-7);
-            ImuRow {
-                t_s: i as f64 * dt,
-                dtheta_rad: [n(), 7.292115e-7 * 0.5 + n(), 7.292115e-7 * 0.85 + n()],
-                dv_mps: [1e3 * n(), 1e3 * n(), 9.81 * dt + 1e3 * n()],
-            }
-        })
-        .collect()
-}
 
 fn read_binary(path: &Path) -> f64 {
     let mut sum = 0.0;
@@ -70,7 +53,7 @@ fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temp dir");
     let bin = dir.path().join("imu.sinsrec");
     let csv = dir.path().join("imu.csv");
-    let data = rows();
+    let data = common::rows(ROWS);
     let mut w = ImuBinWriter::create(&bin, &CreationInfo::now("bench")).expect("create binary");
     let mut wc = ImuWriter::create(&csv, &[] as &[&str]).expect("create csv");
     for r in &data {

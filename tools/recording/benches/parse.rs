@@ -5,29 +5,12 @@
 use std::hint::black_box;
 use std::path::PathBuf;
 
+mod common;
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use recording::{ImuReader, ImuRow, ImuWriter};
 
 const ROWS: usize = 200_000;
-
-/// 200 000 rows of a ship at rest: Earth rate and gravity increments over
-/// 10 ms plus white noise, so every value needs ~17 significant digits.
-fn rows() -> Vec<ImuRow> {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let dt = 0.01;
-    (0..ROWS)
-        .map(|i| {
-            let mut n = || rng.random_range(-1e-7..1e-7);
-            ImuRow {
-                t_s: i as f64 * dt,
-                dtheta_rad: [n(), 7.292115e-7 * 0.5 + n(), 7.292115e-7 * 0.85 + n()],
-                dv_mps: [1e3 * n(), 1e3 * n(), 9.81 * dt + 1e3 * n()],
-            }
-        })
-        .collect()
-}
 
 fn write_file(path: &PathBuf, rows: &[ImuRow]) {
     let mut w = ImuWriter::create(path, &[] as &[&str]).expect("create bench file");
@@ -41,7 +24,7 @@ fn bench(c: &mut Criterion) {
     let dir = std::env::temp_dir().join(format!("recording-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("imu.csv");
-    let data = rows();
+    let data = common::rows(ROWS);
     write_file(&path, &data);
     let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     println!("imu.csv: {ROWS} rows, {bytes} bytes ({:.0} bytes/row)", bytes as f64 / ROWS as f64);
