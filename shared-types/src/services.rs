@@ -6,7 +6,9 @@
 //! create the listener before the subscriber). The names carry the message
 //! version, as do the payload type names (`sinsd.<Name>.v1`).
 
-use crate::messages::{Correction, Estimates, GnssFix, Health, ImuSample, LogSpeed, ManeuverState, NavState};
+use crate::messages::{
+    Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed, ManeuverState, NavState,
+};
 
 /// [`ImuSample`] publish-subscribe service.
 pub const IMU: &str = "sinsd/imu/v1";
@@ -16,6 +18,8 @@ pub const GNSS: &str = "sinsd/gnss/v1";
 pub const LOG: &str = "sinsd/log/v1";
 /// [`NavState`] publish-subscribe service.
 pub const NAV_STATE: &str = "sinsd/nav_state/v1";
+/// [`FilterEpoch`] publish-subscribe service (integrator → estimator).
+pub const FILTER_EPOCH: &str = "sinsd/filter_epoch/v1";
 /// [`Correction`] publish-subscribe service.
 pub const CORRECTION: &str = "sinsd/correction/v1";
 /// [`Estimates`] publish-subscribe service.
@@ -33,6 +37,8 @@ pub const GNSS_EVENT: &str = "sinsd/gnss/v1/event";
 pub const LOG_EVENT: &str = "sinsd/log/v1/event";
 /// Event service notified after each [`NAV_STATE`].
 pub const NAV_STATE_EVENT: &str = "sinsd/nav_state/v1/event";
+/// Event service notified after each [`FILTER_EPOCH`].
+pub const FILTER_EPOCH_EVENT: &str = "sinsd/filter_epoch/v1/event";
 /// Event service notified after each [`CORRECTION`].
 pub const CORRECTION_EVENT: &str = "sinsd/correction/v1/event";
 /// Event service notified after each [`ESTIMATES`].
@@ -71,16 +77,29 @@ macro_rules! topic {
 }
 
 /// Every topic of the system (for `sinsctl status` and for tests).
-pub const TOPICS: [Topic; 8] = [
+pub const TOPICS: [Topic; 9] = [
     topic!(IMU, IMU_EVENT, ImuSample),
     topic!(GNSS, GNSS_EVENT, GnssFix),
     topic!(LOG, LOG_EVENT, LogSpeed),
     topic!(NAV_STATE, NAV_STATE_EVENT, NavState),
+    topic!(FILTER_EPOCH, FILTER_EPOCH_EVENT, FilterEpoch),
     topic!(CORRECTION, CORRECTION_EVENT, Correction),
     topic!(ESTIMATES, ESTIMATES_EVENT, Estimates),
     topic!(MANEUVER, MANEUVER_EVENT, ManeuverState),
     topic!(HEALTH, HEALTH_EVENT, Health),
 ];
+
+/// Raw sensor data injected by `sinsctl replay` (a recording played into the
+/// running system): the ingest daemons with `[source] kind = "inject"` read these
+/// and publish, after their checks, on [`IMU`], [`GNSS`] and [`LOG`].
+pub const INJECT_IMU: Topic =
+    Topic { service: "sinsd/inject/imu/v1", event: "sinsd/inject/imu/v1/event", ..TOPICS[0] };
+/// See [`INJECT_IMU`].
+pub const INJECT_GNSS: Topic =
+    Topic { service: "sinsd/inject/gnss/v1", event: "sinsd/inject/gnss/v1/event", ..TOPICS[1] };
+/// See [`INJECT_IMU`].
+pub const INJECT_LOG: Topic =
+    Topic { service: "sinsd/inject/log/v1", event: "sinsd/inject/log/v1/event", ..TOPICS[2] };
 
 /// Name of the service attribute that carries the payload's layout hash (as
 /// 16 lower-case hex digits).
@@ -107,8 +126,10 @@ mod tests {
         for t in TOPICS {
             assert!(t.service.starts_with("sinsd/") && t.service.ends_with("/v1"), "{}", t.service);
             assert_eq!(t.event, format!("{}/event", t.service));
-            assert!(t.type_name.starts_with("sinsd.") && t.type_name.ends_with(".v1"));
+            assert!(t.type_name.starts_with("sinsd.") && t.type_name.contains(".v"));
         }
+        assert_eq!((INJECT_IMU.type_name, INJECT_GNSS.type_name), (ImuSample::TYPE_NAME, GnssFix::TYPE_NAME));
+        assert_eq!(INJECT_LOG.layout_hash, LogSpeed::LAYOUT_HASH);
     }
 
     #[test]

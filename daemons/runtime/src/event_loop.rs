@@ -36,7 +36,7 @@ impl<T: Message> Input for Subscriber<T> {
         Subscriber::consume_notifications(self)
     }
     fn service(&self) -> &'static str {
-        T::TOPIC.service
+        self.topic().service
     }
 }
 

@@ -4,7 +4,7 @@ use core::fmt::Debug;
 
 use iceoryx2::prelude::ZeroCopySend;
 use shared_types::messages::{
-    Correction, Estimates, GnssFix, Header, Health, ImuSample, LogSpeed, ManeuverState, NavState,
+    Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed, ManeuverState, NavState,
 };
 use shared_types::services::{self, Topic};
 
@@ -47,6 +47,7 @@ message!(ImuSample, IMU, IMU_EVENT);
 message!(GnssFix, GNSS, GNSS_EVENT);
 message!(LogSpeed, LOG, LOG_EVENT);
 message!(NavState, NAV_STATE, NAV_STATE_EVENT);
+message!(FilterEpoch, FILTER_EPOCH, FILTER_EPOCH_EVENT);
 message!(Correction, CORRECTION, CORRECTION_EVENT);
 message!(Estimates, ESTIMATES, ESTIMATES_EVENT);
 message!(ManeuverState, MANEUVER, MANEUVER_EVENT);
@@ -65,6 +66,7 @@ mod tests {
             GnssFix::TOPIC,
             LogSpeed::TOPIC,
             NavState::TOPIC,
+            FilterEpoch::TOPIC,
             Correction::TOPIC,
             Estimates::TOPIC,
             ManeuverState::TOPIC,

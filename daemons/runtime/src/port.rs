@@ -31,7 +31,7 @@ use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
 };
 use shared_types::messages::Header;
-use shared_types::services::{LAYOUT_HASH_ATTRIBUTE, layout_hash_text};
+use shared_types::services::{LAYOUT_HASH_ATTRIBUTE, Topic, layout_hash_text};
 
 use crate::Svc;
 use crate::clock::monotonic_ns;
@@ -183,8 +183,8 @@ fn hash_key() -> Result<AttributeKey, PortError> {
 fn pubsub_service<T: Message>(
     node: &Node<Svc>,
     cfg: &PortConfig,
+    topic: Topic,
 ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>, PortError> {
-    let topic = T::TOPIC;
     let name = ServiceName::new(topic.service).map_err(open_err(topic.service, "form the service name"))?;
     let key = hash_key()?;
     let value = AttributeValue::new(layout_hash_text(topic.layout_hash).as_bytes())
@@ -255,11 +255,11 @@ fn pubsub_service<T: Message>(
 }
 
 /// The companion event service of `T`.
-fn event_service<T: Message>(
+fn event_service(
     node: &Node<Svc>,
     cfg: &PortConfig,
+    topic: Topic,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, PortError> {
-    let topic = T::TOPIC;
     let name = ServiceName::new(topic.event).map_err(open_err(topic.event, "form the service name"))?;
     retry_transient(
         || {
@@ -305,6 +305,7 @@ fn retry_transient<V, E>(
 
 /// Publishes `T` and notifies the topic's listeners after each message.
 pub struct Publisher<T: Message> {
+    topic: Topic,
     factory: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>,
     delivery: Delivery,
     publisher: IoxPublisher<Svc, T, ()>,
@@ -316,7 +317,7 @@ pub struct Publisher<T: Message> {
 impl<T: Message> fmt::Debug for Publisher<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Publisher")
-            .field("service", &T::TOPIC.service)
+            .field("service", &self.topic.service)
             .field("sent", &self.sent.get())
             .finish()
     }
@@ -325,8 +326,15 @@ impl<T: Message> fmt::Debug for Publisher<T> {
 impl<T: Message> Publisher<T> {
     /// Open (or create) `T`'s services and create a publisher and a notifier.
     pub fn create(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
-        let service = T::TOPIC.service;
-        let factory = pubsub_service::<T>(node, cfg)?;
+        Self::create_on(node, cfg, T::TOPIC)
+    }
+
+    /// [`Publisher::create`] on other services than `T`'s own (e.g. the injection
+    /// services of a replay); `topic` must carry `T`'s type name, size and layout hash.
+    pub fn create_on(node: &Node<Svc>, cfg: &PortConfig, topic: Topic) -> Result<Self, PortError> {
+        check_topic::<T>(topic)?;
+        let service = topic.service;
+        let factory = pubsub_service::<T>(node, cfg, topic)?;
         let strategy = match cfg.delivery {
             Delivery::SafeOverflow => BackpressureStrategy::DiscardData,
             Delivery::Backpressure => BackpressureStrategy::RetryUntilDelivered,
@@ -336,11 +344,12 @@ impl<T: Message> Publisher<T> {
             .backpressure_strategy(strategy)
             .create()
             .map_err(open_err(service, "create a publisher"))?;
-        let notifier = event_service::<T>(node, cfg)?
+        let notifier = event_service(node, cfg, topic)?
             .notifier_builder()
             .create()
-            .map_err(open_err(T::TOPIC.event, "create a notifier"))?;
+            .map_err(open_err(topic.event, "create a notifier"))?;
         Ok(Self {
+            topic,
             factory,
             delivery: cfg.delivery,
             publisher,
@@ -365,7 +374,7 @@ impl<T: Message> Publisher<T> {
     /// subscriber count is read after the send, so a subscriber joining at that very
     /// moment is also reported: in lockstep, create every consumer before the source.
     pub fn send(&self, mut msg: T) -> Result<Header, PortError> {
-        let service = T::TOPIC.service;
+        let service = self.topic.service;
         let header = msg.header_mut();
         header.sequence = self.sequence.get();
         header.publish_time_ns = monotonic_ns();
@@ -378,7 +387,7 @@ impl<T: Message> Publisher<T> {
         self.sent.set(self.sent.get() + 1);
         self.notifier
             .notify()
-            .map_err(|e| PortError::Send { service: T::TOPIC.event, message: format!("{e:?}") })?;
+            .map_err(|e| PortError::Send { service: self.topic.event, message: format!("{e:?}") })?;
         if self.delivery == Delivery::Backpressure {
             let subscribers = self.factory.dynamic_config().number_of_subscribers();
             if delivered < subscribers {
@@ -408,6 +417,8 @@ impl<T: Message> Publisher<T> {
 
 /// Receives `T`, with a listener on the topic's event service for wake-ups.
 pub struct Subscriber<T: Message> {
+    topic: Topic,
+    factory: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>,
     listener: Listener<Svc>,
     subscriber: IoxSubscriber<Svc, T, ()>,
     last: RefCell<Vec<(UniquePublisherId, u64)>>,
@@ -418,7 +429,7 @@ pub struct Subscriber<T: Message> {
 impl<T: Message> fmt::Debug for Subscriber<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Subscriber")
-            .field("service", &T::TOPIC.service)
+            .field("service", &self.topic.service)
             .field("received", &self.received.get())
             .field("drops", &self.drops.get())
             .finish()
@@ -429,16 +440,26 @@ impl<T: Message> Subscriber<T> {
     /// Create the listener, then open (or create) `T`'s service and the subscriber
     /// (in this order: a notification sent before the listener exists is lost).
     pub fn create(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
-        let listener = event_service::<T>(node, cfg)?
+        Self::create_on(node, cfg, T::TOPIC)
+    }
+
+    /// [`Subscriber::create`] on other services than `T`'s own; `topic` must carry
+    /// `T`'s type name, size and layout hash.
+    pub fn create_on(node: &Node<Svc>, cfg: &PortConfig, topic: Topic) -> Result<Self, PortError> {
+        check_topic::<T>(topic)?;
+        let listener = event_service(node, cfg, topic)?
             .listener_builder()
             .create()
-            .map_err(open_err(T::TOPIC.event, "create a listener"))?;
-        let subscriber = pubsub_service::<T>(node, cfg)?
+            .map_err(open_err(topic.event, "create a listener"))?;
+        let factory = pubsub_service::<T>(node, cfg, topic)?;
+        let subscriber = factory
             .subscriber_builder()
             .buffer_size(cfg.buffer)
             .create()
-            .map_err(open_err(T::TOPIC.service, "create a subscriber"))?;
+            .map_err(open_err(topic.service, "create a subscriber"))?;
         Ok(Self {
+            topic,
+            factory,
             listener,
             subscriber,
             last: RefCell::new(Vec::new()),
@@ -449,7 +470,7 @@ impl<T: Message> Subscriber<T> {
 
     /// The next message, if any (copied out of shared memory; ≤ 328 bytes).
     pub fn receive(&self) -> Result<Option<T>, PortError> {
-        let service = T::TOPIC.service;
+        let service = self.topic.service;
         let Some(sample) = self
             .subscriber
             .receive()
@@ -528,6 +549,28 @@ impl<T: Message> Subscriber<T> {
     pub fn consume_notifications(&self) -> Result<u64, PortError> {
         self.listener
             .try_wait(|_| {})
-            .map_err(|e| PortError::Receive { service: T::TOPIC.event, message: format!("{e:?}") })
+            .map_err(|e| PortError::Receive { service: self.topic.event, message: format!("{e:?}") })
+    }
+
+    /// Publishers the service has now.
+    #[must_use]
+    pub fn publishers(&self) -> usize {
+        self.factory.dynamic_config().number_of_publishers()
+    }
+
+    /// The topic this subscriber reads.
+    #[must_use]
+    pub fn topic(&self) -> Topic {
+        self.topic
+    }
+}
+
+/// A topic other than `T::TOPIC` must still describe `T`.
+fn check_topic<T: Message>(topic: Topic) -> Result<(), PortError> {
+    let own = T::TOPIC;
+    if (topic.type_name, topic.size, topic.layout_hash) == (own.type_name, own.size, own.layout_hash) {
+        Ok(())
+    } else {
+        Err(PortError::IncompatibleType { service: topic.service, type_name: own.type_name, size: own.size })
     }
 }

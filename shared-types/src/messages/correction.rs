@@ -3,8 +3,10 @@
 #[cfg(feature = "ipc")]
 use iceoryx2::prelude::ZeroCopySend;
 
+use super::aiding_mode::AidingMode;
 use super::header::Header;
 use super::layout::message_layout;
+use super::raw_enum::{InvalidEnum, decode};
 
 /// The estimated navigation errors at one measurement epoch, fed back to the
 /// integrator (method.md, "Kalman filter": feedback of the whole state at every
@@ -54,9 +56,22 @@ pub struct Correction {
     /// `header.sequence` of the `NavState` the correction was computed from.
     /// `[count]` `[@invalid none]`
     pub nav_sequence: u64,
+    /// 1σ heading error after this epoch's updates. `[rad]` `[@invalid NaN = unknown]`
+    pub sigma_heading: f64,
+    /// 1σ level errors `[σ(φ_E), σ(φ_N)]` after this epoch. `[rad]` `[@frame ENU]`
+    /// `[@invalid NaN = unknown]`
+    pub sigma_level_n: [f64; 2],
+    /// 1σ position errors `[σ_E, σ_N, σ_U]` after this epoch. `[m]` `[@frame ENU]`
+    /// `[@invalid NaN = unknown]`
+    pub sigma_pos_n: [f64; 3],
+    /// Raw [`AidingMode`] of the epoch; read it with [`Correction::aiding`].
+    /// `[enum AidingMode]` `[@invalid any other value]`
+    pub aiding: u8,
+    /// Explicit padding, always zero.
+    pub _pad: [u8; 7],
 }
 
-message_layout!(Correction, size = 160, align = 8, chain = Header, {
+message_layout!(Correction, size = 216, align = 8, chain = Header, {
     header: Header = "Header" @ 0,
     phi_n: [f64; 3] = "f64[3]" @ 32,
     dv_n: [f64; 3] = "f64[3]" @ 56,
@@ -66,6 +81,11 @@ message_layout!(Correction, size = 160, align = 8, chain = Header, {
     gyro_drift_b: [f64; 3] = "f64[3]" @ 104,
     accel_bias_b: [f64; 3] = "f64[3]" @ 128,
     nav_sequence: u64 = "u64" @ 152,
+    sigma_heading: f64 = "f64" @ 160,
+    sigma_level_n: [f64; 2] = "f64[2]" @ 168,
+    sigma_pos_n: [f64; 3] = "f64[3]" @ 184,
+    aiding: u8 = "u8" @ 208,
+    _pad: [u8; 7] = "u8[7]" @ 209,
 });
 
 impl Correction {
@@ -75,6 +95,16 @@ impl Correction {
     /// `header.flags`: the sensor-error estimates are frozen (method.md,
     /// "Estimation schedule"): `gyro_drift_b`/`accel_bias_b` repeat the frozen values.
     pub const SENSOR_ERRORS_FROZEN: u32 = 1 << 0;
+
+    /// The aiding mode of the epoch, or [`InvalidEnum`] if the raw byte is unknown.
+    pub fn aiding(&self) -> Result<AidingMode, InvalidEnum> {
+        decode(self.aiding, "Correction", "aiding")
+    }
+
+    /// Store `m` in the raw field.
+    pub fn set_aiding(&mut self, m: AidingMode) {
+        self.aiding = m.as_raw();
+    }
 
     /// A correction that changes nothing: zero errors, zero sensor errors.
     #[must_use]
@@ -89,6 +119,11 @@ impl Correction {
             gyro_drift_b: [0.0; 3],
             accel_bias_b: [0.0; 3],
             nav_sequence,
+            sigma_heading: f64::NAN,
+            sigma_level_n: [f64::NAN; 2],
+            sigma_pos_n: [f64::NAN; 3],
+            aiding: AidingMode::None.as_raw(),
+            _pad: [0; 7],
         }
     }
 

@@ -50,6 +50,11 @@ impl TypeCode for Header {
 }
 
 impl Header {
+    /// `flags` bit common to every message: the stream ended (the last sample of a
+    /// replayed recording has been sent; a lockstep consumer stops waiting for it).
+    /// Message-specific bits count up from bit 0; this one is bit 31.
+    pub const END_OF_STREAM: u32 = 1 << 31;
+
     /// A header with all five fields given.
     #[must_use]
     pub const fn new(

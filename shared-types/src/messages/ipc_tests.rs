@@ -105,7 +105,7 @@ fn nav_state_round_trip() -> TestResult {
         roll: -0.02,
         w_ib_b: [1e-5, 2e-5, 6e-5],
         f_b: [0.01, 0.02, 9.81],
-        heading_rate: 0.003,
+        attitude_rates: [0.003, -0.001, 0.02],
         sigma_heading: 1e-4,
         sigma_level_n: [2e-5, 3e-5],
         sigma_pos_n: [10.0, 11.0, 0.5],
@@ -125,6 +125,17 @@ fn correction_round_trip() -> TestResult {
 }
 
 #[test]
+fn filter_epoch_round_trip() -> TestResult {
+    let mut m =
+        FilterEpoch { header: header(19), nav_sequence: 7, t_s: 12.5, lat: 1.0, ..FilterEpoch::default() };
+    m.c_b_n_mean[4] = 0.999;
+    m.gnss.lat = 1.0;
+    m.log.v_long = 5.0;
+    m.header.set(FilterEpoch::HAS_LOG, true);
+    round_trip("epoch", services::FILTER_EPOCH, FilterEpoch::TYPE_NAME, FilterEpoch::LAYOUT_HASH, m)
+}
+
+#[test]
 fn estimates_round_trip() -> TestResult {
     let mut m =
         Estimates { header: header(16), gate_rejected_log: 3, updates_accepted: 99, ..Estimates::default() };
@@ -140,13 +151,16 @@ fn estimates_round_trip() -> TestResult {
 fn maneuver_state_round_trip() -> TestResult {
     let mut m = ManeuverState {
         header: header(17),
+        nav_sequence: 99,
         heading_rate_smoothed: 0.004,
+        sideslip_rate: 0.01,
         turn_start_ns: 5_000_000_000,
-        window_end_ns: 20_000_000_000_000,
+        event_crossing_ns: 20_000_000_000_000,
         turns_detected: 2,
         ..ManeuverState::default()
     };
-    m.header.set(ManeuverState::TURNING | ManeuverState::WINDOW_OPEN, true);
+    m.set_event(TurnEventKind::Started);
+    m.header.set(ManeuverState::TURNING, true);
     round_trip("man", services::MANEUVER, ManeuverState::TYPE_NAME, ManeuverState::LAYOUT_HASH, m)
 }
 

@@ -90,13 +90,20 @@ pub struct FieldLayout {
 /// ```
 ///
 /// `chain = Header` prefixes the hash with `Header::LAYOUT`, so a change of the
-/// common header changes every message's hash.
+/// common header changes every message's hash; `chain = [Header, GnssFix]` does the
+/// same for every message nested in a field.
 macro_rules! message_layout {
     (@chain none) => { $crate::messages::layout::FNV_OFFSET_BASIS };
     (@chain $nested:ident) => {
         $crate::messages::layout::fnv1a_64($nested::LAYOUT.as_bytes())
     };
-    ($ty:ident, size = $size:literal, align = $align:literal, chain = $chain:ident, {
+    // A message that nests other messages: their layouts all enter the hash.
+    (@chain [$($nested:ident),+]) => {{
+        let mut h = $crate::messages::layout::FNV_OFFSET_BASIS;
+        $(h = $crate::messages::layout::fnv1a_64_continue(h, $nested::LAYOUT.as_bytes());)+
+        h
+    }};
+    ($ty:ident, size = $size:literal, align = $align:literal, chain = $chain:tt, {
         $($field:ident : $fty:ty = $code:literal @ $off:literal),+ $(,)?
     }) => {
         const _: () = {

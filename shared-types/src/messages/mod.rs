@@ -7,10 +7,11 @@
 //! | [`ImuSample`] | 88 | IMU source → integrator | 100 Hz | angle / velocity increments over `(t_prev, t]`, IMU axes |
 //! | [`GnssFix`] | 136 | GNSS source → estimator | 1 Hz | lat, lon, h, v ENU, 1σ, fix quality, satellites |
 //! | [`LogSpeed`] | 48 | log source → estimator | 1 Hz | speed through water, ship axes (long., trans.) |
-//! | [`NavState`] | 248 | integrator → estimator, supervisor, monitors | 100 Hz | position, velocity, `q_b_n`, heading/pitch/roll, rates, 1σ, mode |
-//! | [`Correction`] | 160 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias |
+//! | [`NavState`] | 264 | integrator → supervisor, consumers, recorder | 100 Hz | position, velocity, `q_b_n`, heading/pitch/roll and their rates, 1σ, mode, aiding |
+//! | [`FilterEpoch`] | 544 | integrator → estimator | 1 Hz | nav solution and interval means at a filter epoch, the epoch's GNSS fix and log sample |
+//! | [`Correction`] | 216 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias, 1σ, aiding |
 //! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
-//! | [`ManeuverState`] | 72 | supervisor → estimator, monitors | 1–100 Hz | turn flag, smoothed K̇, turn and window times, mode |
+//! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |
 //! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
 //!
 //! # Rules common to all messages
@@ -35,6 +36,7 @@
 mod aiding_mode;
 mod correction;
 mod estimates;
+mod filter_epoch;
 mod gnss_fix;
 mod header;
 mod health;
@@ -49,12 +51,13 @@ mod text;
 pub use aiding_mode::AidingMode;
 pub use correction::Correction;
 pub use estimates::{Estimates, N_STATES};
+pub use filter_epoch::FilterEpoch;
 pub use gnss_fix::{FixQuality, GnssFix};
 pub use header::{Header, TIME_NONE_NS};
 pub use health::{DAEMON_NAME_LEN, ERROR_TEXT_LEN, Health};
 pub use imu_sample::ImuSample;
 pub use log_speed::LogSpeed;
-pub use maneuver_state::ManeuverState;
+pub use maneuver_state::{ManeuverState, TurnEventKind, TurnSense};
 pub use nav_state::{NavMode, NavState};
 pub use raw_enum::InvalidEnum;
 pub use text::{TextNotUtf8, TextTooLong};

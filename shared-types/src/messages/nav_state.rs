@@ -4,6 +4,7 @@
 use iceoryx2::prelude::ZeroCopySend;
 use nalgebra::{Quaternion, UnitQuaternion};
 
+use super::aiding_mode::AidingMode;
 use super::header::Header;
 use super::layout::message_layout;
 use super::raw_enum::{InvalidEnum, decode, raw_enum};
@@ -64,9 +65,11 @@ pub struct NavState {
     /// Specific force, compensated for the estimated accelerometer bias, mean over
     /// the last IMU interval. `[m/s²]` `[@frame IMU axes b]` `[@invalid NaN]`
     pub f_b: [f64; 3],
-    /// Heading rate K̇ (method.md eq. 1, unsmoothed), positive for a clockwise
-    /// (starboard) turn. `[rad/s]` `[@frame about ENU up, clockwise]` `[@invalid NaN]`
-    pub heading_rate: f64,
+    /// Ship attitude rates `[K̇, ψ̇, θ̇]` over the last IMU interval (heading, pitch,
+    /// roll; `conventions::Attitude::euler_rates`, method.md eq. 1 for K̇, unsmoothed);
+    /// K̇ is positive for a clockwise (starboard) turn. `[rad/s]`
+    /// `[@frame ship o vs ENU]` `[@invalid NaN]`
+    pub attitude_rates: [f64; 3],
     /// 1σ heading error (of φ_U = δK). `[rad]` `[@invalid NaN = unknown]`
     pub sigma_heading: f64,
     /// 1σ level errors `[σ(φ_E), σ(φ_N)]` (the paper's β, γ). `[rad]` `[@frame ENU]`
@@ -78,11 +81,15 @@ pub struct NavState {
     /// Raw [`NavMode`]; read it with [`NavState::mode`]. `[enum NavMode]`
     /// `[@invalid any other value]`
     pub mode: u8,
+    /// Raw [`AidingMode`] of the last correction applied (which reference the
+    /// filter uses); read it with [`NavState::aiding`]. `[enum AidingMode]`
+    /// `[@invalid any other value]`
+    pub aiding: u8,
     /// Explicit padding, always zero.
-    pub _pad: [u8; 7],
+    pub _pad: [u8; 6],
 }
 
-message_layout!(NavState, size = 248, align = 8, chain = Header, {
+message_layout!(NavState, size = 264, align = 8, chain = Header, {
     header: Header = "Header" @ 0,
     lat: f64 = "f64" @ 32,
     lon: f64 = "f64" @ 40,
@@ -94,12 +101,13 @@ message_layout!(NavState, size = 248, align = 8, chain = Header, {
     roll: f64 = "f64" @ 128,
     w_ib_b: [f64; 3] = "f64[3]" @ 136,
     f_b: [f64; 3] = "f64[3]" @ 160,
-    heading_rate: f64 = "f64" @ 184,
-    sigma_heading: f64 = "f64" @ 192,
-    sigma_level_n: [f64; 2] = "f64[2]" @ 200,
-    sigma_pos_n: [f64; 3] = "f64[3]" @ 216,
-    mode: u8 = "u8" @ 240,
-    _pad: [u8; 7] = "u8[7]" @ 241,
+    attitude_rates: [f64; 3] = "f64[3]" @ 184,
+    sigma_heading: f64 = "f64" @ 208,
+    sigma_level_n: [f64; 2] = "f64[2]" @ 216,
+    sigma_pos_n: [f64; 3] = "f64[3]" @ 232,
+    mode: u8 = "u8" @ 256,
+    aiding: u8 = "u8" @ 257,
+    _pad: [u8; 6] = "u8[6]" @ 258,
 });
 
 impl NavState {
@@ -123,6 +131,16 @@ impl NavState {
     /// Store `m` in the raw field.
     pub fn set_mode(&mut self, m: NavMode) {
         self.mode = m.as_raw();
+    }
+
+    /// The aiding mode, or [`InvalidEnum`] if the raw byte is unknown.
+    pub fn aiding(&self) -> Result<AidingMode, InvalidEnum> {
+        decode(self.aiding, "NavState", "aiding")
+    }
+
+    /// Store `m` in the raw field.
+    pub fn set_aiding(&mut self, m: AidingMode) {
+        self.aiding = m.as_raw();
     }
 
     /// `q_b_n` as a nalgebra unit quaternion (renormalised); its rotation matrix
@@ -158,12 +176,13 @@ impl Default for NavState {
             roll: f64::NAN,
             w_ib_b: [f64::NAN; 3],
             f_b: [f64::NAN; 3],
-            heading_rate: f64::NAN,
+            attitude_rates: [f64::NAN; 3],
             sigma_heading: f64::NAN,
             sigma_level_n: [f64::NAN; 2],
             sigma_pos_n: [f64::NAN; 3],
             mode: NavMode::Initialising.as_raw(),
-            _pad: [0; 7],
+            aiding: AidingMode::None.as_raw(),
+            _pad: [0; 6],
         }
     }
 }

@@ -32,6 +32,7 @@ fn all() -> Vec<Row> {
         row!(GnssFix),
         row!(LogSpeed),
         row!(NavState),
+        row!(FilterEpoch),
         row!(Correction),
         row!(Estimates),
         row!(ManeuverState),
@@ -111,10 +112,29 @@ fn every_enum_round_trips_and_rejects_unknown_values() {
     let g = GnssFix { fix_quality: 200, ..GnssFix::default() };
     let e = g.fix_quality().expect_err("200 is not a FixQuality");
     assert_eq!(e.to_string(), "invalid value 200 in field `fix_quality` of GnssFix");
-    let mut m = ManeuverState { mode: 3, ..ManeuverState::default() };
-    assert!(m.mode().is_err());
-    m.set_mode(AidingMode::Autonomous);
-    assert_eq!(m.mode(), Ok(AidingMode::Autonomous));
+    let mut m = ManeuverState { event: 3, ..ManeuverState::default() };
+    assert!(m.event().is_err());
+    m.set_event(TurnEventKind::Ended);
+    assert_eq!(m.event(), Ok(TurnEventKind::Ended));
+    m.set_sense(TurnSense::Port);
+    assert_eq!(m.sense(), Ok(TurnSense::Port));
+    let mut n = NavState { aiding: 7, ..NavState::default() };
+    assert!(n.aiding().is_err());
+    n.set_aiding(AidingMode::Observation);
+    assert_eq!(n.aiding(), Ok(AidingMode::Observation));
+}
+
+#[test]
+fn a_nested_message_changes_the_hash_of_its_container() {
+    // FilterEpoch nests GnssFix and LogSpeed: its hash chains Header, GnssFix and
+    // LogSpeed layouts before its own (plain FNV-1a loop, independent of the macro).
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in [Header::LAYOUT, GnssFix::LAYOUT, LogSpeed::LAYOUT, FilterEpoch::LAYOUT].concat().bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+    }
+    assert_eq!(FilterEpoch::LAYOUT_HASH, h);
+    let e = FilterEpoch::default();
+    assert!(e.gnss().is_none() && e.log().is_none());
 }
 
 #[test]
@@ -128,7 +148,7 @@ fn defaults_mean_unknown() {
     let e = Estimates::default();
     assert!(e.x.iter().chain(&e.sigma).all(|v| v.is_nan()));
     let m = ManeuverState::default();
-    assert!(!m.in_turn() && !m.window_open() && m.turn_start_ns == TIME_NONE_NS);
+    assert!(!m.in_turn() && m.turn_start_ns == TIME_NONE_NS && m.event() == Ok(TurnEventKind::None));
 }
 
 #[test]

@@ -1,0 +1,146 @@
+//! `FilterEpoch`: the integrator's request for one Kalman filter epoch.
+
+#[cfg(feature = "ipc")]
+use iceoryx2::prelude::ZeroCopySend;
+
+use super::gnss_fix::GnssFix;
+use super::header::Header;
+use super::layout::message_layout;
+use super::log_speed::LogSpeed;
+
+/// Everything the estimator needs for one filter epoch at the IMU sample
+/// `nav_sequence` (method.md, "Kalman filter"): the navigation solution it
+/// linearises about, the interval means of the error model's couplings since the
+/// previous epoch, the sensor compensation in force, and the measurements of the
+/// epoch — at most one GNSS fix and one log sample, each with a time at or before
+/// the sample's (a measurement is used at the first IMU sample at or after its time).
+///
+/// The integrator is the one place where measurements meet the IMU time line: it
+/// pairs each GNSS fix and log sample with its IMU sample and sends them here, so
+/// the estimator never has to re-derive that pairing from arrival order (which
+/// differs between a real-time run and a replay). An epoch with neither
+/// measurement is a gap epoch: the covariance propagates and the height reference
+/// keeps the vertical channel bounded.
+///
+/// Matrices are row-major. `header.sequence` numbers the epochs; the estimator's
+/// [`super::Correction`] repeats `nav_sequence`. `header.flags`: [`FilterEpoch::HAS_GNSS`],
+/// [`FilterEpoch::HAS_LOG`], and [`Header::END_OF_STREAM`] after the last IMU sample
+/// of a replay (no epoch; the estimator flushes and says so downstream).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.FilterEpoch.v1"))]
+#[repr(C)]
+pub struct FilterEpoch {
+    /// Common header; `sensor_time_ns` is the epoch time.
+    pub header: Header,
+    /// `header.sequence` of the `NavState` of the epoch's IMU sample. `[count]`
+    pub nav_sequence: u64,
+    /// Epoch time, exactly as the integrator holds it (the sample time). `[s]`
+    /// `[@clock sensor]`
+    pub t_s: f64,
+    /// Latitude at the epoch. `[rad]` `[@frame WGS-84]`
+    pub lat: f64,
+    /// Longitude at the epoch. `[rad]` `[@frame WGS-84]`
+    pub lon: f64,
+    /// Height at the epoch. `[m]` `[@frame WGS-84]`
+    pub h: f64,
+    /// Velocity at the epoch. `[m/s]` `[@frame ENU]`
+    pub v_n: [f64; 3],
+    /// Time-weighted mean of `C_b^n` since the previous epoch (not orthonormal; the
+    /// error model's drift and bias couplings). `[1]` `[@frame IMU b → ENU n]`
+    pub c_b_n_mean: [f64; 9],
+    /// Mean specific force since the previous epoch. `[m/s²]` `[@frame ENU]`
+    pub f_n_mean: [f64; 3],
+    /// Mean angular rate since the previous epoch. `[rad/s]` `[@frame IMU b]`
+    pub w_ib_b_mean: [f64; 3],
+    /// `C_b^n` at the epoch (the measurement models). `[1]` `[@frame IMU b → ENU n]`
+    pub c_b_n: [f64; 9],
+    /// Specific force at the epoch. `[m/s²]` `[@frame ENU]`
+    pub f_n: [f64; 3],
+    /// Gyro drift compensation in force (total). `[rad/s]` `[@frame IMU b]`
+    pub gyro_drift_b: [f64; 3],
+    /// Accelerometer bias compensation in force (total). `[m/s²]` `[@frame IMU b]`
+    pub accel_bias_b: [f64; 3],
+    /// The epoch's GNSS fix. `[@invalid meaningless unless HAS_GNSS]`
+    pub gnss: GnssFix,
+    /// The epoch's log sample. `[@invalid meaningless unless HAS_LOG]`
+    pub log: LogSpeed,
+}
+
+message_layout!(FilterEpoch, size = 544, align = 8, chain = [Header, GnssFix, LogSpeed], {
+    header: Header = "Header" @ 0,
+    nav_sequence: u64 = "u64" @ 32,
+    t_s: f64 = "f64" @ 40,
+    lat: f64 = "f64" @ 48,
+    lon: f64 = "f64" @ 56,
+    h: f64 = "f64" @ 64,
+    v_n: [f64; 3] = "f64[3]" @ 72,
+    c_b_n_mean: [f64; 9] = "f64[9]" @ 96,
+    f_n_mean: [f64; 3] = "f64[3]" @ 168,
+    w_ib_b_mean: [f64; 3] = "f64[3]" @ 192,
+    c_b_n: [f64; 9] = "f64[9]" @ 216,
+    f_n: [f64; 3] = "f64[3]" @ 288,
+    gyro_drift_b: [f64; 3] = "f64[3]" @ 312,
+    accel_bias_b: [f64; 3] = "f64[3]" @ 336,
+    gnss: GnssFix = "GnssFix" @ 360,
+    log: LogSpeed = "LogSpeed" @ 496,
+});
+
+#[cfg(test)]
+impl super::layout::TypeCode for GnssFix {
+    fn type_code() -> String {
+        "GnssFix".to_string()
+    }
+}
+
+#[cfg(test)]
+impl super::layout::TypeCode for LogSpeed {
+    fn type_code() -> String {
+        "LogSpeed".to_string()
+    }
+}
+
+impl FilterEpoch {
+    /// iceoryx2 type name of this payload.
+    pub const TYPE_NAME: &'static str = "sinsd.FilterEpoch.v1";
+
+    /// `header.flags`: `gnss` holds the epoch's GNSS fix.
+    pub const HAS_GNSS: u32 = 1 << 0;
+    /// `header.flags`: `log` holds the epoch's log sample.
+    pub const HAS_LOG: u32 = 1 << 1;
+
+    /// The GNSS fix of the epoch, if any.
+    #[must_use]
+    pub fn gnss(&self) -> Option<&GnssFix> {
+        self.header.has(Self::HAS_GNSS).then_some(&self.gnss)
+    }
+
+    /// The log sample of the epoch, if any.
+    #[must_use]
+    pub fn log(&self) -> Option<&LogSpeed> {
+        self.header.has(Self::HAS_LOG).then_some(&self.log)
+    }
+}
+
+impl Default for FilterEpoch {
+    /// No measurements, every number NaN.
+    fn default() -> Self {
+        Self {
+            header: Header::default(),
+            nav_sequence: 0,
+            t_s: f64::NAN,
+            lat: f64::NAN,
+            lon: f64::NAN,
+            h: f64::NAN,
+            v_n: [f64::NAN; 3],
+            c_b_n_mean: [f64::NAN; 9],
+            f_n_mean: [f64::NAN; 3],
+            w_ib_b_mean: [f64::NAN; 3],
+            c_b_n: [f64::NAN; 9],
+            f_n: [f64::NAN; 3],
+            gyro_drift_b: [f64::NAN; 3],
+            accel_bias_b: [f64::NAN; 3],
+            gnss: GnssFix::default(),
+            log: LogSpeed::default(),
+        }
+    }
+}
