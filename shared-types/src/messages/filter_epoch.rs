@@ -37,6 +37,9 @@ pub struct FilterEpoch {
     /// Epoch time, exactly as the integrator holds it (the sample time). `[s]`
     /// `[@clock sensor]`
     pub t_s: f64,
+    /// Time since the previous epoch (or since the first IMU sample): the filter's
+    /// propagation interval. `[s]`
+    pub dt_s: f64,
     /// Latitude at the epoch. `[rad]` `[@frame WGS-84]`
     pub lat: f64,
     /// Longitude at the epoch. `[rad]` `[@frame WGS-84]`
@@ -66,23 +69,24 @@ pub struct FilterEpoch {
     pub log: LogSpeed,
 }
 
-message_layout!(FilterEpoch, size = 544, align = 8, chain = [Header, GnssFix, LogSpeed], {
+message_layout!(FilterEpoch, size = 552, align = 8, chain = [Header, GnssFix, LogSpeed], {
     header: Header = "Header" @ 0,
     nav_sequence: u64 = "u64" @ 32,
     t_s: f64 = "f64" @ 40,
-    lat: f64 = "f64" @ 48,
-    lon: f64 = "f64" @ 56,
-    h: f64 = "f64" @ 64,
-    v_n: [f64; 3] = "f64[3]" @ 72,
-    c_b_n_mean: [f64; 9] = "f64[9]" @ 96,
-    f_n_mean: [f64; 3] = "f64[3]" @ 168,
-    w_ib_b_mean: [f64; 3] = "f64[3]" @ 192,
-    c_b_n: [f64; 9] = "f64[9]" @ 216,
-    f_n: [f64; 3] = "f64[3]" @ 288,
-    gyro_drift_b: [f64; 3] = "f64[3]" @ 312,
-    accel_bias_b: [f64; 3] = "f64[3]" @ 336,
-    gnss: GnssFix = "GnssFix" @ 360,
-    log: LogSpeed = "LogSpeed" @ 496,
+    dt_s: f64 = "f64" @ 48,
+    lat: f64 = "f64" @ 56,
+    lon: f64 = "f64" @ 64,
+    h: f64 = "f64" @ 72,
+    v_n: [f64; 3] = "f64[3]" @ 80,
+    c_b_n_mean: [f64; 9] = "f64[9]" @ 104,
+    f_n_mean: [f64; 3] = "f64[3]" @ 176,
+    w_ib_b_mean: [f64; 3] = "f64[3]" @ 200,
+    c_b_n: [f64; 9] = "f64[9]" @ 224,
+    f_n: [f64; 3] = "f64[3]" @ 296,
+    gyro_drift_b: [f64; 3] = "f64[3]" @ 320,
+    accel_bias_b: [f64; 3] = "f64[3]" @ 344,
+    gnss: GnssFix = "GnssFix" @ 368,
+    log: LogSpeed = "LogSpeed" @ 504,
 });
 
 #[cfg(test)]
@@ -128,6 +132,7 @@ impl Default for FilterEpoch {
             header: Header::default(),
             nav_sequence: 0,
             t_s: f64::NAN,
+            dt_s: f64::NAN,
             lat: f64::NAN,
             lon: f64::NAN,
             h: f64::NAN,

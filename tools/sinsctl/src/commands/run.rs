@@ -185,33 +185,19 @@ where
 {
     let mut gnss = Stream { rows: gnss.map(Iterator::peekable) };
     let mut log = Stream { rows: log.map(Iterator::peekable) };
-    let mut skipped_before_start = 0;
-    let mut t0 = None;
     for row in imu {
         let row = row?;
-        nav.on_imu(&row, sink)?;
-        // Measurements older than the first IMU row cannot be used.
-        let t_start = *t0.get_or_insert(row.t_s);
-        // Every measurement due at this sample, GNSS and log paired into one epoch.
-        loop {
-            let mut g = gnss.next_due(row.t_s).transpose()?;
-            let mut l = log.next_due(row.t_s).transpose()?;
-            if g.is_none() && l.is_none() {
-                break;
-            }
-            if g.is_some_and(|g| g.t_s < t_start - 1e-9) {
-                skipped_before_start += 1;
-                g = None;
-            }
-            if l.is_some_and(|l| l.t_s < t_start - 1e-9) {
-                skipped_before_start += 1;
-                l = None;
-            }
-            if g.is_some() || l.is_some() {
-                nav.on_measurements(g.as_ref(), l.as_ref(), sink)?;
-            }
+        // Every measurement due at this sample is queued before it is integrated;
+        // the navigator pairs them into epochs (one GNSS fix and one log sample each).
+        while let Some(g) = gnss.next_due(row.t_s).transpose()? {
+            nav.push_gnss(&g);
         }
+        while let Some(l) = log.next_due(row.t_s).transpose()? {
+            nav.push_log(&l);
+        }
+        nav.on_imu(&row, sink)?;
     }
+    let skipped_before_start = nav.skipped_before_start();
     Ok(skipped_before_start)
 }
 

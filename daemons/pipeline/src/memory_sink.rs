@@ -1,6 +1,6 @@
 //! A [`NavSink`] that keeps every output in memory (tests, studies, replay checks).
 
-use super::{EstimatesOutput, Event, NavOutput, NavSink};
+use crate::outputs::{EstimatesOutput, Event, NavOutput, NavSink};
 
 /// Everything a run produced, in order.
 #[derive(Debug, Clone, Default)]

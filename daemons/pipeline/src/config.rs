@@ -1,0 +1,406 @@
+//! `nav.toml`: the configuration of a navigation run (`sinsctl run`).
+//!
+//! Keys carry their human units in their names (`_deg`, `_dph`, `_s`); they are
+//! converted to SI once, here. Every key is documented in `docs/nav-toml.md`.
+//! Unknown keys are errors (a misspelt key must not silently fall back to a default).
+
+use serde::Deserialize;
+use shared_types::conventions::{Attitude, Mounting};
+use shared_types::units::DEG;
+use std::path::Path;
+
+/// Errors reading or checking `nav.toml`.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// TOML syntax error, unknown key, missing key or wrong type (the message names the key and line).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// toml's message, which names the key and the line.
+        message: String,
+    },
+    /// A value out of its domain.
+    #[error("{path}: [{table}] {key} = {value}: {why}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The TOML table.
+        table: &'static str,
+        /// The key.
+        key: &'static str,
+        /// The offending value, as text.
+        value: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+}
+
+/// The state at the first IMU row (`[initial]`, required).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialConfig {
+    /// Geodetic latitude [deg].
+    pub lat_deg: f64,
+    /// Longitude [deg].
+    pub lon_deg: f64,
+    /// Ellipsoidal height [m].
+    pub h_m: f64,
+    /// Heading, clockwise from true north [deg].
+    pub heading_deg: f64,
+    /// Pitch, bow up positive [deg].
+    pub pitch_deg: f64,
+    /// Roll, starboard down positive [deg].
+    pub roll_deg: f64,
+    /// Velocity east [m/s].
+    pub ve_mps: f64,
+    /// Velocity north [m/s].
+    pub vn_mps: f64,
+    /// Velocity up [m/s].
+    pub vu_mps: f64,
+}
+
+impl InitialConfig {
+    /// The ship attitude in radians.
+    #[must_use]
+    pub fn attitude(&self) -> Attitude {
+        Attitude::from_degrees(self.heading_deg, self.pitch_deg, self.roll_deg)
+    }
+}
+
+/// IMU mounting (`[imu]`, optional): the IMU axes turned from the ship axes by a
+/// yaw (clockwise), pitch and roll sequence, the same convention as the ship's
+/// attitude (`C_b^o = R_z(−yaw) R_x(pitch) R_y(roll)`).
+#[derive(Debug, Clone, Copy, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImuConfig {
+    /// Mounting yaw [deg].
+    pub mounting_yaw_deg: f64,
+    /// Mounting pitch [deg].
+    pub mounting_pitch_deg: f64,
+    /// Mounting roll [deg].
+    pub mounting_roll_deg: f64,
+    /// Largest accepted interval between IMU rows [s]; longer is a gap error.
+    pub max_dt_s: Option<f64>,
+}
+
+impl ImuConfig {
+    /// The mounting matrix.
+    #[must_use]
+    pub fn mounting(&self) -> Mounting {
+        Mounting::from_angles(
+            self.mounting_yaw_deg * DEG,
+            self.mounting_pitch_deg * DEG,
+            self.mounting_roll_deg * DEG,
+        )
+    }
+}
+
+/// How the vertical channel is kept bounded in a free-inertial run (`[vertical]`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum VerticalMode {
+    /// Damped toward the height reference (method.md eq. 4, `h_et = 0` at sea).
+    #[default]
+    Damped,
+    /// Undamped (unstable, for tests).
+    Free,
+}
+
+/// `[vertical]` table.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VerticalConfig {
+    /// `"damped"` (default) or `"free"`.
+    pub mode: VerticalMode,
+    /// Height reference [m] (0 for a surface ship).
+    pub h_ref_m: f64,
+    /// Time constant of the damping loop [s].
+    pub time_constant_s: f64,
+}
+
+impl Default for VerticalConfig {
+    fn default() -> Self {
+        Self { mode: VerticalMode::Damped, h_ref_m: 0.0, time_constant_s: 100.0 }
+    }
+}
+
+/// `[output]` table.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Rate of `nav.csv` rows [Hz]; 0 means every IMU sample.
+    pub nav_rate_hz: f64,
+    /// Rate of `estimates.csv` rows [Hz].
+    pub estimates_rate_hz: f64,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self { nav_rate_hz: 1.0, estimates_rate_hz: 1.0 }
+    }
+}
+
+/// `[filter]` table: how the navigator feeds the Kalman filter.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FilterConfig {
+    /// Run the filter when GNSS or log data are present (false: free inertial).
+    pub enabled: bool,
+    /// Longest interval without a filter epoch [s]; in a measurement gap the
+    /// covariance is propagated (and the height measurement applied) this often.
+    pub max_predict_interval_s: f64,
+    /// GNSS counts as available for this long after the last fix [s].
+    pub gnss_timeout_s: f64,
+    /// R multiplier of a `zero_transverse` log update while turning: that model
+    /// ignores the sideslip of a turn (method.md, up to 6°: 1 m/s at 10 m/s), so
+    /// its noise is raised rather than feeding the error into the very estimates
+    /// the turn should give. 100 = σ × 10.
+    pub log_turn_noise_scale: f64,
+    /// Use the transverse speed of a two-component log when `log.csv` has it.
+    pub use_log_transverse: bool,
+    /// How a one-component log (no `v_trans_mps`) is used: `"longitudinal_only"`
+    /// (default: the bow component of the water velocity, which is what the log
+    /// measures whatever the drift angle) or `"zero_transverse"` (method.md eq. 3:
+    /// the water velocity lies along the heading, so the transverse speed through
+    /// the water is measured as 0 with the transverse σ — wrong by V·sin(drift
+    /// angle) in turns, yaw oscillation and leeway; docs/paper-reproduction.md shows
+    /// the attitude NEES it costs).
+    pub one_component_log: OneComponentLog,
+    /// The log is also de-weighted while the heading rate smoothed by two lags of
+    /// this time constant exceeds `sideslip_rate_threshold_dps` [s] (a turn is
+    /// flagged ~35 s after it starts; the sideslip starts with it).
+    pub sideslip_lag_time_constant_s: f64,
+    /// Threshold of that fast heading rate [°/s]. Default 0.25: the paper's yaw
+    /// oscillation (1°/15 s, rate amplitude 0.42°/s) passes two 3 s lags with gain
+    /// 1/(1 + (0.42·3)²) = 0.39, i.e. 0.16°/s, below it; a 1°/s turn crosses it
+    /// within ~6 s.
+    pub sideslip_rate_threshold_dps: f64,
+    /// Use the log together with GNSS in observation mode (the current is then
+    /// known when GNSS is lost).
+    pub log_in_observation: bool,
+}
+
+/// Measurement model of a one-component log, see [`FilterConfig::one_component_log`].
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum OneComponentLog {
+    /// Longitudinal speed only (exact for a one-component log).
+    #[default]
+    LongitudinalOnly,
+    /// Longitudinal speed plus a zero transverse speed (method.md eq. 3).
+    ZeroTransverse,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            max_predict_interval_s: 1.0,
+            gnss_timeout_s: 2.5,
+            log_turn_noise_scale: 100.0,
+            use_log_transverse: true,
+            one_component_log: OneComponentLog::LongitudinalOnly,
+            log_in_observation: true,
+            sideslip_lag_time_constant_s: 3.0,
+            sideslip_rate_threshold_dps: 0.25,
+        }
+    }
+}
+
+/// The whole `nav.toml`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// `[initial]`: the state at the first IMU row.
+    pub initial: InitialConfig,
+    /// `[imu]`: mounting and gap limit.
+    #[serde(default)]
+    pub imu: ImuConfig,
+    /// `[vertical]`: vertical channel of the free-inertial solution.
+    #[serde(default)]
+    pub vertical: VerticalConfig,
+    /// `[output]`: output rates.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// `[filter]`: use of the measurements.
+    #[serde(default)]
+    pub filter: FilterConfig,
+    /// `[estimator]`: the 17-state filter's noises, initial σ and gates
+    /// (`daemons/estimator`, keys in docs/nav-toml.md). Its mounting comes from `[imu]`.
+    #[serde(default)]
+    pub estimator: estimator::FileConfig,
+    /// `[maneuver]`: the turn detector (`daemons/supervisor`).
+    #[serde(default)]
+    pub maneuver: supervisor::DetectorConfig,
+    /// `[schedule]`: observation period.
+    #[serde(default)]
+    pub schedule: supervisor::ScheduleConfig,
+    /// `[estimation]`: freezing policy.
+    #[serde(default)]
+    pub estimation: supervisor::EstimationConfig,
+}
+
+impl RunConfig {
+    /// Parse and check a `nav.toml` text; `path` names it in errors.
+    pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ConfigError> {
+        let cfg: Self = toml::from_str(text)
+            .map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    /// Read, parse and check a `nav.toml` file.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let p = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: p.clone(), source })?;
+        Self::from_toml_str(&text, &p)
+    }
+
+    fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        let bad = |table, key, value: f64, why| ConfigError::Invalid {
+            path: path.into(),
+            table,
+            key,
+            value: value.to_string(),
+            why,
+        };
+        let i = &self.initial;
+        let finite = [
+            ("lat_deg", i.lat_deg),
+            ("lon_deg", i.lon_deg),
+            ("h_m", i.h_m),
+            ("heading_deg", i.heading_deg),
+            ("pitch_deg", i.pitch_deg),
+            ("roll_deg", i.roll_deg),
+            ("ve_mps", i.ve_mps),
+            ("vn_mps", i.vn_mps),
+            ("vu_mps", i.vu_mps),
+        ];
+        for (key, v) in finite {
+            if !v.is_finite() {
+                return Err(bad("initial", key, v, "must be a finite number"));
+            }
+        }
+        if i.lat_deg.abs() > 89.0 {
+            return Err(bad(
+                "initial",
+                "lat_deg",
+                i.lat_deg,
+                "must be within ±89° (the ENU mechanization is singular at the poles)",
+            ));
+        }
+        if i.pitch_deg.abs() >= 89.0 {
+            return Err(bad("initial", "pitch_deg", i.pitch_deg, "must be within ±89°"));
+        }
+        if let Some(m) = self.imu.max_dt_s
+            && !(m > 0.0 && m.is_finite())
+        {
+            return Err(bad("imu", "max_dt_s", m, "must be a positive number of seconds"));
+        }
+        if !(self.vertical.time_constant_s > 0.0 && self.vertical.time_constant_s.is_finite()) {
+            return Err(bad(
+                "vertical",
+                "time_constant_s",
+                self.vertical.time_constant_s,
+                "must be positive",
+            ));
+        }
+        if !(self.output.nav_rate_hz >= 0.0 && self.output.nav_rate_hz.is_finite()) {
+            return Err(bad(
+                "output",
+                "nav_rate_hz",
+                self.output.nav_rate_hz,
+                "must be ≥ 0 (0 = every IMU sample)",
+            ));
+        }
+        if !(self.output.estimates_rate_hz > 0.0 && self.output.estimates_rate_hz.is_finite()) {
+            return Err(bad(
+                "output",
+                "estimates_rate_hz",
+                self.output.estimates_rate_hz,
+                "must be positive",
+            ));
+        }
+        let f = &self.filter;
+        for (key, v) in [
+            ("max_predict_interval_s", f.max_predict_interval_s),
+            ("gnss_timeout_s", f.gnss_timeout_s),
+            ("log_turn_noise_scale", f.log_turn_noise_scale),
+            ("sideslip_lag_time_constant_s", f.sideslip_lag_time_constant_s),
+            ("sideslip_rate_threshold_dps", f.sideslip_rate_threshold_dps),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad("filter", key, v, "must be a positive number"));
+            }
+        }
+        let supervisor = supervisor::SupervisorConfig {
+            maneuver: self.maneuver,
+            schedule: self.schedule,
+            estimation: self.estimation,
+        };
+        supervisor
+            .validate()
+            .map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
+        self.estimator_config()
+            .map_err(|e| ConfigError::Parse { path: path.into(), message: format!("[estimator] {e}") })?;
+        Ok(())
+    }
+
+    /// The estimator's configuration in SI, with the mounting of `[imu]` (one
+    /// mounting for the whole run: the `[estimator]` table's own is overridden).
+    pub fn estimator_config(&self) -> Result<estimator::EstimatorConfig, estimator::ConfigError> {
+        let mut c = self.estimator.to_config()?;
+        c.c_b_o = self.imu.mounting().c_b_o;
+        Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = "[initial]\nlat_deg = 59.9\nlon_deg = 30.3\nh_m = 0\nheading_deg = 30\n\
+        pitch_deg = 0\nroll_deg = 0\nve_mps = 5\nvn_mps = 8.66\nvu_mps = 0\n";
+
+    #[test]
+    fn minimal_file_takes_documented_defaults() {
+        let c = RunConfig::from_toml_str(MINIMAL, "nav.toml").expect("valid");
+        assert_eq!(c.vertical.mode, VerticalMode::Damped);
+        assert_eq!(c.output.nav_rate_hz, 1.0);
+        assert!((c.initial.attitude().heading - 30f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn unknown_key_is_an_error_naming_it() {
+        let e = RunConfig::from_toml_str(&format!("{MINIMAL}[output]\nnav_rate = 2\n"), "nav.toml")
+            .expect_err("unknown key");
+        assert!(e.to_string().contains("nav_rate"), "{e}");
+    }
+
+    #[test]
+    fn missing_key_is_an_error_naming_it() {
+        let text = MINIMAL.replace("roll_deg = 0\n", "");
+        let e = RunConfig::from_toml_str(&text, "nav.toml").expect_err("missing key");
+        assert!(e.to_string().contains("roll_deg"), "{e}");
+    }
+
+    #[test]
+    fn out_of_domain_values_name_table_and_key() {
+        let text = format!("{MINIMAL}[vertical]\ntime_constant_s = -1\n");
+        let e = RunConfig::from_toml_str(&text, "nav.toml").expect_err("negative");
+        assert!(e.to_string().contains("[vertical] time_constant_s"), "{e}");
+        let text = MINIMAL.replace("lat_deg = 59.9", "lat_deg = nan");
+        let e = RunConfig::from_toml_str(&text, "nav.toml").expect_err("nan");
+        assert!(e.to_string().contains("lat_deg"), "{e}");
+    }
+}

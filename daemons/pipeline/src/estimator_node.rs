@@ -1,0 +1,395 @@
+//! The estimator node: at each [`FilterEpoch`], the schedule's mode and mask
+//! (method.md "Estimation schedule"), one predict, the updates of the mode, and
+//! the whole estimate fed back as a [`Correction`] (method.md "Kalman filter").
+
+use estimator::nav::NavSnapshot;
+use estimator::state::{ATT, BIAS, CUR, DRIFT, POS, VEL};
+use estimator::{EstimationMask, Estimator, Measurement, UpdateOutcome};
+use nalgebra::Vector3;
+use shared_types::messages::{
+    AidingMode, Correction, Estimates, FilterEpoch, Header, LogSpeed, ManeuverState,
+};
+use supervisor::{Mode as PlanMode, Plan, Schedule, ScheduleEvent, TurnEvent};
+
+use crate::config::{FilterConfig, OneComponentLog, RunConfig};
+use crate::convert::time_s;
+use crate::integrator_node::from_row_major;
+use crate::outputs::{Event, NavError, NisSum, kind_index, kind_name, measurement_dof};
+use crate::supervisor_node::turn_event;
+
+/// What one epoch produced.
+#[derive(Debug, Clone)]
+pub struct EpochResult {
+    /// The feedback for the integrator.
+    pub correction: Correction,
+    /// The estimates after the epoch (sensor errors as totals).
+    pub estimates: Estimates,
+    /// Events of the epoch (gate rejections, schedule changes, filter errors).
+    pub events: Vec<Event>,
+}
+
+/// Counters of the estimator node.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EstimatorCounters {
+    /// NIS sums per measurement kind ([`kind_index`]).
+    pub nis: [NisSum; 5],
+    /// Epochs processed.
+    pub epochs: u64,
+    /// Updates rejected by the χ² gate.
+    pub gate_rejections: u64,
+    /// GNSS fixes and log samples the epochs carried.
+    pub gnss_fixes: u64,
+    /// Log samples the epochs carried.
+    pub log_samples: u64,
+    /// Turn events lost (a maneuver state skipped: `turns_detected` jumped).
+    pub turn_events_lost: u64,
+}
+
+/// The estimator node.
+#[derive(Debug)]
+pub struct EstimatorNode {
+    fcfg: FilterConfig,
+    h_ref: f64,
+    have_gnss: bool,
+    estimator: Estimator,
+    schedule: Schedule,
+    plan: Option<Plan>,
+    last_gnss_t: Option<f64>,
+    turn_events: Vec<TurnEvent>,
+    maneuver: Option<ManeuverState>,
+    counters: EstimatorCounters,
+    sequence: u64,
+}
+
+impl EstimatorNode {
+    /// A node for `cfg`; `have_gnss`: the system has a GNSS receiver (observation
+    /// mode is possible while its fixes keep coming).
+    pub fn new(cfg: &RunConfig, have_gnss: bool) -> Result<Self, NavError> {
+        let est_cfg = cfg.estimator_config().map_err(|e| NavError::Config(format!("[estimator] {e}")))?;
+        Ok(Self {
+            fcfg: cfg.filter,
+            h_ref: cfg.vertical.h_ref_m,
+            have_gnss,
+            estimator: Estimator::new(est_cfg).map_err(|e| NavError::Config(format!("[estimator] {e}")))?,
+            schedule: Schedule::new(cfg.schedule, cfg.estimation)
+                .map_err(|e| NavError::Config(e.to_string()))?,
+            plan: None,
+            last_gnss_t: None,
+            turn_events: Vec::new(),
+            maneuver: None,
+            counters: EstimatorCounters::default(),
+            sequence: 0,
+        })
+    }
+
+    /// The filter.
+    #[must_use]
+    pub fn estimator(&self) -> &Estimator {
+        &self.estimator
+    }
+
+    /// The current plan (mode and mask), after the first epoch.
+    #[must_use]
+    pub fn plan(&self) -> Option<Plan> {
+        self.plan
+    }
+
+    /// Counters so far.
+    #[must_use]
+    pub fn counters(&self) -> EstimatorCounters {
+        self.counters
+    }
+
+    /// `nav_sequence` of the last maneuver state seen.
+    #[must_use]
+    pub fn maneuver_sequence(&self) -> Option<u64> {
+        self.maneuver.map(|m| m.nav_sequence)
+    }
+
+    /// The filter's initial 1σ as the integrator publishes it (heading, level E/N,
+    /// position E/N/U), from the same configuration.
+    pub fn initial_sigma(cfg: &RunConfig) -> Result<[f64; 6], NavError> {
+        let est_cfg = cfg.estimator_config().map_err(|e| NavError::Config(format!("[estimator] {e}")))?;
+        let e = Estimator::new(est_cfg).map_err(|e| NavError::Config(format!("[estimator] {e}")))?;
+        let sg = e.sigma();
+        Ok([sg[ATT.at(2)], sg[ATT.at(0)], sg[ATT.at(1)], sg[POS.at(0)], sg[POS.at(1)], sg[POS.at(2)]])
+    }
+
+    /// The estimates before the first epoch (zero sensor errors, initial 1σ).
+    #[must_use]
+    pub fn estimates_now(
+        &self,
+        t_ns: i64,
+        drift_b: [f64; 3],
+        bias_b: [f64; 3],
+        aiding: AidingMode,
+    ) -> Estimates {
+        let x = self.estimator.state();
+        let sg = self.estimator.sigma();
+        let mut e = Estimates {
+            header: Header { sensor_time_ns: t_ns, sequence: self.sequence, ..Header::default() },
+            ..Estimates::default()
+        };
+        let att = [(Estimates::ATT_U, 2), (Estimates::ATT_E, 0), (Estimates::ATT_N, 1)];
+        for (to, from) in att {
+            e.x[to] = x[ATT.at(from)];
+            e.sigma[to] = sg[ATT.at(from)];
+        }
+        for i in 0..3 {
+            e.x[Estimates::VEL + i] = x[VEL.at(i)];
+            e.sigma[Estimates::VEL + i] = sg[VEL.at(i)];
+            // The estimate is the integrator's compensation plus the filter's
+            // residual (zero right after the feedback).
+            e.x[Estimates::GYRO + i] = drift_b[i] + x[DRIFT.at(i)];
+            e.sigma[Estimates::GYRO + i] = sg[DRIFT.at(i)];
+            e.x[Estimates::ACCEL + i] = bias_b[i] + x[BIAS.at(i)];
+            e.sigma[Estimates::ACCEL + i] = sg[BIAS.at(i)];
+        }
+        // Position errors stay in metres E, N, U here (the filter's own units).
+        for i in 0..3 {
+            e.x[Estimates::POS + i] = x[POS.at(i)];
+            e.sigma[Estimates::POS + i] = sg[POS.at(i)];
+        }
+        for i in 0..2 {
+            e.x[Estimates::CURRENT + i] = x[CUR.at(i)];
+            e.sigma[Estimates::CURRENT + i] = sg[CUR.at(i)];
+        }
+        let g = self.estimator.gate_counters();
+        use estimator::measurement::MeasurementKind as K;
+        e.gate_rejected_gnss_pos = g.of(K::GnssPosition).rejected as u32;
+        e.gate_rejected_gnss_vel = g.of(K::GnssVelocity).rejected as u32;
+        e.gate_rejected_log = (g.of(K::LogOneComponent).rejected + g.of(K::LogTwoComponent).rejected) as u32;
+        e.gate_rejected_height = g.of(K::Height).rejected as u32;
+        e.set_mode(aiding);
+        if self.plan.is_some_and(|p| frozen(&p.mask.gyro_drift, &p.mask.accel_bias)) {
+            e.header.set(Estimates::SENSOR_ERRORS_FROZEN, true);
+        }
+        e
+    }
+
+    /// Take the maneuver state of a navigation sample: its turn event is queued for
+    /// the schedule's next epoch, its flags are the ones used at an epoch of the
+    /// same sample.
+    pub fn on_maneuver(&mut self, m: &ManeuverState) {
+        if let Some(prev) = self.maneuver {
+            let started_between = m.turns_detected.saturating_sub(prev.turns_detected);
+            let seen = u32::from(m.event == shared_types::messages::TurnEventKind::Started.as_raw());
+            self.counters.turn_events_lost += u64::from(started_between.saturating_sub(seen));
+        }
+        if let Some(ev) = turn_event(m) {
+            self.turn_events.push(ev);
+        }
+        self.maneuver = Some(*m);
+    }
+
+    /// One filter epoch.
+    pub fn on_epoch(&mut self, req: &FilterEpoch) -> Result<EpochResult, NavError> {
+        let t = req.t_s;
+        let mut events = Vec::new();
+        let fcfg = self.fcfg;
+        let mean_snap = NavSnapshot {
+            t,
+            lat: req.lat,
+            lon: req.lon,
+            h: req.h,
+            v_n: Vector3::from(req.v_n),
+            c_b_n: from_row_major(&req.c_b_n_mean),
+            f_n: Vector3::from(req.f_n_mean),
+            w_ib_b: Vector3::from(req.w_ib_b_mean),
+        };
+        // The error model (F, Q) takes the interval means of C_b^n and f_n; the
+        // measurement models refer to the attitude at t (a 1 s mean lags the
+        // heading by K̇/2: 0.09 m/s of transverse log speed in a 1°/s turn).
+        let snap =
+            NavSnapshot { c_b_n: from_row_major(&req.c_b_n), f_n: Vector3::from(req.f_n), ..mean_snap };
+        let gnss = req.gnss();
+        let log = req.log();
+        if let Some(g) = gnss {
+            self.counters.gnss_fixes += 1;
+            self.last_gnss_t = Some(time_s(&g.header));
+        }
+        if log.is_some() {
+            self.counters.log_samples += 1;
+        }
+        if req.dt_s > 0.0
+            && let Err(e) = self.estimator.predict(req.dt_s, &mean_snap)
+        {
+            events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
+        }
+        self.counters.epochs += 1;
+        let gnss_available =
+            self.have_gnss && self.last_gnss_t.is_some_and(|tg| t - tg <= fcfg.gnss_timeout_s);
+        let plan = self
+            .schedule
+            .update(t, gnss_available, &self.turn_events)
+            .map_err(|e| NavError::Config(format!("schedule: {e}")))?;
+        self.turn_events.clear();
+        self.plan = Some(plan);
+        for ev in self.schedule.drain_events() {
+            let (kind, detail) = describe_schedule_event(&ev);
+            events.push(Event { t_s: t, kind, detail });
+        }
+        let mask = EstimationMask {
+            gyro_drift: plan.mask.gyro_drift,
+            accel_bias: plan.mask.accel_bias,
+            current: plan.mask.current,
+        };
+        let h_ref = self.h_ref;
+        let turning = self.maneuver.is_some_and(|m| {
+            m.in_turn() || m.sideslip_rate.abs() > fcfg.sideslip_rate_threshold_dps.to_radians()
+        });
+        let log_meas = log.map(|l| log_measurement(l, &fcfg, turning));
+        let mut measurements: [Option<(Measurement, f64)>; 4] = [None, None, None, None];
+        match plan.mode {
+            PlanMode::Observation => {
+                if let Some(g) = gnss {
+                    // A fix older than the nav time by up to one IMU interval: move it
+                    // forward along its own velocity (at 10 m/s, 10 ms is 0.1 m).
+                    let lag = t - time_s(&g.header);
+                    let (mn, me) = estimator::nav::metres_per_radian(snap.lat, snap.h);
+                    let v = Vector3::from(g.v_n);
+                    let sigma = |s: f64| s.is_finite().then_some(s);
+                    measurements[0] = Some((
+                        Measurement::GnssPosition {
+                            lat: g.lat + v.y * lag / mn,
+                            lon: g.lon + v.x * lag / me,
+                            h: g.h + v.z * lag,
+                            sigma_m: sigma(g.sigma_pos_n[0]),
+                        },
+                        1.0,
+                    ));
+                    measurements[1] =
+                        Some((Measurement::GnssVelocity { v_n: v, sigma_mps: sigma(g.sigma_vel_n[0]) }, 1.0));
+                }
+                // GNSS minus log is the current: learning it now hands the autonomous
+                // phase a known current instead of its prior σ.
+                if fcfg.log_in_observation {
+                    measurements[2] = log_meas;
+                }
+            }
+            PlanMode::Autonomous => {
+                measurements[2] = log_meas;
+                measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
+            }
+        }
+        if gnss.is_none() && log.is_none() {
+            // A periodic epoch in a gap: keep the vertical channel referenced.
+            measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
+        }
+        for (m, scale) in measurements.iter().flatten() {
+            let outcome = self.estimator.update_scaled(m, &snap, &mask, *scale);
+            if let UpdateOutcome::Accepted { nis, .. } | UpdateOutcome::Rejected { nis, .. } = outcome {
+                let n = &mut self.counters.nis[kind_index(m.kind())];
+                n.sum += nis;
+                n.count += 1;
+                n.dof = measurement_dof(m.kind());
+            }
+            match outcome {
+                UpdateOutcome::Accepted { .. } => {}
+                UpdateOutcome::Rejected { nis, threshold } => {
+                    self.counters.gate_rejections += 1;
+                    events.push(Event {
+                        t_s: t,
+                        kind: "gate_rejected",
+                        detail: format!("{} nis={nis:.1} threshold={threshold:.1}", kind_name(m.kind())),
+                    });
+                }
+                UpdateOutcome::Skipped(r) => events.push(Event {
+                    t_s: t,
+                    kind: "measurement_skipped",
+                    detail: format!("{} {r:?}", kind_name(m.kind())),
+                }),
+                UpdateOutcome::Failed(e) => {
+                    events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
+                }
+            }
+        }
+        // Full-state feedback (method.md): the integrator takes the navigation
+        // errors and the sensor errors; the filter's estimate restarts from zero.
+        let c = self.estimator.take_correction();
+        let drift: [f64; 3] = (Vector3::from(req.gyro_drift_b) + c.gyro_drift_b).into();
+        let bias: [f64; 3] = (Vector3::from(req.accel_bias_b) + c.accel_bias_b).into();
+        let aiding = match plan.mode {
+            PlanMode::Observation => AidingMode::Observation,
+            PlanMode::Autonomous => AidingMode::Autonomous,
+        };
+        let sg = self.estimator.sigma();
+        let mut correction = Correction {
+            phi_n: c.phi_n.into(),
+            dv_n: c.dv_n.into(),
+            d_lat: c.d_lat,
+            d_lon: c.d_lon,
+            d_h: c.d_h,
+            gyro_drift_b: drift,
+            accel_bias_b: bias,
+            sigma_heading: sg[ATT.at(2)],
+            sigma_level_n: [sg[ATT.at(0)], sg[ATT.at(1)]],
+            sigma_pos_n: [sg[POS.at(0)], sg[POS.at(1)], sg[POS.at(2)]],
+            ..Correction::zero(
+                Header {
+                    sensor_time_ns: req.header.sensor_time_ns,
+                    sequence: self.sequence,
+                    ..Header::default()
+                },
+                req.nav_sequence,
+            )
+        };
+        correction.set_aiding(aiding);
+        if frozen(&mask.gyro_drift, &mask.accel_bias) {
+            correction.header.set(Correction::SENSOR_ERRORS_FROZEN, true);
+        }
+        let estimates = self.estimates_now(req.header.sensor_time_ns, drift, bias, aiding);
+        self.sequence += 1;
+        Ok(EpochResult { correction, estimates, events })
+    }
+}
+
+/// No drift and no bias component may be corrected (method.md: frozen between windows).
+fn frozen(drift: &[bool; 3], bias: &[bool; 3]) -> bool {
+    !drift.iter().chain(bias).any(|&b| b)
+}
+
+/// The log measurement of one sample and its R scale (docs/decisions.md,
+/// "One-component log").
+fn log_measurement(l: &LogSpeed, fcfg: &FilterConfig, turning: bool) -> (Measurement, f64) {
+    let v_trans = l.v_trans.is_finite().then_some(l.v_trans);
+    match (v_trans, fcfg.one_component_log) {
+        (Some(v_trans), _) if fcfg.use_log_transverse => {
+            (Measurement::LogTwoComponent { v_long: l.v_long, v_trans }, 1.0)
+        }
+        // The bow component of the water velocity is what the log measures,
+        // whatever the drift angle: exact through a turn, no de-weighting.
+        (_, OneComponentLog::LongitudinalOnly) => (Measurement::LogOneComponent { v_long: l.v_long }, 1.0),
+        // method.md eq. 3: the water velocity taken along the heading, i.e. a zero
+        // transverse speed through the water is part of the measurement. The
+        // sideslip of a turn (up to 6°) makes that wrong, so the update is
+        // de-weighted while turning.
+        (_, OneComponentLog::ZeroTransverse) => (
+            Measurement::LogTwoComponent { v_long: l.v_long, v_trans: 0.0 },
+            if turning { fcfg.log_turn_noise_scale } else { 1.0 },
+        ),
+    }
+}
+
+pub fn describe_schedule_event(ev: &ScheduleEvent) -> (&'static str, String) {
+    match *ev {
+        ScheduleEvent::Started { mode, mask, .. } => {
+            ("schedule_start", format!("mode={mode:?} mask={mask:?}"))
+        }
+        ScheduleEvent::ModeChanged { from, to, reason, .. } => {
+            ("mode_changed", format!("{from:?} -> {to:?} reason={reason:?}"))
+        }
+        ScheduleEvent::WindowOpened { turn_start, .. } => {
+            ("window_opened", format!("turn_start_s={turn_start:.2}"))
+        }
+        ScheduleEvent::WindowExtended { turn_start, .. } => {
+            ("window_extended", format!("turn_start_s={turn_start:.2}"))
+        }
+        ScheduleEvent::WindowEndSet { turn_end, window_end, .. } => {
+            ("window_end_set", format!("turn_end_s={turn_end:.2} window_end_s={window_end:.2}"))
+        }
+        ScheduleEvent::WindowClosed { .. } => ("window_closed", String::new()),
+        ScheduleEvent::Frozen { .. } => ("frozen", "drift and bias estimates frozen".into()),
+        ScheduleEvent::Unfrozen { .. } => ("unfrozen", "drift and bias estimation on".into()),
+    }
+}

@@ -1,0 +1,207 @@
+//! The in-process navigator: the three nodes chained by direct calls, in the order
+//! the daemons follow in lockstep (docs/daemons.md), so that `sinsctl run` and the
+//! multi-process system compute the same numbers from the same messages.
+//!
+//! At each IMU sample: the measurements due are queued, the integrator steps and
+//! gives the [`NavState`](shared_types::messages::NavState); the supervisor turns it
+//! into the maneuver state; the rows due are written; then every filter epoch due
+//! at the sample runs and its correction is applied.
+
+use recording::{GnssRow, ImuRow, LogRow};
+use shared_types::messages::{AidingMode, ManeuverState};
+use supervisor::{Plan, TurnEvent};
+
+use crate::config::RunConfig;
+use crate::convert;
+use crate::estimator_node::EstimatorNode;
+use crate::integrator_node::IntegratorNode;
+use crate::join::OutputJoin;
+use crate::outputs::{Event, NavError, NavSink, RunCounters};
+use crate::supervisor_node::SupervisorNode;
+
+/// The in-process navigator.
+#[derive(Debug)]
+pub struct Navigator {
+    integrator: IntegratorNode,
+    supervisor: SupervisorNode,
+    estimator: Option<EstimatorNode>,
+    join: OutputJoin,
+    have_gnss: bool,
+    have_log: bool,
+    started: bool,
+    previous_t: Option<f64>,
+    turns: u64,
+    imu_samples: u64,
+    gnss_fixes: u64,
+    log_samples: u64,
+}
+
+impl Navigator {
+    /// A navigator for a recording that has (or lacks) GNSS and log data. Without
+    /// either — or with `[filter] enabled = false` — the run is free inertial.
+    pub fn new(cfg: RunConfig, have_gnss: bool, have_log: bool) -> Result<Self, NavError> {
+        let filter_on = cfg.filter.enabled && (have_gnss || have_log);
+        let estimator = filter_on.then(|| EstimatorNode::new(&cfg, have_gnss)).transpose()?;
+        let initial_sigma = filter_on.then(|| EstimatorNode::initial_sigma(&cfg)).transpose()?;
+        let integrator = IntegratorNode::new(&cfg, filter_on, have_gnss, initial_sigma);
+        let supervisor = SupervisorNode::new(cfg.maneuver, cfg.filter.sideslip_lag_time_constant_s)
+            .map_err(|e| NavError::Config(e.to_string()))?;
+        let aiding = if have_gnss { AidingMode::Observation } else { AidingMode::Autonomous };
+        let initial = estimator.as_ref().map(|e| e.estimates_now(0, [0.0; 3], [0.0; 3], aiding));
+        Ok(Self {
+            integrator,
+            supervisor,
+            estimator,
+            join: OutputJoin::new(cfg.output, initial),
+            have_gnss,
+            have_log,
+            started: false,
+            previous_t: None,
+            turns: 0,
+            imu_samples: 0,
+            gnss_fixes: 0,
+            log_samples: 0,
+        })
+    }
+
+    /// Queue a GNSS row; it is used at the first IMU sample at or after its time.
+    pub fn push_gnss(&mut self, row: &GnssRow) {
+        self.gnss_fixes += 1;
+        self.integrator.push_gnss(convert::gnss_fix(row));
+    }
+
+    /// Queue a log row (as [`Navigator::push_gnss`]).
+    pub fn push_log(&mut self, row: &LogRow) {
+        self.log_samples += 1;
+        self.integrator.push_log(convert::log_speed(row));
+    }
+
+    /// Process one IMU row and every filter epoch due at it.
+    pub fn on_imu(&mut self, row: &ImuRow, sink: &mut impl NavSink) -> Result<(), NavError> {
+        let sample = convert::imu_sample(row, self.previous_t);
+        let nav = self.integrator.on_imu(&sample).map_err(|source| NavError::Imu { t_s: row.t_s, source })?;
+        self.previous_t = Some(row.t_s);
+        if self.started {
+            self.imu_samples += 1;
+        } else {
+            self.started = true;
+            let detail = format!(
+                "{} gnss={} log={}",
+                if self.estimator.is_some() { "filter" } else { "free-inertial" },
+                self.have_gnss,
+                self.have_log
+            );
+            sink.event(&Event { t_s: row.t_s, kind: "start", detail }).map_err(NavError::Output)?;
+        }
+        let (man, event) = self.supervisor.on_nav(&nav).map_err(|e| NavError::Config(e.to_string()))?;
+        if let Some(ev) = event {
+            self.note_turn(&ev, sink)?;
+        }
+        self.after_sample(&nav, &man, sink)
+    }
+
+    fn after_sample(
+        &mut self,
+        nav: &shared_types::messages::NavState,
+        man: &ManeuverState,
+        sink: &mut impl NavSink,
+    ) -> Result<(), NavError> {
+        if let Some(e) = self.estimator.as_mut() {
+            e.on_maneuver(man);
+        }
+        let (nav_row, est_row) = self.join.on_sample(nav, man);
+        if let Some(r) = nav_row {
+            sink.nav(&r).map_err(NavError::Output)?;
+        }
+        if let Some(r) = est_row {
+            sink.estimates(&r).map_err(NavError::Output)?;
+        }
+        while let Some(req) = self.integrator.next_epoch() {
+            let Some(est) = self.estimator.as_mut() else { break };
+            let result = est.on_epoch(&req)?;
+            for ev in &result.events {
+                sink.event(ev).map_err(NavError::Output)?;
+            }
+            self.integrator.apply(&result.correction);
+            self.join.on_estimates(&result.estimates);
+        }
+        Ok(())
+    }
+
+    fn note_turn(&mut self, ev: &TurnEvent, sink: &mut impl NavSink) -> Result<(), NavError> {
+        let e = match *ev {
+            TurnEvent::Started { detected_s, start_estimate_s, direction, .. } => {
+                self.turns += 1;
+                Event {
+                    t_s: detected_s,
+                    kind: "turn_start",
+                    detail: format!("{direction:?} estimated_start_s={start_estimate_s:.2}"),
+                }
+            }
+            TurnEvent::Ended { detected_s, end_estimate_s, peak_smoothed_rate, .. } => Event {
+                t_s: detected_s,
+                kind: "turn_end",
+                detail: format!(
+                    "estimated_end_s={end_estimate_s:.2} peak_smoothed_rate_dps={:.3}",
+                    peak_smoothed_rate.to_degrees()
+                ),
+            },
+        };
+        sink.event(&e).map_err(NavError::Output)
+    }
+
+    /// Counters so far.
+    #[must_use]
+    pub fn counters(&self) -> RunCounters {
+        let mut c = RunCounters {
+            imu_samples: self.imu_samples,
+            gnss_fixes: self.gnss_fixes,
+            log_samples: self.log_samples,
+            turns: self.turns,
+            ..RunCounters::default()
+        };
+        if let Some(e) = self.estimator.as_ref() {
+            let ec = e.counters();
+            c.nis = ec.nis;
+            c.filter_epochs = ec.epochs;
+            c.gate_rejections = ec.gate_rejections;
+        }
+        c
+    }
+
+    /// Measurements skipped because they were older than the first IMU sample.
+    #[must_use]
+    pub fn skipped_before_start(&self) -> u64 {
+        self.integrator.counters().before_start
+    }
+
+    /// The integrator, once the first IMU row has been seen.
+    #[must_use]
+    pub fn integrator(&self) -> Option<&integrator::Integrator> {
+        self.integrator.integrator()
+    }
+
+    /// Time of the last IMU sample.
+    #[must_use]
+    pub fn time(&self) -> Option<f64> {
+        self.integrator.time()
+    }
+
+    /// The current filter plan (mode and mask), if the filter runs.
+    #[must_use]
+    pub fn plan(&self) -> Option<Plan> {
+        self.estimator.as_ref().and_then(EstimatorNode::plan)
+    }
+
+    /// The estimator, if the filter runs.
+    #[must_use]
+    pub fn estimator(&self) -> Option<&estimator::Estimator> {
+        self.estimator.as_ref().map(EstimatorNode::estimator)
+    }
+
+    /// The supervisor node.
+    #[must_use]
+    pub fn supervisor(&self) -> &SupervisorNode {
+        &self.supervisor
+    }
+}
