@@ -19,6 +19,19 @@ use crate::join::OutputJoin;
 use crate::outputs::{Event, NavError, NavSink, RunCounters};
 use crate::supervisor_node::SupervisorNode;
 
+/// The output join of a run with (or without) GNSS and log: the rows start with
+/// the filter's initial estimates (the same in process and in the daemons' recorder).
+pub fn output_join(cfg: &RunConfig, have_gnss: bool, have_log: bool) -> Result<OutputJoin, NavError> {
+    let filter_on = cfg.filter.enabled && (have_gnss || have_log);
+    let aiding = if have_gnss { AidingMode::Observation } else { AidingMode::Autonomous };
+    let initial = if filter_on {
+        Some(EstimatorNode::new(cfg, have_gnss)?.estimates_now(0, [0.0; 3], [0.0; 3], aiding))
+    } else {
+        None
+    };
+    Ok(OutputJoin::new(cfg.output, initial))
+}
+
 /// The in-process navigator.
 #[derive(Debug)]
 pub struct Navigator {
@@ -46,13 +59,12 @@ impl Navigator {
         let integrator = IntegratorNode::new(&cfg, filter_on, have_gnss, initial_sigma);
         let supervisor = SupervisorNode::new(cfg.maneuver, cfg.filter.sideslip_lag_time_constant_s)
             .map_err(|e| NavError::Config(e.to_string()))?;
-        let aiding = if have_gnss { AidingMode::Observation } else { AidingMode::Autonomous };
-        let initial = estimator.as_ref().map(|e| e.estimates_now(0, [0.0; 3], [0.0; 3], aiding));
+        let join = output_join(&cfg, have_gnss, have_log)?;
         Ok(Self {
             integrator,
             supervisor,
             estimator,
-            join: OutputJoin::new(cfg.output, initial),
+            join,
             have_gnss,
             have_log,
             started: false,

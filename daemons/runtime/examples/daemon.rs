@@ -42,7 +42,11 @@ fn run() -> anyhow::Result<Exit> {
     systemd.ready("waiting for IMU samples");
 
     let stall = Duration::try_from_secs_f64(cfg.stall_timeout_s)?;
-    let ev = EventLoop::new(LoopOptions { stall_timeout: Some(stall), tick: Some(Duration::from_secs(1)) })?;
+    let ev = EventLoop::new(LoopOptions {
+        stall_timeout: Some(stall),
+        tick: Some(Duration::from_secs(1)),
+        ..LoopOptions::default()
+    })?;
     let inputs: [&dyn Input; 1] = [&imu];
     let exit = ev.run(&inputs, Some(&signals), &systemd, |wake| {
         match wake {

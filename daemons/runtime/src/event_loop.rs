@@ -26,6 +26,10 @@ pub trait Input {
     fn consume_notifications(&self) -> Result<u64, PortError>;
     /// Service name, for logs.
     fn service(&self) -> &'static str;
+    /// Publishers the input's service has now.
+    fn publishers(&self) -> usize;
+    /// Connect to the publishers that exist now (see [`Subscriber::connect`]).
+    fn connect(&self) -> Result<(), PortError>;
 }
 
 impl<T: Message> Input for Subscriber<T> {
@@ -37,6 +41,12 @@ impl<T: Message> Input for Subscriber<T> {
     }
     fn service(&self) -> &'static str {
         self.topic().service
+    }
+    fn publishers(&self) -> usize {
+        Subscriber::publishers(self)
+    }
+    fn connect(&self) -> Result<(), PortError> {
+        Subscriber::connect(self)
     }
 }
 
@@ -101,6 +111,21 @@ pub struct LoopOptions {
     pub stall_timeout: Option<Duration>,
     /// Period of [`Wake::Tick`]. `None`: no tick.
     pub tick: Option<Duration>,
+    /// Which inputs keep the systemd watchdog fed.
+    pub watchdog: WatchdogInputs,
+}
+
+/// Which inputs must flow for the loop to ping the systemd watchdog.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum WatchdogInputs {
+    /// Any input (a daemon with one steady input stream).
+    #[default]
+    Any,
+    /// Only input `i` (e.g. the 100 Hz stream of a daemon that also reads 1 Hz ones).
+    Only(usize),
+    /// None: ping while the loop runs (inputs that may rightly fall silent for hours,
+    /// like GNSS during an outage; staleness is reported in `Health` instead).
+    Liveness,
 }
 
 /// The loop (owns the WaitSet; attachments live for one [`EventLoop::run`]).
@@ -149,7 +174,8 @@ impl EventLoop {
             signals.map(|s| ws.attach_notification(s)).transpose().map_err(ws_err("attach signals"))?;
         let tick_guard =
             self.options.tick.map(|t| ws.attach_interval(t)).transpose().map_err(ws_err("attach tick"))?;
-        let mut gate = WatchdogGate::new(inputs.is_empty());
+        let watchdog = self.options.watchdog;
+        let mut gate = WatchdogGate::new(inputs.is_empty() || watchdog == WatchdogInputs::Liveness);
         let ping_guard = systemd
             .watchdog_period()
             .map(|p| ws.attach_interval(p / 2))
@@ -173,7 +199,9 @@ impl EventLoop {
                             error = Some(e);
                             return CallbackProgression::Stop;
                         }
-                        gate.input_seen();
+                        if matches!(watchdog, WatchdogInputs::Any) || watchdog == WatchdogInputs::Only(i) {
+                            gate.input_seen();
+                        }
                         flow = on(Wake::Input(i));
                     } else if id.has_missed_deadline(guard) {
                         tracing::debug!(service = inputs[i].service(), "input stalled");

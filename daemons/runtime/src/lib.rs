@@ -35,7 +35,7 @@ pub mod systemd;
 pub type Svc = iceoryx2::service::ipc::Service;
 
 pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, load_toml};
-pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake};
+pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake, WatchdogInputs};
 pub use health::HealthReporter;
 pub use logging::LogError;
 pub use message::Message;

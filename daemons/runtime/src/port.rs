@@ -373,10 +373,24 @@ impl<T: Message> Publisher<T> {
     /// before it has seen a reaction of each consumer (see `README.md`). The
     /// subscriber count is read after the send, so a subscriber joining at that very
     /// moment is also reported: in lockstep, create every consumer before the source.
-    pub fn send(&self, mut msg: T) -> Result<Header, PortError> {
+    pub fn send(&self, msg: T) -> Result<Header, PortError> {
+        self.send_inner(msg, true)
+    }
+
+    /// [`Publisher::send`], keeping the `header.sequence` the message carries (a node
+    /// that numbers its own outputs, e.g. the navigation samples that other messages
+    /// refer to by sequence). The sequence must still increase by one per message,
+    /// or subscribers count gaps as drops.
+    pub fn send_keep_sequence(&self, msg: T) -> Result<Header, PortError> {
+        self.send_inner(msg, false)
+    }
+
+    fn send_inner(&self, mut msg: T, stamp_sequence: bool) -> Result<Header, PortError> {
         let service = self.topic.service;
         let header = msg.header_mut();
-        header.sequence = self.sequence.get();
+        if stamp_sequence {
+            header.sequence = self.sequence.get();
+        }
         header.publish_time_ns = monotonic_ns();
         let stamped = *header;
         let delivered = self
@@ -550,6 +564,17 @@ impl<T: Message> Subscriber<T> {
         self.listener
             .try_wait(|_| {})
             .map_err(|e| PortError::Receive { service: self.topic.event, message: format!("{e:?}") })
+    }
+
+    /// Connect to every publisher of the service now, without receiving. In lockstep
+    /// a consumer must have connected before a publisher fills its queue, or the
+    /// publisher's back-pressure does not hold (see [`Publisher::send`]); a daemon
+    /// calls this once its inputs' publishers exist, then reports ready.
+    pub fn connect(&self) -> Result<(), PortError> {
+        self.subscriber
+            .has_samples()
+            .map(|_| ())
+            .map_err(|e| PortError::Receive { service: self.topic.service, message: format!("{e:?}") })
     }
 
     /// Publishers the service has now.

@@ -189,7 +189,11 @@ fn the_stall_deadline_fires_when_no_input_arrives() -> anyhow::Result<()> {
     let cfg = &domain.cfg;
     let (node, _) = create_node("stall", cfg)?;
     let sub = Subscriber::<ImuSample>::create(&node, &PortConfig::realtime())?;
-    let ev = EventLoop::new(LoopOptions { stall_timeout: Some(Duration::from_millis(20)), tick: None })?;
+    let ev = EventLoop::new(LoopOptions {
+        stall_timeout: Some(Duration::from_millis(20)),
+        tick: None,
+        ..LoopOptions::default()
+    })?;
     let mut wakes = Vec::new();
     let inputs: [&dyn Input; 1] = [&sub];
     let exit = ev.run(&inputs, None, &Systemd::without_watchdog(), |w| {
@@ -210,7 +214,11 @@ fn ticks_publish_health_reports() -> anyhow::Result<()> {
     let sub = Subscriber::<Health>::create(&node, &PortConfig::realtime())?;
     let publisher = Publisher::<Health>::create(&node, &PortConfig::realtime())?;
     let mut reporter = HealthReporter::new("sinsd-test")?;
-    let ev = EventLoop::new(LoopOptions { stall_timeout: None, tick: Some(Duration::from_millis(5)) })?;
+    let ev = EventLoop::new(LoopOptions {
+        stall_timeout: None,
+        tick: Some(Duration::from_millis(5)),
+        ..LoopOptions::default()
+    })?;
     let mut ticks = 0;
     let exit = ev.run(&[], None, &Systemd::without_watchdog(), |w| {
         assert_eq!(w, Wake::Tick);

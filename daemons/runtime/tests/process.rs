@@ -29,7 +29,11 @@ fn example_binary() -> anyhow::Result<PathBuf> {
 /// Wait (in a WaitSet) for the first health report that satisfies `done`; the
 /// 20 s stall deadline only turns a hang into a failure, it asserts no timing.
 fn wait_health(sub: &Subscriber<Health>, mut done: impl FnMut(&Health) -> bool) -> anyhow::Result<Health> {
-    let ev = EventLoop::new(LoopOptions { stall_timeout: Some(Duration::from_secs(20)), tick: None })?;
+    let ev = EventLoop::new(LoopOptions {
+        stall_timeout: Some(Duration::from_secs(20)),
+        tick: None,
+        ..LoopOptions::default()
+    })?;
     let mut found = None;
     let inputs: [&dyn Input; 1] = [sub];
     let exit = ev.run(&inputs, None, &Systemd::without_watchdog(), |w| match w {

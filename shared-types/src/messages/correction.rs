@@ -29,7 +29,7 @@ use super::raw_enum::{InvalidEnum, decode};
 /// `header.reset_counter` increments when the estimator restarts (its totals start
 /// again); `header.flags` carries the `Correction::*` bits.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.Correction.v1"))]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.Correction.v2"))]
 #[repr(C)]
 pub struct Correction {
     /// Common header; `sensor_time_ns` is the epoch of the correction.
@@ -90,7 +90,7 @@ message_layout!(Correction, size = 216, align = 8, chain = Header, {
 
 impl Correction {
     /// iceoryx2 type name of this payload.
-    pub const TYPE_NAME: &'static str = "sinsd.Correction.v1";
+    pub const TYPE_NAME: &'static str = "sinsd.Correction.v2";
 
     /// `header.flags`: the sensor-error estimates are frozen (method.md,
     /// "Estimation schedule"): `gyro_drift_b`/`accel_bias_b` repeat the frozen values.

@@ -32,7 +32,7 @@ raw_enum! {
 /// done, a [`super::Correction`] applied); `header.flags` carries the
 /// `NavState::*_VALID` bits.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.NavState.v1"))]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.NavState.v2"))]
 #[repr(C)]
 pub struct NavState {
     /// Common header.
@@ -112,7 +112,7 @@ message_layout!(NavState, size = 264, align = 8, chain = Header, {
 
 impl NavState {
     /// iceoryx2 type name of this payload.
-    pub const TYPE_NAME: &'static str = "sinsd.NavState.v1";
+    pub const TYPE_NAME: &'static str = "sinsd.NavState.v2";
 
     /// `header.flags`: pitch, roll and the level part of `q_b_n` are fit for use.
     pub const ATTITUDE_VALID: u32 = 1 << 0;

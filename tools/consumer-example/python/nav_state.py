@@ -1,4 +1,4 @@
-"""The sinsd ``NavState`` message (iceoryx2 type name ``sinsd.NavState.v1``) as ctypes.
+"""The sinsd ``NavState`` message (iceoryx2 type name ``sinsd.NavState.v2``) as ctypes.
 
 Mirrors ``shared-types/src/messages/header.rs`` and ``nav_state.rs`` byte for byte
 (``#[repr(C)]``, 264 bytes, alignment 8, no implicit padding). Units are SI, angles
@@ -21,7 +21,7 @@ anywhere: ``python3 nav_state.py`` prints the layout strings and the hash.
 import ctypes
 import sys
 
-TYPE_NAME = "sinsd.NavState.v1"
+TYPE_NAME = "sinsd.NavState.v2"
 """iceoryx2 payload type name (``NavState::TYPE_NAME``)."""
 
 LAYOUT_HASH_ATTRIBUTE = "sinsd.layout_hash"

@@ -59,7 +59,7 @@ fn consumer_refuses_another_payload_type_and_names_it() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains(
-            "type mismatch on `sinsd/nav_state/v1`: this consumer expects `sinsd.NavState.v1` (264 bytes"
+            "type mismatch on `sinsd/nav_state/v1`: this consumer expects `sinsd.NavState.v2` (264 bytes"
         ) && stderr.contains("the service carries `sinsd.NavState.v0` (264 bytes, alignment 8)"),
         "{stderr}"
     );

@@ -2,7 +2,7 @@
 //! 1 runtime failure (bad input data, I/O), 2 usage or configuration error.
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// sinsd command line: simulate recordings, run the navigation in-process, report accuracy.
@@ -59,7 +59,9 @@ pub enum Command {
         #[arg(long, value_parser = ["binary", "csv"])]
         to: String,
     },
-    /// End to end on the built-in paper scenario: simulate, run, report.
+    /// End to end: simulate the paper's case (or a scenario, or take a recording),
+    /// navigate it with the six daemons over iceoryx2 (lockstep, as fast as
+    /// possible, by default), report accuracy with vs without maneuver estimation.
     Demo {
         /// Working directory for the recording, the run and the report.
         #[arg(long, default_value = "out/demo")]
@@ -67,6 +69,52 @@ pub enum Command {
         /// Length of the simulated voyage [h] (the turn is at 2 h).
         #[arg(long, default_value_t = 8.0)]
         hours: f64,
+        /// Simulate this scenario instead of the paper's case.
+        #[arg(long, conflicts_with = "recording")]
+        scenario: Option<PathBuf>,
+        /// Navigate this recording instead of simulating.
+        #[arg(long)]
+        recording: Option<PathBuf>,
+        /// nav.toml (default: the recording's).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Lockstep replay as fast as possible (the default).
+        #[arg(long, conflicts_with_all = ["speed", "in_process"])]
+        lockstep: bool,
+        /// Real time, the recording replayed at N× speed.
+        #[arg(long, conflicts_with = "in_process")]
+        speed: Option<f64>,
+        /// No daemons: navigate in process (`sinsctl run`).
+        #[arg(long)]
+        in_process: bool,
+    },
+    /// Publish a recording into a running system (the ingest daemons with
+    /// `[source] kind = "inject"`).
+    Replay {
+        /// Recording directory (CSV or binary).
+        dir: PathBuf,
+        /// Speed: 1 = real time, N = N× faster, `max` = as fast as the system takes it.
+        #[arg(long, default_value = "1")]
+        speed: String,
+        /// Lockstep back-pressure (the daemons must run with `timing = "lockstep"`).
+        #[arg(long)]
+        lockstep: bool,
+        /// iceoryx2 prefix of the system (its daemons' `[ipc] prefix`).
+        #[arg(long)]
+        prefix: Option<String>,
+        /// iceoryx2 config file of the system (its daemons' `[ipc] iceoryx2_config`).
+        #[arg(long)]
+        iceoryx2_config: Option<PathBuf>,
+    },
+    /// Run one daemon in this process (`sinsd-integrator`, ...): the same code as the
+    /// `sinsd-*` binaries, for machines where only sinsctl is installed.
+    #[command(hide = true)]
+    Daemon {
+        /// Daemon name.
+        name: String,
+        /// Its config file.
+        #[arg(long)]
+        config: PathBuf,
     },
 }
 
@@ -74,6 +122,10 @@ pub enum Command {
 #[must_use]
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Command::Daemon { name, config } = &cli.command {
+        // The daemon sets up its own logging (journald under systemd).
+        return crate::commands::system::daemon(name, config);
+    }
     let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
@@ -148,9 +200,38 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Report { out_dir, truth } => {
             commands::report::report(&out_dir, &truth)?;
         }
-        Command::Demo { out, hours } => {
-            commands::demo::demo(&out, hours)?;
+        Command::Demo { out, hours, scenario, recording, config, lockstep: _, speed, in_process } => {
+            let mode = match (in_process, speed) {
+                (true, _) => commands::demo::DemoMode::InProcess,
+                (false, Some(k)) => {
+                    anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
+                    commands::demo::DemoMode::Speed(k)
+                }
+                (false, None) => commands::demo::DemoMode::Lockstep,
+            };
+            commands::demo::demo(&commands::demo::DemoArgs {
+                out,
+                hours,
+                scenario,
+                recording,
+                config,
+                mode,
+            })?;
         }
+        Command::Replay { dir, speed, lockstep, prefix, iceoryx2_config } => {
+            let speed = match speed.as_str() {
+                "max" => sinsd::system::replay::Speed::Max,
+                s => {
+                    let k: f64 =
+                        s.parse().map_err(|_| anyhow::anyhow!("--speed: `{s}` is not a number or `max`"))?;
+                    anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
+                    sinsd::system::replay::Speed::Times(k)
+                }
+            };
+            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
+            commands::system::replay(&dir, &ipc, Path::new("--iceoryx2-config"), lockstep, speed)?;
+        }
+        Command::Daemon { .. } => unreachable!("handled before logging is set up"),
     }
     Ok(())
 }

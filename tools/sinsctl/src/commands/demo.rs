@@ -1,34 +1,119 @@
 //! `sinsctl demo`: the main job end to end on a built-in default — the paper's
 //! case (method.md "Simulation case": 10 m/s, heading 30°, harmonic yaw/pitch/roll,
 //! Markov current, the paper's drifts and biases, 0.3 h GNSS then the log, a 90°
-//! turn at 1°/s at 2 h) — simulated, navigated in-process and reported.
+//! turn at 1°/s at 2 h) — simulated, navigated by the six daemons over iceoryx2
+//! (lockstep replay, as fast as possible) and reported.
 
 use anyhow::Context;
-use std::path::Path;
+use std::path::PathBuf;
+use std::time::Instant;
 
-/// Simulate `hours` of the paper's case into `out/recording`, run into `out/run`,
-/// and write the report into `out/run/report`.
-pub fn demo(out: &Path, hours: f64) -> anyhow::Result<()> {
-    anyhow::ensure!(hours > 0.0 && hours.is_finite(), "--hours must be positive, got {hours}");
-    let mut scenario = sim::Scenario { duration_s: hours * 3600.0, ..Default::default() };
-    scenario.turns.retain(|t| t.start_s < scenario.duration_s);
-    let rec = out.join("recording");
+use crate::config::RunConfig;
+use sinsd::Timing;
+use sinsd::system::replay::Speed;
+
+/// How `sinsctl demo` runs the navigation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DemoMode {
+    /// The six daemons in lockstep, as fast as possible (bit-identical to `sinsctl run`).
+    Lockstep,
+    /// The six daemons in real time, the recording replayed at N× speed.
+    Speed(f64),
+    /// No daemons: the in-process `sinsctl run`.
+    InProcess,
+}
+
+/// What `sinsctl demo` runs on.
+#[derive(Debug, Clone)]
+pub struct DemoArgs {
+    /// Working directory.
+    pub out: PathBuf,
+    /// Hours of the built-in scenario (ignored with `scenario` or `recording`).
+    pub hours: f64,
+    /// A scenario file to simulate instead of the paper's case.
+    pub scenario: Option<PathBuf>,
+    /// A recording to run instead of simulating.
+    pub recording: Option<PathBuf>,
+    /// nav.toml (default: the recording's).
+    pub config: Option<PathBuf>,
+    /// How to run.
+    pub mode: DemoMode,
+}
+
+/// Simulate (or take) a recording, navigate it with the six daemons (or in
+/// process), write `nav.csv`/`estimates.csv` into `out/run`, and — when truth is
+/// known — report, with a second in-process run without maneuver estimation for
+/// comparison.
+pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
+    let out = &a.out;
+    let (rec, duration_s) = match &a.recording {
+        Some(r) => (r.clone(), None),
+        None => {
+            let mut scenario = match &a.scenario {
+                Some(p) => sim::Scenario::from_file(p)?,
+                None => {
+                    anyhow::ensure!(
+                        a.hours > 0.0 && a.hours.is_finite(),
+                        "--hours must be positive, got {}",
+                        a.hours
+                    );
+                    sim::Scenario { duration_s: a.hours * 3600.0, ..Default::default() }
+                }
+            };
+            scenario.turns.retain(|t| t.start_s < scenario.duration_s);
+            let rec = out.join("recording");
+            let s = super::simulate::simulate(&scenario, &rec)?;
+            println!(
+                "simulated {:.1} h: {} IMU rows -> {}",
+                scenario.duration_s / 3600.0,
+                s.imu_rows,
+                rec.display()
+            );
+            (rec, Some(scenario.duration_s))
+        }
+    };
+    let nav_toml = a.config.clone().unwrap_or_else(|| rec.join("nav.toml"));
     let run_dir = out.join("run");
-    let s = super::simulate::simulate(&scenario, &rec)?;
-    println!("simulated {:.1} h of the paper's case: {} IMU rows -> {}", hours, s.imu_rows, rec.display());
-    let start = std::time::Instant::now();
-    let summary = super::run::run_with_config_file(&rec, None, &run_dir).context("navigation run")?;
+    let start = Instant::now();
+    let (samples, how) = match a.mode {
+        DemoMode::InProcess => {
+            let s = super::run::run_with_config_file(&rec, Some(&nav_toml), &run_dir)
+                .context("navigation run")?;
+            (s.counters.imu_samples, "in process".to_owned())
+        }
+        DemoMode::Lockstep | DemoMode::Speed(_) => {
+            let (timing, speed, how) = match a.mode {
+                DemoMode::Speed(k) => {
+                    (Timing::Realtime, Speed::Times(k), format!("six daemons, real time at {k}x"))
+                }
+                _ => (Timing::Lockstep, Speed::Max, "six daemons in lockstep".to_owned()),
+            };
+            let s = super::system::run_daemons(&rec, &nav_toml, &run_dir, timing, speed, duration_s)?;
+            (s.imu_samples, how)
+        }
+    };
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "navigated {} IMU samples in {secs:.2} s ({:.0} samples/s), {} turns detected, {} gate rejections -> {}",
-        summary.counters.imu_samples,
-        summary.counters.imu_samples as f64 / secs,
-        summary.counters.turns,
-        summary.counters.gate_rejections,
+        "navigated {samples} IMU samples ({how}) in {secs:.2} s ({:.0} samples/s) -> {}",
+        samples as f64 / secs,
         run_dir.display()
     );
-    let summary = super::report::report(&run_dir, &rec)?;
-    print_summary(&summary);
+    if !rec.join("truth.csv").exists() {
+        println!("no truth.csv in {}: no accuracy report", rec.display());
+        return Ok(());
+    }
+    let with = super::report::report(&run_dir, &rec)?;
+    // The same recording without maneuver estimation (drifts and biases frozen at
+    // their GNSS-phase values): what the turn buys.
+    let mut frozen_cfg = RunConfig::from_file(&nav_toml)?;
+    frozen_cfg.estimation.maneuver_estimation = false;
+    let frozen_dir = out.join("run-without-maneuver-estimation");
+    super::run::run(&rec, frozen_cfg, &frozen_dir).context("comparison run without maneuver estimation")?;
+    let without = super::report::report(&frozen_dir, &rec)?;
+    println!("\nwith maneuver estimation ({}):", run_dir.display());
+    print_summary(&with);
+    println!("\nwithout maneuver estimation ({}):", frozen_dir.display());
+    print_summary(&without);
     Ok(())
 }
 

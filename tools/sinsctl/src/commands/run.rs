@@ -32,7 +32,7 @@ pub struct RunSummary {
 }
 
 /// CSV outputs of a run.
-struct FileOutputs {
+pub struct FileOutputs {
     /// `nav.csv`: the ten contract columns, then the status columns; a σ that
     /// does not exist (free inertial) is written as an empty field, never NaN.
     nav: CsvWriter,
@@ -40,6 +40,12 @@ struct FileOutputs {
     estimates: Option<CsvWriter>,
     events: std::io::BufWriter<std::fs::File>,
     row: Vec<f64>,
+}
+
+impl std::fmt::Debug for FileOutputs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FileOutputs").field("estimates", &self.estimates.is_some()).finish_non_exhaustive()
+    }
 }
 
 impl NavSink for FileOutputs {
@@ -69,7 +75,8 @@ impl NavSink for FileOutputs {
 }
 
 impl FileOutputs {
-    fn create(out: &Path, with_filter: bool) -> anyhow::Result<Self> {
+    /// Create `nav.csv`, `events.csv` and (with the filter) `estimates.csv` in `out`.
+    pub fn create(out: &Path, with_filter: bool) -> anyhow::Result<Self> {
         std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
         let columns: Vec<&str> =
             NavRow::COLUMNS.iter().map(|c| c.name).chain(NAV_EXTRA_COLUMNS.iter().copied()).collect();
@@ -92,7 +99,8 @@ impl FileOutputs {
         })
     }
 
-    fn flush(&mut self) -> anyhow::Result<()> {
+    /// Flush every file.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
         self.nav.flush()?;
         if let Some(w) = self.estimates.as_mut() {
             w.flush()?;

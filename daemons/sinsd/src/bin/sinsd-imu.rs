@@ -1,0 +1,7 @@
+//! `sinsd-imu`: the imu ingest daemon (docs/daemons.md): reads its [source] (a
+//! recording or the injection service of `sinsctl replay`), checks every sample
+//! and publishes it.
+
+fn main() -> std::process::ExitCode {
+    sinsd::daemon::main("sinsd-imu", sinsd::ingest::run::<sinsd::ingest::Imu>)
+}

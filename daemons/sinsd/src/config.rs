@@ -1,0 +1,197 @@
+//! The daemon configuration file (`--config FILE.toml`), common to the six daemons.
+//!
+//! ```toml
+//! timing = "realtime"            # or "lockstep" (replay and tests, docs/daemons.md)
+//! nav = "nav.toml"               # integrator, estimator, supervisor: the navigation
+//!                                # config of `sinsctl run` (docs/nav-toml.md), relative
+//!                                # to this file
+//! stall_timeout_s = 1.0          # input silence after which the daemon reports stalled
+//! state_file = "/var/lib/sinsd/estimator.state"  # estimator, integrator: restart state
+//! [sensors]                      # which references the ship has (default: both)
+//! gnss = true
+//! log = true
+//! [ipc]                          # iceoryx2 config file, prefix, root path
+//! [log]                          # level, journald
+//! [source]                       # ingest daemons only
+//! kind = "inject"                # fed by `sinsctl replay`; or "recording" with
+//!                                # dir = "...", speed = 1.0 (0 = as fast as possible)
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use pipeline::RunConfig;
+use runtime::{ConfigError, IpcConfig, LogConfig};
+use serde::Deserialize;
+
+/// How the daemons are paced.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Timing {
+    /// Live: safe overflow everywhere, the integrator never waits.
+    #[default]
+    Realtime,
+    /// Replay: back-pressure, the integrator holds at each filter epoch until the
+    /// correction arrives; bit-identical to `sinsctl run`.
+    Lockstep,
+}
+
+/// Which external references the ship has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensors {
+    /// A GNSS receiver (observation mode possible).
+    #[serde(default = "yes")]
+    pub gnss: bool,
+    /// A water-speed log (autonomous mode possible).
+    #[serde(default = "yes")]
+    pub log: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Sensors {
+    fn default() -> Self {
+        Self { gnss: true, log: true }
+    }
+}
+
+/// Where an ingest daemon gets its data.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SourceConfig {
+    /// The injection service of the stream (`sinsctl replay` publishes there).
+    Inject,
+    /// A recording directory (CSV or `.sinsrec`, docs/formats.md).
+    Recording {
+        /// The directory (relative to the config file).
+        dir: PathBuf,
+        /// Replay speed: 1 = real time, N = N× faster, 0 = as fast as possible.
+        #[serde(default = "one")]
+        speed: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_stall() -> f64 {
+    1.0
+}
+
+/// The file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DaemonConfig {
+    /// Pacing.
+    #[serde(default)]
+    pub timing: Timing,
+    /// The navigation config (integrator, estimator, supervisor).
+    #[serde(default)]
+    pub nav: Option<PathBuf>,
+    /// Input silence after which the daemon reports its input stale [s].
+    #[serde(default = "default_stall")]
+    pub stall_timeout_s: f64,
+    /// Restart state (estimator, integrator).
+    #[serde(default)]
+    pub state_file: Option<PathBuf>,
+    /// References present.
+    #[serde(default)]
+    pub sensors: Sensors,
+    /// iceoryx2.
+    #[serde(default)]
+    pub ipc: IpcConfig,
+    /// Logging.
+    #[serde(default)]
+    pub log: LogConfig,
+    /// Ingest source.
+    #[serde(default)]
+    pub source: Option<SourceConfig>,
+    /// Where the file was read from (paths in it are relative to its directory).
+    #[serde(skip)]
+    pub path: PathBuf,
+}
+
+impl DaemonConfig {
+    /// Read and check `path`.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let mut c: Self = runtime::load_toml(path)?;
+        c.path = path.to_path_buf();
+        if !(c.stall_timeout_s.is_finite() && c.stall_timeout_s > 0.0) {
+            return Err(ConfigError::Invalid {
+                file: path.to_path_buf(),
+                key: "stall_timeout_s",
+                message: format!("{} is not a positive number of seconds", c.stall_timeout_s),
+            });
+        }
+        if let Some(SourceConfig::Recording { speed, .. }) = &c.source
+            && !(speed.is_finite() && *speed >= 0.0)
+        {
+            return Err(ConfigError::Invalid {
+                file: path.to_path_buf(),
+                key: "source.speed",
+                message: format!("{speed} is not ≥ 0 (0 = as fast as possible)"),
+            });
+        }
+        Ok(c)
+    }
+
+    /// A path of the file, relative to the file's directory.
+    #[must_use]
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() { p.to_path_buf() } else { self.path.parent().unwrap_or(Path::new(".")).join(p) }
+    }
+
+    /// The navigation config named by `nav` (required for this daemon).
+    pub fn nav_config(&self) -> anyhow::Result<RunConfig> {
+        let Some(nav) = &self.nav else {
+            anyhow::bail!(
+                "{}: key `nav` (the navigation config file) is required for this daemon",
+                self.path.display()
+            )
+        };
+        let p = self.resolve(nav);
+        Ok(RunConfig::from_file(&p)?)
+    }
+
+    /// Does the filter run (as `sinsctl run` decides it: enabled and a reference)?
+    #[must_use]
+    pub fn filter_on(&self, nav: &RunConfig) -> bool {
+        nav.filter.enabled && (self.sensors.gnss || self.sensors.log)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<DaemonConfig, ConfigError> {
+        let dir = tempfile::tempdir().expect("tmp");
+        let p = dir.path().join("d.toml");
+        std::fs::write(&p, text).expect("write");
+        DaemonConfig::load(&p)
+    }
+
+    #[test]
+    fn defaults_and_sources() -> Result<(), ConfigError> {
+        let c = parse("")?;
+        assert_eq!((c.timing, c.sensors, c.source), (Timing::Realtime, Sensors::default(), None));
+        let c = parse("timing = \"lockstep\"\n[source]\nkind = \"recording\"\ndir = \"rec\"\nspeed = 0\n")?;
+        assert_eq!(c.timing, Timing::Lockstep);
+        assert!(matches!(c.source, Some(SourceConfig::Recording { speed, .. }) if speed == 0.0));
+        assert!(c.resolve(Path::new("rec")).ends_with("rec") && c.resolve(Path::new("rec")).is_absolute());
+        Ok(())
+    }
+
+    #[test]
+    fn bad_values_name_the_key() {
+        let e = parse("stall_timeout_s = -1\n").expect_err("negative");
+        assert!(e.to_string().contains("stall_timeout_s"), "{e}");
+        let e = parse("[source]\nkind = \"serial\"\n").expect_err("unknown kind");
+        assert!(e.to_string().contains("serial"), "{e}");
+        let e = parse("[source]\nkind = \"recording\"\ndir = \"r\"\nspeed = -2\n").expect_err("speed");
+        assert!(e.to_string().contains("source.speed"), "{e}");
+    }
+}

@@ -1,0 +1,116 @@
+//! `sinsd-estimator`: the 17-state filter and the estimation schedule
+//! (pipeline::EstimatorNode): at each `FilterEpoch` from the integrator, after
+//! the maneuver states of the navigation samples up to the epoch's, one epoch;
+//! publishes the estimates, then the correction.
+//!
+//! Lockstep: an epoch waits until the maneuver state of its own navigation sample
+//! has arrived (the in-process order). Real time: it uses the maneuver states
+//! that have arrived (the turn flag is at most a few samples old).
+
+use std::collections::VecDeque;
+use std::time::Duration;
+
+use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
+use shared_types::messages::{Correction, Estimates, FilterEpoch, Header, Health, ManeuverState};
+
+/// The daemon body.
+pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
+    let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
+    let mut node =
+        pipeline::EstimatorNode::new(&nav_cfg, d.cfg.sensors.gnss).map_err(|e| crate::BadConfig(e.into()))?;
+    let ports = d.ports();
+    let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
+    let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
+    let epochs = Subscriber::<FilterEpoch>::create(&d.node, &ports)?;
+    let maneuvers = Subscriber::<ManeuverState>::create(&d.node, &ports)?;
+    if !d.handshake(&[&epochs, &maneuvers])? {
+        return Ok(());
+    }
+    d.ready("estimating");
+    let lockstep = d.lockstep();
+    let ev = EventLoop::new(LoopOptions {
+        tick: Some(Duration::from_millis(100)),
+        stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s.max(5.0))),
+        watchdog: WatchdogInputs::Only(0),
+    })?;
+    let inputs: [&dyn Input; 2] = [&epochs, &maneuvers];
+    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
+    let mut pending_epochs: VecDeque<FilterEpoch> = VecDeque::new();
+    let mut pending_maneuvers: VecDeque<ManeuverState> = VecDeque::new();
+    let mut error: Option<anyhow::Error> = None;
+    let mut ended = false;
+    let mut step = |pending_epochs: &mut VecDeque<FilterEpoch>,
+                    pending_maneuvers: &mut VecDeque<ManeuverState>,
+                    reporter: &mut crate::daemon::Reporter|
+     -> anyhow::Result<bool> {
+        while let Some(req) = pending_epochs.front().copied() {
+            if req.header.has(Header::END_OF_STREAM) {
+                let mut e = Estimates::default();
+                e.header.set(Header::END_OF_STREAM, true);
+                est_out.send(e)?;
+                let mut c = Correction::default();
+                c.header.set(Header::END_OF_STREAM, true);
+                corr_out.send(c)?;
+                pending_epochs.pop_front();
+                return Ok(true);
+            }
+            while let Some(m) = pending_maneuvers.front().copied() {
+                if m.nav_sequence > req.nav_sequence {
+                    break;
+                }
+                pending_maneuvers.pop_front();
+                node.on_maneuver(&m);
+            }
+            if lockstep && node.maneuver_sequence() != Some(req.nav_sequence) {
+                return Ok(false);
+            }
+            pending_epochs.pop_front();
+            let r = node.on_epoch(&req)?;
+            for ev in &r.events {
+                tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
+            }
+            // Estimates first: a recorder that sees the integrator's next sample
+            // must already have the estimates of this epoch (docs/daemons.md).
+            est_out.send_keep_sequence(r.estimates)?;
+            corr_out.send_keep_sequence(r.correction)?;
+            reporter.health.outputs(1);
+            reporter.health.set_gate_rejections(node.counters().gate_rejections);
+        }
+        Ok(false)
+    };
+    ev.run(&inputs, Some(signals), systemd, |wake| {
+        match wake {
+            Wake::Input(_) => {
+                let drained = maneuvers
+                    .drain(|m| {
+                        if !m.header.has(Header::END_OF_STREAM) {
+                            pending_maneuvers.push_back(m);
+                        }
+                    })
+                    .and_then(|_| epochs.drain(|e| pending_epochs.push_back(e)));
+                match drained {
+                    Ok(n) => reporter.health.inputs(n as u64),
+                    Err(e) => error = Some(e.into()),
+                }
+                match step(&mut pending_epochs, &mut pending_maneuvers, reporter) {
+                    Ok(true) => ended = true,
+                    Ok(false) => {}
+                    Err(e) => error = Some(e),
+                }
+                reporter.health.set_flag(Health::INPUT_STALE, false);
+            }
+            Wake::Stalled(_) => reporter.health.set_flag(Health::INPUT_STALE, true),
+            Wake::Tick => {
+                reporter.health.set_drops(epochs.drops() + maneuvers.drops());
+                reporter.tick();
+                let _ = epochs.connect();
+                let _ = maneuvers.connect();
+            }
+            Wake::Reload => {
+                tracing::info!("SIGHUP: the filter keeps its configuration (restart to change it)")
+            }
+        }
+        if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
+    })?;
+    error.map_or(Ok(()), Err)
+}

@@ -1,0 +1,7 @@
+//! The bodies of the integrator, estimator and supervisor daemons (their mains in
+//! `src/bin/` are one line; `sinsctl daemon NAME` runs the same bodies when the
+//! binaries are not installed beside it).
+
+pub mod estimator;
+pub mod integrator;
+pub mod supervisor;

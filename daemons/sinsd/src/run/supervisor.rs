@@ -1,0 +1,81 @@
+//! `sinsd-supervisor`: the turn detector on every navigation sample
+//! (pipeline::SupervisorNode, method.md "Maneuver flag"), publishing one
+//! `ManeuverState` per `NavState`.
+
+use std::time::Duration;
+
+use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake};
+use shared_types::messages::{Header, ManeuverState, NavState};
+
+/// The daemon body.
+pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
+    let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
+    let mut node =
+        pipeline::SupervisorNode::new(nav_cfg.maneuver, nav_cfg.filter.sideslip_lag_time_constant_s)
+            .map_err(|e| crate::BadConfig(e.into()))?;
+    let ports = d.ports();
+    let out = Publisher::<ManeuverState>::create(&d.node, &ports)?;
+    let input = Subscriber::<NavState>::create(&d.node, &ports)?;
+    if !d.handshake(&[&input])? {
+        return Ok(());
+    }
+    d.ready("detecting turns");
+    let lockstep = d.lockstep();
+    let ev = EventLoop::new(LoopOptions {
+        tick: Some(Duration::from_millis(100)),
+        stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
+        ..LoopOptions::default()
+    })?;
+    let inputs: [&dyn Input; 1] = [&input];
+    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
+    let mut error = None;
+    let mut ended = false;
+    ev.run(&inputs, Some(signals), systemd, |wake| {
+        match wake {
+            Wake::Input(_) => {
+                let r = input.drain(|nav| {
+                    if ended {
+                        return;
+                    }
+                    if nav.header.has(Header::END_OF_STREAM) {
+                        ended = true;
+                        let mut m = ManeuverState::default();
+                        m.header.set(Header::END_OF_STREAM, true);
+                        m.header.sequence = u64::MAX;
+                        if let Err(e) = out.send(m) {
+                            error = Some(e.into());
+                        }
+                        return;
+                    }
+                    match node.on_nav(&nav) {
+                        Ok((m, event)) => {
+                            if let Some(ev) = event {
+                                tracing::info!(?ev, "turn event");
+                            }
+                            if let Err(e) = out.send_keep_sequence(m) {
+                                error = Some(e.into());
+                            }
+                        }
+                        Err(e) => reporter.health.error(2, &e.to_string()),
+                    }
+                });
+                match r {
+                    Ok(n) => reporter.health.inputs(n as u64),
+                    Err(e) => error = Some(e.into()),
+                }
+                reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, false);
+            }
+            Wake::Stalled(_) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
+            Wake::Tick => {
+                reporter.health.set_drops(input.drops());
+                reporter.tick();
+                let _ = input.connect();
+            }
+            Wake::Reload => {
+                tracing::info!("SIGHUP: the detector keeps its configuration (restart to change it)")
+            }
+        }
+        if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
+    })?;
+    error.map_or(Ok(()), Err)
+}

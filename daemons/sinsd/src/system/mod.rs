@@ -1,0 +1,119 @@
+//! The system as a whole: start the daemons ([`launch`]), replay a recording into
+//! them ([`replay`]), record their outputs as `sinsctl run` writes them ([`recorder`]),
+//! and the one function that does all three ([`run_system`]).
+
+pub mod launch;
+pub mod recorder;
+pub mod replay;
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use pipeline::{NavSink, RunConfig};
+use runtime::{IpcConfig, PortConfig, create_node, remove_global_segment};
+
+use crate::config::{Sensors, Timing};
+use launch::{DaemonCommand, System, SystemSpec, health_subscriber};
+use recorder::{Recorded, Recorder};
+use replay::{Replay, Speed};
+
+/// One run of the whole system on a recording.
+#[derive(Debug, Clone)]
+pub struct SystemRun {
+    /// The recording (CSV or binary).
+    pub recording: PathBuf,
+    /// Its navigation config (`nav.toml`).
+    pub nav_toml: PathBuf,
+    /// Directory for the daemons' configs and logs.
+    pub work: PathBuf,
+    /// Lockstep or real time.
+    pub timing: Timing,
+    /// Replay pacing.
+    pub speed: Speed,
+    /// How to start the daemons.
+    pub command: DaemonCommand,
+    /// iceoryx2 prefix (unique per run; its shared memory is removed at the end).
+    pub prefix: String,
+}
+
+/// What a system run did.
+#[derive(Debug, Clone, Copy)]
+pub struct SystemRunSummary {
+    /// The recorder's counts.
+    pub recorded: Recorded,
+    /// IMU samples replayed.
+    pub imu_samples: u64,
+    /// Wall time from the first sample sent to the last row written.
+    pub wall: Duration,
+}
+
+/// A prefix no other run uses: `sinsd_<tag>_<pid>_<n>_`.
+#[must_use]
+pub fn unique_prefix(tag: &str) -> String {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    static N: AtomicU32 = AtomicU32::new(0);
+    format!("sinsd_{tag}_{}_{}_", std::process::id(), N.fetch_add(1, Ordering::Relaxed))
+}
+
+/// Start the six daemons, replay the recording into them, write what they publish
+/// into `sink` (the rows of `nav.csv` and `estimates.csv`), stop them and remove
+/// the run's shared memory. `progress(t_s, t_end_s)` about once a second.
+pub fn run_system(
+    run: &SystemRun,
+    sink: &mut impl NavSink,
+    mut progress: impl FnMut(f64),
+) -> anyhow::Result<SystemRunSummary> {
+    let cfg = RunConfig::from_file(&run.nav_toml)?;
+    let streams = recording::binary::open_sensor_streams(&run.recording, None)?;
+    let sensors = Sensors { gnss: streams.gnss.is_some(), log: streams.log.is_some() };
+    drop(streams);
+    let iox = IpcConfig::with_prefix(&run.prefix).iceoryx2(&run.nav_toml)?;
+    let result = (|| -> anyhow::Result<SystemRunSummary> {
+        let ports = match run.timing {
+            Timing::Lockstep => PortConfig::lockstep(),
+            Timing::Realtime => PortConfig::realtime(),
+        };
+        let (node, _) = create_node("sinsctl-recorder", &iox)?;
+        let mut replay = Replay::prepare(&run.recording, &iox, ports, run.speed)?;
+        let recorder = Recorder::new(&node, &ports)?;
+        let health = health_subscriber(&node)?;
+        let spec = SystemSpec {
+            work: run.work.clone(),
+            nav_toml: std::path::absolute(&run.nav_toml)?,
+            timing: run.timing,
+            sensors,
+            prefix: run.prefix.clone(),
+            command: run.command.clone(),
+        };
+        let mut system = System::start(&spec)?;
+        system.wait_ready(&health, Duration::from_secs(60))?;
+        // The recorder's own handshake: its inputs' publishers exist now.
+        for i in recorder.inputs() {
+            i.connect()?;
+        }
+        let join = pipeline::navigator::output_join(&cfg, sensors.gnss, sensors.log)?;
+        let start = Instant::now();
+        replay.go();
+        let recorded = recorder.run(join, sink, None, &mut progress);
+        let recorded = match recorded {
+            Ok(r) => r,
+            Err(e) => {
+                system.check_alive()?;
+                return Err(e);
+            }
+        };
+        let wall = start.elapsed();
+        let sent = replay.join()?;
+        match run.timing {
+            Timing::Lockstep => system.wait_exit(Duration::from_secs(30))?,
+            Timing::Realtime => system.stop(),
+        }
+        Ok(SystemRunSummary { recorded, imu_samples: sent[0].1.messages, wall })
+    })();
+    // Whatever happened: the daemons are stopped (System's Drop) and the node is
+    // gone; what iceoryx2 keeps per prefix goes too.
+    if let Err(e) = remove_global_segment(&iox) {
+        tracing::warn!("removing the run's iceoryx2 segment: {e}");
+    }
+    result
+}

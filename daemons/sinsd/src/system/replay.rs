@@ -1,0 +1,131 @@
+//! `sinsctl replay`: a recording published onto the injection services, one
+//! thread (and iceoryx2 node) per stream, so that a stream waiting on
+//! back-pressure never holds the others back (the integrator of a lockstep system
+//! needs the next GNSS fix before it integrates the IMU samples up to it).
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use iceoryx2::config::Config as IoxConfig;
+use runtime::{Message, PortConfig, Publisher, create_node};
+use shared_types::messages::Header;
+
+use crate::ingest::{Gnss, Imu, Log, Stream};
+
+/// Pacing of a replay.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Speed {
+    /// As fast as the consumers take it (back-pressure in lockstep).
+    Max,
+    /// `N` × real time (1 = real time).
+    Times(f64),
+}
+
+/// What one stream thread sent.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Sent {
+    /// Messages published (without the end-of-stream marker).
+    pub messages: u64,
+}
+
+/// A replay in progress: threads created, publishers open, waiting for [`Replay::go`].
+#[derive(Debug)]
+pub struct Replay {
+    go: Vec<mpsc::Sender<Instant>>,
+    threads: Vec<(&'static str, JoinHandle<anyhow::Result<Sent>>)>,
+}
+
+impl Replay {
+    /// Open the three injection publishers for recording `dir` (CSV or binary) and
+    /// wait until they exist. Nothing is sent before [`Replay::go`].
+    pub fn prepare(dir: &Path, iox: &IoxConfig, ports: PortConfig, speed: Speed) -> anyhow::Result<Self> {
+        let mut replay = Self { go: Vec::new(), threads: Vec::new() };
+        replay.spawn::<Imu>(dir, iox, ports, speed)?;
+        replay.spawn::<Gnss>(dir, iox, ports, speed)?;
+        replay.spawn::<Log>(dir, iox, ports, speed)?;
+        Ok(replay)
+    }
+
+    fn spawn<S: Stream>(
+        &mut self,
+        dir: &Path,
+        iox: &IoxConfig,
+        ports: PortConfig,
+        speed: Speed,
+    ) -> anyhow::Result<()> {
+        let (ready_tx, ready_rx) = mpsc::channel::<anyhow::Result<()>>();
+        let (go_tx, go_rx) = mpsc::channel::<Instant>();
+        let dir: PathBuf = dir.to_path_buf();
+        let iox = iox.clone();
+        let handle = std::thread::Builder::new().name(format!("replay-{}", S::NAME)).spawn(move || {
+            let setup = (|| -> anyhow::Result<_> {
+                let (node, _) = create_node(&format!("sinsctl-replay-{}", S::NAME), &iox)?;
+                let out = Publisher::<S::Msg>::create_on(&node, &ports, S::INJECT)?;
+                let messages = S::read(&dir)?;
+                Ok((node, out, messages))
+            })();
+            let (node, out, messages) = match setup {
+                Ok(v) => {
+                    let _ = ready_tx.send(Ok(()));
+                    v
+                }
+                Err(e) => {
+                    let text = format!("{e:#}");
+                    let _ = ready_tx.send(Err(e));
+                    anyhow::bail!("{text}");
+                }
+            };
+            let Ok(start) = go_rx.recv() else { return Ok(Sent::default()) };
+            let mut sent = Sent::default();
+            let mut t0 = None;
+            for m in messages.into_iter().flatten() {
+                let m: S::Msg = m?;
+                if let Speed::Times(k) = speed {
+                    let t = m.header().sensor_time_ns;
+                    let t0 = *t0.get_or_insert(t);
+                    let due = start + Duration::from_secs_f64((t - t0) as f64 * 1e-9 / k);
+                    let now = Instant::now();
+                    if due > now {
+                        std::thread::sleep(due - now);
+                    }
+                }
+                out.send(m)?;
+                sent.messages += 1;
+            }
+            let mut end = <S::Msg as Default>::default();
+            end.header_mut().set(Header::END_OF_STREAM, true);
+            out.send(end)?;
+            drop(out);
+            drop(node);
+            Ok(sent)
+        })?;
+        match ready_rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(e.context(format!("replay of the {} stream", S::NAME))),
+            Err(_) => anyhow::bail!("replay thread of the {} stream died", S::NAME),
+        }
+        self.go.push(go_tx);
+        self.threads.push((S::NAME, handle));
+        Ok(())
+    }
+
+    /// Start sending, all streams on one clock.
+    pub fn go(&mut self) {
+        let now = Instant::now();
+        for g in self.go.drain(..) {
+            let _ = g.send(now);
+        }
+    }
+
+    /// Wait for every stream to finish.
+    pub fn join(self) -> anyhow::Result<[(&'static str, Sent); 3]> {
+        let mut out = [("", Sent::default()); 3];
+        for (i, (name, h)) in self.threads.into_iter().enumerate() {
+            let sent = h.join().map_err(|_| anyhow::anyhow!("replay thread {name} panicked"))??;
+            out[i] = (name, sent);
+        }
+        Ok(out)
+    }
+}

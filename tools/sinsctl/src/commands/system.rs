@@ -1,0 +1,115 @@
+//! The commands that talk to the daemons: `demo`'s system run, `replay`, and the
+//! multi-call `daemon NAME` (the daemon bodies, when the `sinsd-*` binaries are not
+//! installed beside sinsctl).
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Duration;
+
+use sinsd::Timing;
+use sinsd::system::launch::DaemonCommand;
+use sinsd::system::replay::{Replay, Speed};
+use sinsd::system::{SystemRun, SystemRunSummary, run_system, unique_prefix};
+
+use crate::config::RunConfig;
+
+/// Run the six daemons on `rec` with `nav_toml`, writing `nav.csv` and
+/// `estimates.csv` into `out` (the daemons log their events instead of an
+/// `events.csv`); their configs and logs go to `out/daemons`.
+pub fn run_daemons(
+    rec: &Path,
+    nav_toml: &Path,
+    out: &Path,
+    timing: Timing,
+    speed: Speed,
+    duration_s: Option<f64>,
+) -> anyhow::Result<SystemRunSummary> {
+    let cfg = RunConfig::from_file(nav_toml)?;
+    let streams = recording::binary::open_sensor_streams(rec, None)?;
+    let with_filter = cfg.filter.enabled && (streams.gnss.is_some() || streams.log.is_some());
+    drop(streams);
+    let mut sink = super::run::FileOutputs::create(out, with_filter)?;
+    let exe = std::env::current_exe()?;
+    let run = SystemRun {
+        recording: rec.to_path_buf(),
+        nav_toml: nav_toml.to_path_buf(),
+        work: out.join("daemons"),
+        timing,
+        speed,
+        command: DaemonCommand::beside(&exe),
+        prefix: unique_prefix("demo"),
+    };
+    let mut t0 = None;
+    let result = run_system(&run, &mut sink, |t| {
+        let t0 = *t0.get_or_insert(t);
+        let done = t - t0;
+        let mut err = std::io::stderr();
+        match duration_s {
+            Some(total) if total > 0.0 => {
+                let f = (done / total).clamp(0.0, 1.0);
+                let n = (f * 40.0) as usize;
+                let _ = write!(
+                    err,
+                    "\r[{}{}] {:3.0}%  {:.2} h of {:.2} h",
+                    "#".repeat(n),
+                    " ".repeat(40 - n),
+                    f * 100.0,
+                    done / 3600.0,
+                    total / 3600.0
+                );
+            }
+            _ => {
+                let _ = write!(err, "\r{:.2} h navigated", done / 3600.0);
+            }
+        }
+        let _ = err.flush();
+    });
+    eprintln!();
+    let flushed = sink.flush();
+    drop(sink);
+    // The daemons log their events (turns, mode changes, gate rejections) to the
+    // journal or `out/daemons/*.log`; no events.csv from a system run.
+    let _ = std::fs::remove_file(out.join("events.csv"));
+    let s = result?;
+    flushed?;
+    anyhow::ensure!(
+        timing != Timing::Lockstep || s.recorded.drops == 0,
+        "lockstep run lost {} messages (back-pressure failed)",
+        s.recorded.drops
+    );
+    Ok(s)
+}
+
+/// `sinsctl replay DIR`: publish a recording into a running system.
+pub fn replay(
+    dir: &Path,
+    ipc: &runtime::IpcConfig,
+    config_file: &Path,
+    lockstep: bool,
+    speed: Speed,
+) -> anyhow::Result<()> {
+    let iox = ipc.iceoryx2(config_file)?;
+    let ports = if lockstep { runtime::PortConfig::lockstep() } else { runtime::PortConfig::realtime() };
+    let mut replay = Replay::prepare(dir, &iox, ports, speed)?;
+    // Give the ingest daemons a moment to see the new publishers (they connect on
+    // their 100 ms tick); a real-time system loses nothing it would not anyway.
+    std::thread::sleep(Duration::from_millis(300));
+    replay.go();
+    for (name, sent) in replay.join()? {
+        println!("{name}: {} messages", sent.messages);
+    }
+    Ok(())
+}
+
+/// `sinsctl daemon NAME --config FILE`: run a daemon body in this process.
+pub fn daemon(name: &str, config: &Path) -> std::process::ExitCode {
+    let Some((static_name, body)) = sinsd::system::launch::DAEMONS
+        .iter()
+        .find(|d| **d == name)
+        .and_then(|d| sinsd::daemon::body(d).map(|b| (*d, b)))
+    else {
+        eprintln!("sinsctl: no daemon `{name}` (one of {})", sinsd::system::launch::DAEMONS.join(", "));
+        return std::process::ExitCode::from(2);
+    };
+    sinsd::daemon::main_with(static_name, &runtime::CommonArgs { config: config.to_path_buf() }, body)
+}
