@@ -30,6 +30,8 @@ pub trait Input {
     fn publishers(&self) -> usize;
     /// Connect to the publishers that exist now (see [`Subscriber::connect`]).
     fn connect(&self) -> Result<(), PortError>;
+    /// Samples are waiting (connects first).
+    fn has_pending(&self) -> Result<bool, PortError>;
 }
 
 impl<T: Message> Input for Subscriber<T> {
@@ -47,6 +49,9 @@ impl<T: Message> Input for Subscriber<T> {
     }
     fn connect(&self) -> Result<(), PortError> {
         Subscriber::connect(self)
+    }
+    fn has_pending(&self) -> Result<bool, PortError> {
+        Subscriber::has_pending(self)
     }
 }
 
@@ -113,6 +118,11 @@ pub struct LoopOptions {
     pub tick: Option<Duration>,
     /// Which inputs keep the systemd watchdog fed.
     pub watchdog: WatchdogInputs,
+    /// Before blocking, poll the inputs this long (yielding the CPU between polls).
+    /// A WaitSet wake-up costs 50–100 µs on this kind of machine
+    /// (docs/iceoryx2-notes.md); a lockstep replay that waits for a round trip at
+    /// every filter epoch spends most of its time there. `None` in real time.
+    pub spin: Option<Duration>,
 }
 
 /// Which inputs must flow for the loop to ping the systemd watchdog.
@@ -175,6 +185,7 @@ impl EventLoop {
         let tick_guard =
             self.options.tick.map(|t| ws.attach_interval(t)).transpose().map_err(ws_err("attach tick"))?;
         let watchdog = self.options.watchdog;
+        let mut late_wakeups: u64 = 0;
         let mut gate = WatchdogGate::new(inputs.is_empty() || watchdog == WatchdogInputs::Liveness);
         let ping_guard = systemd
             .watchdog_period()
@@ -189,6 +200,33 @@ impl EventLoop {
         }
 
         loop {
+            if let Some(spin) = self.options.spin {
+                let until = std::time::Instant::now() + spin;
+                let mut stop = false;
+                while std::time::Instant::now() < until && !stop {
+                    let mut handled = false;
+                    for (i, input) in inputs.iter().enumerate() {
+                        if input.has_pending()? {
+                            input.consume_notifications()?;
+                            if matches!(watchdog, WatchdogInputs::Any) || watchdog == WatchdogInputs::Only(i)
+                            {
+                                gate.input_seen();
+                            }
+                            handled = true;
+                            if on(Wake::Input(i)) == Flow::Stop {
+                                stop = true;
+                                break;
+                            }
+                        }
+                    }
+                    if !handled {
+                        std::thread::yield_now();
+                    }
+                }
+                if stop {
+                    return Ok(Exit::Requested);
+                }
+            }
             let mut exit = None;
             let mut error = None;
             let result = ws.wait_and_process_once(|id| {
@@ -227,6 +265,22 @@ impl EventLoop {
                     && id.has_event_from(g)
                 {
                     flow = on(Wake::Tick);
+                    // Safety net: samples waiting without a notification (a publisher
+                    // batching its notifications stopped mid-batch, or a wake-up was
+                    // lost) are handled at the next tick instead of never.
+                    for (i, input) in inputs.iter().enumerate() {
+                        if flow == Flow::Continue && input.has_pending().unwrap_or(false) {
+                            late_wakeups += 1;
+                            if late_wakeups.is_power_of_two() {
+                                tracing::debug!(
+                                    service = input.service(),
+                                    late_wakeups,
+                                    "samples found by the tick"
+                                );
+                            }
+                            flow = on(Wake::Input(i));
+                        }
+                    }
                 }
                 if let Some(g) = &ping_guard
                     && id.has_event_from(g)

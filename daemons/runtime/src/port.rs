@@ -62,6 +62,12 @@ pub struct PortConfig {
     pub max_publishers: usize,
     /// Maximum subscribers of the service.
     pub max_subscribers: usize,
+    /// Notify the listeners after every `notify_every` messages (and on
+    /// [`Publisher::flush`]). Real time: 1, every sample wakes its consumer at once.
+    /// Lockstep: a batch, so that a replay costs one wake-up per batch rather than per
+    /// sample; the publisher caps it at a quarter of `buffer`, so a consumer has been
+    /// woken long before a full queue could block the publisher.
+    pub notify_every: u32,
 }
 
 impl PortConfig {
@@ -74,6 +80,7 @@ impl PortConfig {
             delivery: Delivery::SafeOverflow,
             max_publishers: 8,
             max_subscribers: 8,
+            notify_every: 1,
         }
     }
 
@@ -86,6 +93,7 @@ impl PortConfig {
             delivery: Delivery::Backpressure,
             max_publishers: 8,
             max_subscribers: 8,
+            notify_every: 64,
         }
     }
 }
@@ -312,6 +320,8 @@ pub struct Publisher<T: Message> {
     notifier: Notifier<Svc>,
     sequence: Cell<u64>,
     sent: Cell<u64>,
+    notify_every: u32,
+    unnotified: Cell<u32>,
 }
 
 impl<T: Message> fmt::Debug for Publisher<T> {
@@ -356,7 +366,21 @@ impl<T: Message> Publisher<T> {
             notifier,
             sequence: Cell::new(0),
             sent: Cell::new(0),
+            notify_every: cfg.notify_every.clamp(1, u32::try_from(cfg.buffer / 4).unwrap_or(u32::MAX).max(1)),
+            unnotified: Cell::new(0),
         })
+    }
+
+    /// Notify the listeners if messages were sent since the last notification (call
+    /// before the daemon waits: a consumer must not sleep on a batch in its queue).
+    pub fn flush(&self) -> Result<(), PortError> {
+        if self.unnotified.get() > 0 {
+            self.unnotified.set(0);
+            self.notifier
+                .notify()
+                .map_err(|e| PortError::Send { service: self.topic.event, message: format!("{e:?}") })?;
+        }
+        Ok(())
     }
 
     /// Send `msg` with `header.sequence` set to this publisher's counter and
@@ -399,9 +423,10 @@ impl<T: Message> Publisher<T> {
             .map_err(|e| PortError::Send { service, message: format!("{e:?}") })?;
         self.sequence.set(self.sequence.get().wrapping_add(1));
         self.sent.set(self.sent.get() + 1);
-        self.notifier
-            .notify()
-            .map_err(|e| PortError::Send { service: self.topic.event, message: format!("{e:?}") })?;
+        self.unnotified.set(self.unnotified.get() + 1);
+        if self.unnotified.get() >= self.notify_every {
+            self.flush()?;
+        }
         if self.delivery == Delivery::Backpressure {
             let subscribers = self.factory.dynamic_config().number_of_subscribers();
             if delivered < subscribers {
@@ -574,6 +599,13 @@ impl<T: Message> Subscriber<T> {
         self.subscriber
             .has_samples()
             .map(|_| ())
+            .map_err(|e| PortError::Receive { service: self.topic.service, message: format!("{e:?}") })
+    }
+
+    /// Samples are waiting in the queue (connects to new publishers first).
+    pub fn has_pending(&self) -> Result<bool, PortError> {
+        self.subscriber
+            .has_samples()
             .map_err(|e| PortError::Receive { service: self.topic.service, message: format!("{e:?}") })
     }
 

@@ -157,6 +157,28 @@ impl Daemon {
         self.cfg.timing == Timing::Lockstep
     }
 
+    /// The loop tick: health reports and the safety net for samples that arrived
+    /// without a wake-up (runtime `EventLoop`). Lockstep replays run flat out, so a
+    /// missed wake-up there must cost a millisecond, not a tenth of a second.
+    #[must_use]
+    pub fn tick_period(&self) -> Duration {
+        match self.cfg.timing {
+            Timing::Realtime => Duration::from_millis(100),
+            Timing::Lockstep => Duration::from_millis(1),
+        }
+    }
+
+    /// How long the loop polls before it blocks (runtime `LoopOptions::spin`):
+    /// lockstep only, where every filter epoch is a round trip through three
+    /// processes; real time blocks at once (the CPU budget is 2 % of a core).
+    #[must_use]
+    pub fn spin(&self) -> Option<Duration> {
+        match self.cfg.timing {
+            Timing::Realtime => None,
+            Timing::Lockstep => Some(Duration::from_micros(300)),
+        }
+    }
+
     /// The port settings of the data topics for this timing mode.
     #[must_use]
     pub fn ports(&self) -> PortConfig {

@@ -293,7 +293,7 @@ impl<M: Message + StampDt + Default> Pump<'_, M> {
         loop {
             match src.poll()? {
                 Poll::Ready(m) => self.publish::<S>(m)?,
-                Poll::Wait(_) => return Ok(()),
+                Poll::Wait(_) => return Ok(self.out.flush()?),
                 Poll::End => return self.end(),
             }
         }
@@ -307,7 +307,7 @@ impl<M: Message + StampDt + Default> Pump<'_, M> {
             m.header_mut().set(Header::END_OF_STREAM, true);
             self.out.send(m)?;
         }
-        Ok(())
+        Ok(self.out.flush()?)
     }
 }
 
@@ -374,7 +374,8 @@ where
     S::Msg: StampDt + Default,
 {
     let ev = EventLoop::new(LoopOptions {
-        tick: Some(Duration::from_millis(100)),
+        tick: Some(d.tick_period()),
+        spin: d.spin(),
         // GNSS and log may rightly fall silent for hours (an outage): only the IMU
         // stream keeps the watchdog fed; staleness of the others is in Health.
         watchdog: if S::NAME == "imu" { WatchdogInputs::Any } else { WatchdogInputs::Liveness },
@@ -419,6 +420,7 @@ where
         match source.poll()? {
             Poll::Ready(m) => pump.publish::<S>(m)?,
             Poll::Wait(until) => {
+                pump.out.flush()?;
                 let pause =
                     until.map_or(Duration::from_millis(10), |u| u.saturating_duration_since(Instant::now()));
                 std::thread::sleep(pause.min(Duration::from_millis(100)));

@@ -29,9 +29,11 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     d.ready("estimating");
     let lockstep = d.lockstep();
     let ev = EventLoop::new(LoopOptions {
-        tick: Some(Duration::from_millis(100)),
+        tick: Some(d.tick_period()),
+        spin: d.spin(),
         stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s.max(5.0))),
         watchdog: WatchdogInputs::Only(0),
+        ..LoopOptions::default()
     })?;
     let inputs: [&dyn Input; 2] = [&epochs, &maneuvers];
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
@@ -92,7 +94,12 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     Ok(n) => reporter.health.inputs(n as u64),
                     Err(e) => error = Some(e.into()),
                 }
-                match step(&mut pending_epochs, &mut pending_maneuvers, reporter) {
+                let stepped = step(&mut pending_epochs, &mut pending_maneuvers, reporter).and_then(|end| {
+                    est_out.flush()?;
+                    corr_out.flush()?;
+                    Ok(end)
+                });
+                match stepped {
                     Ok(true) => ended = true,
                     Ok(false) => {}
                     Err(e) => error = Some(e),

@@ -173,9 +173,11 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     };
     d.ready(if filter_on { "integrating, filter epochs on" } else { "integrating free inertial" });
     let ev = EventLoop::new(LoopOptions {
-        tick: Some(Duration::from_millis(100)),
+        tick: Some(d.tick_period()),
+        spin: d.spin(),
         stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
         watchdog: WatchdogInputs::Only(0),
+        ..LoopOptions::default()
     })?;
     let inputs: [&dyn Input; 4] = [&imu_in, &corr_in, &gnss_in, &log_in];
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
@@ -226,7 +228,10 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                         }
                     })?;
                     reporter.health.inputs(n as u64);
-                    it.run()
+                    it.run()?;
+                    nav_out.flush()?;
+                    epoch_out.flush()?;
+                    Ok(())
                 })();
                 if let Err(e) = r {
                     error = Some(e);

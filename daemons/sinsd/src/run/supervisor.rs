@@ -22,7 +22,8 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     d.ready("detecting turns");
     let lockstep = d.lockstep();
     let ev = EventLoop::new(LoopOptions {
-        tick: Some(Duration::from_millis(100)),
+        tick: Some(d.tick_period()),
+        spin: d.spin(),
         stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
         ..LoopOptions::default()
     })?;
@@ -59,7 +60,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                         Err(e) => reporter.health.error(2, &e.to_string()),
                     }
                 });
-                match r {
+                match r.and_then(|n| out.flush().map(|()| n)) {
                     Ok(n) => reporter.health.inputs(n as u64),
                     Err(e) => error = Some(e.into()),
                 }

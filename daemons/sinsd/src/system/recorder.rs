@@ -23,6 +23,7 @@ pub struct Recorder {
     nav: Subscriber<NavState>,
     man: Subscriber<ManeuverState>,
     est: Subscriber<Estimates>,
+    spin: Option<Duration>,
 }
 
 /// What a recording run saw.
@@ -45,6 +46,8 @@ impl Recorder {
             nav: Subscriber::create(node, ports)?,
             man: Subscriber::create(node, ports)?,
             est: Subscriber::create(node, ports)?,
+            // Lockstep: poll a little before sleeping, as the daemons do.
+            spin: (ports.delivery == runtime::Delivery::Backpressure).then_some(Duration::from_micros(300)),
         })
     }
 
@@ -70,8 +73,11 @@ impl Recorder {
         let mut rec = Recorded::default();
         let mut error: Option<anyhow::Error> = None;
         let mut last_progress = Instant::now();
-        let ev =
-            EventLoop::new(LoopOptions { tick: Some(Duration::from_millis(200)), ..LoopOptions::default() })?;
+        let ev = EventLoop::new(LoopOptions {
+            tick: Some(Duration::from_millis(2)),
+            spin: self.spin,
+            ..LoopOptions::default()
+        })?;
         let inputs = self.inputs();
         let systemd = Systemd::from_env();
         ev.run(&inputs, signals, &systemd, |wake| {

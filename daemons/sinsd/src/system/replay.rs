@@ -88,6 +88,7 @@ impl Replay {
                     let due = start + Duration::from_secs_f64((t - t0) as f64 * 1e-9 / k);
                     let now = Instant::now();
                     if due > now {
+                        out.flush()?;
                         std::thread::sleep(due - now);
                     }
                 }
@@ -97,6 +98,7 @@ impl Replay {
             let mut end = <S::Msg as Default>::default();
             end.header_mut().set(Header::END_OF_STREAM, true);
             out.send(end)?;
+            out.flush()?;
             drop(out);
             drop(node);
             Ok(sent)
