@@ -305,3 +305,24 @@ pub fn delete_lines(path: &std::path::Path, first: usize, count: usize) -> anyho
     out.push('\n');
     std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
 }
+
+/// The directory of the `sinsd-*` daemon binaries of this build: beside the test
+/// executable's `deps/` directory (`target/<profile>/`), where cargo puts the
+/// binaries of the workspace when it builds the tests (the `sinsd` package has
+/// integration tests, so its binaries are always built with them).
+///
+/// # Panics
+/// If a binary is missing, with the command that builds them.
+#[must_use]
+pub fn daemon_binaries() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    let dir = exe.parent().and_then(std::path::Path::parent).expect("target/<profile>").to_path_buf();
+    for d in sinsd::system::launch::DAEMONS {
+        assert!(
+            dir.join(d).is_file(),
+            "daemon binary {} missing: build it with `cargo build -p sinsd` (or run the whole test suite)",
+            dir.join(d).display()
+        );
+    }
+    dir
+}
