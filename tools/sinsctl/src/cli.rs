@@ -106,6 +106,57 @@ pub enum Command {
         #[arg(long)]
         iceoryx2_config: Option<PathBuf>,
     },
+    /// Show the running daemons from their health reports (1 Hz): pid, uptime,
+    /// rates, drops, gate rejections, flags, last error; the expected daemons that
+    /// did not report; dead iceoryx2 nodes. Exit 0 if all six report without a
+    /// stale/stopping/degraded flag, 1 otherwise.
+    Status {
+        /// iceoryx2 prefix of the system (its daemons' `[ipc] prefix`).
+        #[arg(long)]
+        prefix: Option<String>,
+        /// iceoryx2 config file of the system (its daemons' `[ipc] iceoryx2_config`).
+        #[arg(long)]
+        iceoryx2_config: Option<PathBuf>,
+        /// How long to listen [s] (at least one report period, 1 s).
+        #[arg(long, default_value_t = 2.5, value_parser = crate::commands::status::parse_wait_s)]
+        wait_s: f64,
+    },
+    /// Print the navigation solution (NavState) of a running real-time system:
+    /// attitude, rates, position, speed, 1σ heading, mode, validity. Ctrl-C stops.
+    Monitor {
+        /// iceoryx2 prefix of the system (its daemons' `[ipc] prefix`).
+        #[arg(long)]
+        prefix: Option<String>,
+        /// iceoryx2 config file of the system (its daemons' `[ipc] iceoryx2_config`).
+        #[arg(long)]
+        iceoryx2_config: Option<PathBuf>,
+        /// Lines per second.
+        #[arg(long, default_value_t = 1.0, value_parser = crate::commands::monitor::parse_rate_hz)]
+        rate_hz: f64,
+        /// Stop after N lines.
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        count: Option<u64>,
+    },
+    /// Record the sensor streams of a running real-time system (what the ingest
+    /// daemons publish) into a binary recording directory that `sinsctl run` reads.
+    /// Stops at Ctrl-C/SIGTERM, after --seconds, or at the end of the IMU stream.
+    Record {
+        /// Output directory (new or without a recording in it).
+        #[arg(long)]
+        out: PathBuf,
+        /// iceoryx2 prefix of the system (its daemons' `[ipc] prefix`).
+        #[arg(long)]
+        prefix: Option<String>,
+        /// iceoryx2 config file of the system (its daemons' `[ipc] iceoryx2_config`).
+        #[arg(long)]
+        iceoryx2_config: Option<PathBuf>,
+        /// Also export imu.csv, gnss.csv, log.csv at the end.
+        #[arg(long)]
+        csv: bool,
+        /// Stop after this many seconds.
+        #[arg(long, value_parser = crate::commands::record::parse_seconds)]
+        seconds: Option<f64>,
+    },
     /// Run one daemon in this process (`sinsd-integrator`, ...): the same code as the
     /// `sinsd-*` binaries, for machines where only sinsctl is installed.
     #[command(hide = true)]
@@ -230,6 +281,43 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             };
             let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
             commands::system::replay(&dir, &ipc, Path::new("--iceoryx2-config"), lockstep, speed)?;
+        }
+        Command::Status { prefix, iceoryx2_config, wait_s } => {
+            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
+            let s = commands::status::status(
+                &ipc,
+                Path::new("--iceoryx2-config"),
+                std::time::Duration::from_secs_f64(wait_s),
+                &mut std::io::stdout().lock(),
+            )?;
+            // Exit 1 (the message on stderr) so that scripts can test `sinsctl status`.
+            anyhow::ensure!(s.healthy(), "system not healthy: {}", s.problems().join("; "));
+        }
+        Command::Monitor { prefix, iceoryx2_config, rate_hz, count } => {
+            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
+            let signals = runtime::Signals::register()?;
+            commands::monitor::monitor(
+                &ipc,
+                Path::new("--iceoryx2-config"),
+                commands::monitor::MonitorOptions { rate_hz, count },
+                Some(&signals),
+                &mut std::io::stdout().lock(),
+            )?;
+        }
+        Command::Record { out, prefix, iceoryx2_config, csv, seconds } => {
+            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
+            let signals = runtime::Signals::register()?;
+            commands::record::record(
+                &ipc,
+                Path::new("--iceoryx2-config"),
+                &commands::record::RecordOptions {
+                    out,
+                    csv,
+                    duration: seconds.map(std::time::Duration::from_secs_f64),
+                },
+                Some(&signals),
+                &mut std::io::stdout().lock(),
+            )?;
         }
         Command::Daemon { .. } => unreachable!("handled before logging is set up"),
     }

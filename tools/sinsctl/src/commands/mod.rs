@@ -2,7 +2,10 @@
 //! tests call.
 
 pub mod demo;
+pub mod monitor;
+pub mod record;
 pub mod report;
 pub mod run;
 pub mod simulate;
+pub mod status;
 pub mod system;
