@@ -106,6 +106,40 @@ impl EstimatorNode {
         self.maneuver.map(|m| m.nav_sequence)
     }
 
+    /// The state to persist.
+    #[must_use]
+    pub fn save(&self, t_s: f64) -> crate::persist::EstimatorState {
+        crate::persist::EstimatorState {
+            t_s,
+            x: self.estimator.state().iter().copied().collect(),
+            p: self.estimator.covariance().iter().copied().collect(),
+            last_gnss_t_s: self.last_gnss_t,
+        }
+    }
+
+    /// Resume from a persisted state (a restarted daemon): the estimate and its
+    /// covariance come back; the schedule starts afresh (its mode follows GNSS at
+    /// the next epoch; an estimation window that was open stays closed until the
+    /// next turn).
+    pub fn restore(&mut self, s: &crate::persist::EstimatorState) -> Result<(), NavError> {
+        let n = estimator::state::N;
+        if s.x.len() != n || s.p.len() != n * n {
+            return Err(NavError::Config(format!(
+                "state file holds {} states and {} covariance entries, not {n} and {}",
+                s.x.len(),
+                s.p.len(),
+                n * n
+            )));
+        }
+        let x = estimator::state::StateVector::from_column_slice(&s.x);
+        let p = estimator::state::StateMatrix::from_column_slice(&s.p);
+        self.estimator
+            .set_state(x, p)
+            .map_err(|e| NavError::Config(format!("state file covariance: {e}")))?;
+        self.last_gnss_t = s.last_gnss_t_s;
+        Ok(())
+    }
+
     /// The filter's initial 1σ as the integrator publishes it (heading, level E/N,
     /// position E/N/U), from the same configuration.
     pub fn initial_sigma(cfg: &RunConfig) -> Result<[f64; 6], NavError> {

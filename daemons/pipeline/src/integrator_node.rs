@@ -65,6 +65,11 @@ pub struct IntegratorNode {
     epoch_sequence: u64,
     status: Status,
     counters: PairingCounters,
+    /// A persisted state to resume from at the next IMU sample.
+    resume: Option<crate::persist::IntegratorState>,
+    /// The solution was resumed after a restart and has not been checked since:
+    /// published with the validity bits cleared and mode `Aligning`.
+    resumed: bool,
 }
 
 /// A measurement is used at the first IMU sample at or after its time; 1 ns of
@@ -117,7 +122,46 @@ impl IntegratorNode {
                 aiding,
             },
             counters: PairingCounters::default(),
+            resume: None,
+            resumed: false,
         }
+    }
+
+    /// Resume from `state` at the next IMU sample (a restarted daemon). The ship
+    /// moved while the daemon was down (at 10 m/s, 10 m per second; rolling 6°
+    /// with a 6 s period, the level is off by up to the whole amplitude), so the
+    /// resumed solution is published with its validity bits cleared and mode
+    /// `Aligning` until it is re-aligned (issue 6): a consumer sees the flag, never
+    /// a stale attitude presented as valid.
+    pub fn resume_from(&mut self, state: crate::persist::IntegratorState) {
+        self.resume = Some(state);
+    }
+
+    /// The state to persist (`None` before the first sample).
+    #[must_use]
+    pub fn save(&self) -> Option<crate::persist::IntegratorState> {
+        let integ = self.integ.as_ref()?;
+        let s = integ.solution();
+        let (drift, bias) = integ.sensor_compensation();
+        let q = s.q_b_n;
+        Some(crate::persist::IntegratorState {
+            t_s: s.t,
+            lat: s.lat,
+            lon: s.lon,
+            h: s.h,
+            v_n: s.v_n.into(),
+            q_b_n: [q.w, q.i, q.j, q.k],
+            gyro_drift_b: drift.into(),
+            accel_bias_b: bias.into(),
+            sigma: [
+                self.status.sigma_heading,
+                self.status.sigma_level_n[0],
+                self.status.sigma_level_n[1],
+                self.status.sigma_pos_n[0],
+                self.status.sigma_pos_n[1],
+                self.status.sigma_pos_n[2],
+            ],
+        })
     }
 
     /// The integrator, once the first IMU sample has been seen.
@@ -188,6 +232,30 @@ impl IntegratorNode {
     }
 
     fn start(&mut self, t: f64) {
+        if let Some(r) = self.resume.take() {
+            let [w, x, y, z] = r.q_b_n;
+            let sol = integrator::NavSolution {
+                t,
+                lat: r.lat,
+                lon: r.lon,
+                h: r.h,
+                v_n: Vector3::from(r.v_n),
+                q_b_n: UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)),
+            };
+            let mut integ = Integrator::new(self.integ_cfg, sol);
+            integ.set_sensor_compensation(Vector3::from(r.gyro_drift_b), Vector3::from(r.accel_bias_b));
+            if let Some(max_dt) = self.cfg.imu.max_dt_s {
+                integ.set_max_dt(max_dt);
+            }
+            self.status.sigma_heading = r.sigma[0];
+            self.status.sigma_level_n = [r.sigma[1], r.sigma[2]];
+            self.status.sigma_pos_n = [r.sigma[3], r.sigma[4], r.sigma[5]];
+            self.integ = Some(integ);
+            self.t_start = t;
+            self.last_epoch_t = t;
+            self.resumed = true;
+            return;
+        }
         let i = self.cfg.initial;
         let mut integ = Integrator::from_ship_attitude(
             self.integ_cfg,
@@ -238,6 +306,10 @@ impl IntegratorNode {
         };
         n.set_attitude_b_n(&q);
         n.set_mode(NavMode::Navigating);
+        if self.resumed {
+            n.header.flags = 0;
+            n.set_mode(NavMode::Aligning);
+        }
         n.set_aiding(self.status.aiding);
         self.nav_sequence += 1;
         n

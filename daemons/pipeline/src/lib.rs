@@ -32,6 +32,7 @@ pub mod memory_sink;
 pub mod navigator;
 pub mod output_clock;
 pub mod outputs;
+pub mod persist;
 pub mod supervisor_node;
 
 pub use config::RunConfig;

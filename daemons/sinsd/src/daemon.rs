@@ -168,6 +168,16 @@ impl Daemon {
         }
     }
 
+    /// The state file, in real time only (a lockstep replay is reproducible from
+    /// its configuration alone).
+    #[must_use]
+    pub fn state_file(&self) -> Option<std::path::PathBuf> {
+        match self.cfg.timing {
+            Timing::Realtime => self.cfg.state_file.as_ref().map(|p| self.cfg.resolve(p)),
+            Timing::Lockstep => None,
+        }
+    }
+
     /// How long the loop polls before it blocks (runtime `LoopOptions::spin`):
     /// lockstep only, where every filter epoch is a round trip through three
     /// processes; real time blocks at once (the CPU budget is 2 % of a core).

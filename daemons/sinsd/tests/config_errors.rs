@@ -4,6 +4,14 @@
 
 use std::process::Command;
 
+/// Remove what iceoryx2 keeps per prefix once the daemon (the prefix's only user) is gone.
+fn clean(prefix: &str) {
+    let iox = runtime::IpcConfig::with_prefix(prefix)
+        .iceoryx2(std::path::Path::new("test"))
+        .expect("iceoryx2 config");
+    runtime::remove_global_segment(&iox).expect("remove the global segment");
+}
+
 fn run(bin: &str, config_text: &str) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().expect("tempdir");
     let cfg = dir.path().join("d.toml");
@@ -25,6 +33,7 @@ fn missing_nav_config_is_exit_2() {
     let (code, err) = run(env!("CARGO_BIN_EXE_sinsd-estimator"), "[ipc]\nprefix = \"sinsd_cfgtest_\"\n");
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("`nav`"), "{err}");
+    clean("sinsd_cfgtest_");
 }
 
 #[test]
@@ -32,6 +41,7 @@ fn ingest_without_source_is_exit_2() {
     let (code, err) = run(env!("CARGO_BIN_EXE_sinsd-gnss"), "[ipc]\nprefix = \"sinsd_cfgtest2_\"\n");
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("[source]"), "{err}");
+    clean("sinsd_cfgtest2_");
     let (code, err) = run(env!("CARGO_BIN_EXE_sinsd-imu"), "[source]\nkind = \"serial\"\n");
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("serial"), "{err}");

@@ -18,6 +18,13 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
     let mut node =
         pipeline::EstimatorNode::new(&nav_cfg, d.cfg.sensors.gnss).map_err(|e| crate::BadConfig(e.into()))?;
+    let state_file = d.state_file();
+    if let Some(f) = &state_file
+        && let Some(state) = crate::persist::load::<pipeline::persist::EstimatorState>(f)
+    {
+        node.restore(&state).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
+        tracing::info!(file = %f.display(), t_s = state.t_s, "resumed the estimate and covariance");
+    }
     let ports = d.ports();
     let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
     let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
@@ -75,6 +82,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             // must already have the estimates of this epoch (docs/daemons.md).
             est_out.send_keep_sequence(r.estimates)?;
             corr_out.send_keep_sequence(r.correction)?;
+            if let Some(f) = &state_file {
+                crate::persist::save(f, &node.save(req.t_s))?;
+            }
             reporter.health.outputs(1);
             reporter.health.set_gate_rejections(node.counters().gate_rejections);
         }

@@ -46,6 +46,8 @@ struct Integrator<'a> {
     rejected_imu: u64,
     nav_out: &'a Publisher<NavState>,
     epoch_out: &'a Publisher<FilterEpoch>,
+    state_file: Option<std::path::PathBuf>,
+    last_saved_ns: Option<i64>,
 }
 
 impl Integrator<'_> {
@@ -104,6 +106,14 @@ impl Integrator<'_> {
                 Ok(nav) => {
                     self.nav_out.send_keep_sequence(nav)?;
                     self.in_sample = true;
+                    // Once a second of sensor time: the state a restart resumes from.
+                    if let Some(f) = &self.state_file
+                        && self.last_saved_ns.is_none_or(|l| t.saturating_sub(l) >= 1_000_000_000)
+                        && let Some(state) = self.node.save()
+                    {
+                        self.last_saved_ns = Some(t);
+                        crate::persist::save(f, &state)?;
+                    }
                 }
                 Err(e) => {
                     // The state is kept; the sample is lost (and reported).
@@ -157,8 +167,22 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     if !d.handshake(&wait_for)? {
         return Ok(());
     }
+    let mut node = pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma);
+    let state_file = d.state_file();
+    if let Some(f) = &state_file
+        && let Some(state) = crate::persist::load::<pipeline::persist::IntegratorState>(f)
+    {
+        tracing::warn!(
+            file = %f.display(),
+            t_s = state.t_s,
+            "resuming from the saved solution: published as not valid (mode Aligning) until re-aligned"
+        );
+        node.resume_from(state);
+    }
     let mut it = Integrator {
-        node: pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma),
+        node,
+        state_file,
+        last_saved_ns: None,
         lockstep: d.lockstep(),
         imu: VecDeque::new(),
         imu_ended: false,

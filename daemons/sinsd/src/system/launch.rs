@@ -83,6 +83,8 @@ impl System {
         fs::create_dir_all(&spec.work)?;
         let mut sys = Self { children: Vec::new(), work: spec.work.clone() };
         for name in DAEMONS {
+            // A fresh system starts from its configuration, not from an old run's state.
+            let _ = fs::remove_file(spec.work.join(format!("{name}.state")));
             let cfg = spec.work.join(format!("{name}.toml"));
             fs::write(&cfg, config_text(spec, name))?;
             let log = fs::File::create(spec.work.join(format!("{name}.log")))?;
@@ -235,6 +237,10 @@ fn config_text(spec: &SystemSpec, name: &str) -> String {
     );
     if !matches!(name, "sinsd-imu" | "sinsd-gnss" | "sinsd-log") {
         t += &format!("nav = {:?}\n", spec.nav_toml.display().to_string());
+    }
+    if matches!(name, "sinsd-integrator" | "sinsd-estimator") {
+        // Used in real time only (a lockstep replay ignores it).
+        t += &format!("state_file = {:?}\n", spec.work.join(format!("{name}.state")).display().to_string());
     }
     t += &format!(
         "\n[sensors]\ngnss = {}\nlog = {}\n\n[ipc]\nprefix = {:?}\n\n[log]\nlevel = \"info\"\njournald = \"off\"\n",

@@ -94,7 +94,10 @@ pub fn run_system(
         let join = pipeline::navigator::output_join(&cfg, sensors.gnss, sensors.log)?;
         let start = Instant::now();
         replay.go();
-        let recorded = recorder.run(join, sink, None, &mut progress);
+        let recorded = recorder.run(join, sink, None, |t| {
+            progress(t);
+            system.check_alive()
+        });
         let recorded = match recorded {
             Ok(r) => r,
             Err(e) => {

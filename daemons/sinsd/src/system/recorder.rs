@@ -58,13 +58,14 @@ impl Recorder {
     }
 
     /// Join until every stream ended (or a stop signal), writing rows into `sink`.
-    /// `progress(t_s)` is called about once a second.
+    /// `progress(t_s)` is called about once a second; an error from it (a daemon
+    /// died) ends the run.
     pub fn run(
         &self,
         mut join: OutputJoin,
         sink: &mut impl NavSink,
         signals: Option<&Signals>,
-        mut progress: impl FnMut(f64),
+        mut progress: impl FnMut(f64) -> anyhow::Result<()>,
     ) -> anyhow::Result<Recorded> {
         let mut navs: VecDeque<NavState> = VecDeque::new();
         let mut mans: VecDeque<ManeuverState> = VecDeque::new();
@@ -147,7 +148,10 @@ impl Recorder {
             }
             if last_progress.elapsed() > Duration::from_secs(1) {
                 last_progress = Instant::now();
-                progress(rec.last_t_s);
+                if let Err(e) = progress(rec.last_t_s) {
+                    error = Some(e);
+                    return Flow::Stop;
+                }
             }
             if nav_end && man_end && est_end && navs.is_empty() { Flow::Stop } else { Flow::Continue }
         })?;

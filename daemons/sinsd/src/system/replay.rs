@@ -35,13 +35,27 @@ pub struct Sent {
 pub struct Replay {
     go: Vec<mpsc::Sender<Instant>>,
     threads: Vec<(&'static str, JoinHandle<anyhow::Result<Sent>>)>,
+    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Drop for Replay {
+    /// A replay dropped before its end stops its threads and waits for them, so
+    /// that their iceoryx2 nodes are removed (a thread still running at process
+    /// exit would leave its shared memory behind).
+    fn drop(&mut self) {
+        self.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        self.go.clear();
+        for (_, h) in self.threads.drain(..) {
+            let _ = h.join();
+        }
+    }
 }
 
 impl Replay {
     /// Open the three injection publishers for recording `dir` (CSV or binary) and
     /// wait until they exist. Nothing is sent before [`Replay::go`].
     pub fn prepare(dir: &Path, iox: &IoxConfig, ports: PortConfig, speed: Speed) -> anyhow::Result<Self> {
-        let mut replay = Self { go: Vec::new(), threads: Vec::new() };
+        let mut replay = Self { go: Vec::new(), threads: Vec::new(), cancel: Default::default() };
         replay.spawn::<Imu>(dir, iox, ports, speed)?;
         replay.spawn::<Gnss>(dir, iox, ports, speed)?;
         replay.spawn::<Log>(dir, iox, ports, speed)?;
@@ -59,6 +73,7 @@ impl Replay {
         let (go_tx, go_rx) = mpsc::channel::<Instant>();
         let dir: PathBuf = dir.to_path_buf();
         let iox = iox.clone();
+        let cancel = self.cancel.clone();
         let handle = std::thread::Builder::new().name(format!("replay-{}", S::NAME)).spawn(move || {
             let setup = (|| -> anyhow::Result<_> {
                 let (node, _) = create_node(&format!("sinsctl-replay-{}", S::NAME), &iox)?;
@@ -78,9 +93,13 @@ impl Replay {
                 }
             };
             let Ok(start) = go_rx.recv() else { return Ok(Sent::default()) };
+            drop(go_rx);
             let mut sent = Sent::default();
             let mut t0 = None;
             for m in messages.into_iter().flatten() {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Ok(sent);
+                }
                 let m: S::Msg = m?;
                 if let Speed::Times(k) = speed {
                     let t = m.header().sensor_time_ns;
@@ -89,7 +108,11 @@ impl Replay {
                     let now = Instant::now();
                     if due > now {
                         out.flush()?;
-                        std::thread::sleep(due - now);
+                        // Sleep in slices so a cancel is seen within 50 ms.
+                        std::thread::sleep((due - now).min(Duration::from_millis(50)));
+                        while Instant::now() < due && !cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                            std::thread::sleep((due - Instant::now()).min(Duration::from_millis(50)));
+                        }
                     }
                 }
                 out.send(m)?;
@@ -122,9 +145,9 @@ impl Replay {
     }
 
     /// Wait for every stream to finish.
-    pub fn join(self) -> anyhow::Result<[(&'static str, Sent); 3]> {
+    pub fn join(mut self) -> anyhow::Result<[(&'static str, Sent); 3]> {
         let mut out = [("", Sent::default()); 3];
-        for (i, (name, h)) in self.threads.into_iter().enumerate() {
+        for (i, (name, h)) in self.threads.drain(..).enumerate() {
             let sent = h.join().map_err(|_| anyhow::anyhow!("replay thread {name} panicked"))??;
             out[i] = (name, sent);
         }

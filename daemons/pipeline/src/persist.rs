@@ -1,0 +1,42 @@
+//! The state a daemon keeps across a restart (`state_file` of its config): what
+//! the estimator must not forget (its estimate and covariance: hours of a turn's
+//! information) and what the integrator resumes from (its last solution and the
+//! sensor compensation). Written by the daemons atomically once per second.
+
+use serde::{Deserialize, Serialize};
+
+/// The estimator's persisted state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EstimatorState {
+    /// Epoch time the state refers to [s].
+    pub t_s: f64,
+    /// The 17 error states (filter order, `estimator::state`).
+    pub x: Vec<f64>,
+    /// The 17 × 17 covariance, column-major.
+    pub p: Vec<f64>,
+    /// Time of the last GNSS fix used [s].
+    pub last_gnss_t_s: Option<f64>,
+}
+
+/// The integrator's persisted state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IntegratorState {
+    /// Time of the solution [s].
+    pub t_s: f64,
+    /// Latitude, longitude [rad], height [m].
+    pub lat: f64,
+    /// See `lat`.
+    pub lon: f64,
+    /// See `lat`.
+    pub h: f64,
+    /// Velocity ENU [m/s].
+    pub v_n: [f64; 3],
+    /// Attitude quaternion IMU → ENU, scalar first.
+    pub q_b_n: [f64; 4],
+    /// Gyro drift compensation [rad/s].
+    pub gyro_drift_b: [f64; 3],
+    /// Accelerometer bias compensation [m/s²].
+    pub accel_bias_b: [f64; 3],
+    /// The last 1σ published: heading, level E/N, position E/N/U.
+    pub sigma: [f64; 6],
+}

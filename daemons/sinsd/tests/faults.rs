@@ -1,0 +1,206 @@
+//! Faults with real processes (issue 4, "What must be shown"), in real time with
+//! the recording replayed at 30× (3 kHz of IMU samples):
+//!
+//! * `kill -9` of the estimator mid-run: the attitude keeps flowing at the IMU
+//!   rate; the restarted estimator resumes from its state file (its covariance is
+//!   the one it had, not the initial one);
+//! * `kill -9` of the integrator: restarted, it resumes from its last state and
+//!   publishes it with the validity bits cleared (mode `Aligning`), never a stale
+//!   attitude presented as valid;
+//! * a consumer that stops reading does not slow the integrator.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use runtime::{IpcConfig, PortConfig, Subscriber, create_node, remove_global_segment};
+use shared_types::messages::{Estimates, NavMode, NavState};
+use sinsd::config::{Sensors, Timing};
+use sinsd::system::launch::{DaemonCommand, System, SystemSpec, health_subscriber, signal};
+use sinsd::system::replay::{Replay, Speed};
+use sinsd::system::unique_prefix;
+
+const SPEED: f64 = 30.0;
+const IMU_HZ: f64 = 100.0;
+
+fn binaries() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_sinsd-integrator")).parent().expect("bin dir").to_path_buf()
+}
+
+struct Harness {
+    _tmp: tempfile::TempDir,
+    spec: SystemSpec,
+    system: Option<System>,
+    replay: Option<Replay>,
+    node: Option<iceoryx2::prelude::Node<runtime::Svc>>,
+    iox: iceoryx2::config::Config,
+}
+
+impl Harness {
+    fn start(minutes: f64) -> (Self, Subscriber<NavState>, Subscriber<Estimates>) {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let rec = tmp.path().join("rec");
+        let scenario =
+            sim::Scenario { duration_s: minutes * 60.0, turns: Vec::new(), ..sim::Scenario::default() };
+        sinsctl::commands::simulate::simulate(&scenario, &rec).expect("simulate");
+        let prefix = unique_prefix("faults");
+        let iox = IpcConfig::with_prefix(&prefix).iceoryx2(Path::new("test")).expect("iox");
+        let (node, _) = create_node("faults-test", &iox).expect("node");
+        let ports = PortConfig::realtime();
+        let nav = Subscriber::<NavState>::create(&node, &ports).expect("nav sub");
+        let est = Subscriber::<Estimates>::create(&node, &ports).expect("est sub");
+        let health = health_subscriber(&node).expect("health");
+        let mut replay = Replay::prepare(&rec, &iox, ports, Speed::Times(SPEED)).expect("replay");
+        let spec = SystemSpec {
+            work: tmp.path().join("daemons"),
+            nav_toml: rec.join("nav.toml"),
+            timing: Timing::Realtime,
+            sensors: Sensors { gnss: true, log: true },
+            prefix,
+            command: DaemonCommand::Binaries(binaries()),
+        };
+        let mut system = System::start(&spec).expect("start daemons");
+        system.wait_ready(&health, Duration::from_secs(30)).expect("ready");
+        std::thread::sleep(Duration::from_millis(300));
+        replay.go();
+        let h = Self { _tmp: tmp, spec, system: Some(system), replay: Some(replay), node: Some(node), iox };
+        (h, nav, est)
+    }
+
+    fn system(&mut self) -> &mut System {
+        self.system.as_mut().expect("system")
+    }
+
+    fn kill(&mut self, name: &str) {
+        let pid = self.system().pid(name).expect("pid");
+        signal(pid, rustix::process::Signal::KILL);
+    }
+}
+
+impl Drop for Harness {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            for d in sinsd::system::launch::DAEMONS {
+                let log =
+                    std::fs::read_to_string(self.spec.work.join(format!("{d}.log"))).unwrap_or_default();
+                let tail: Vec<&str> = log.lines().rev().take(6).collect();
+                eprintln!("== {d}\n{}", tail.into_iter().rev().collect::<Vec<_>>().join("\n"));
+            }
+        }
+        if let Some(mut s) = self.system.take() {
+            s.stop();
+        }
+        drop(self.replay.take());
+        drop(self.node.take());
+        // The daemons killed with SIGKILL left their resources; a new node removes
+        // those of dead nodes (runtime::create_node), then the prefix's last file.
+        drop(create_node("faults-cleanup", &self.iox));
+        let _ = remove_global_segment(&self.iox);
+        let left: Vec<String> = std::fs::read_dir("/dev/shm")
+            .map(|d| d.filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned())).collect())
+            .unwrap_or_default();
+        let prefix = self.spec.prefix.clone();
+        let left: Vec<&String> = left.iter().filter(|n| n.starts_with(&prefix)).collect();
+        if !std::thread::panicking() {
+            assert!(left.is_empty(), "left in /dev/shm: {left:?}");
+        }
+    }
+}
+
+/// Receive for `wall` and return what came.
+fn collect<T: runtime::Message>(sub: &Subscriber<T>, wall: Duration) -> Vec<T> {
+    let end = Instant::now() + wall;
+    let mut v = Vec::new();
+    while Instant::now() < end {
+        sub.drain(|m| v.push(m)).expect("receive");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    v
+}
+
+#[test]
+fn killed_estimator_does_not_stop_the_attitude_and_resumes_its_covariance() {
+    let (mut h, nav, est) = Harness::start(10.0);
+    // 4 s of wall time = 120 s of sensor time: the filter has converged in GNSS mode.
+    let before = collect(&est, Duration::from_secs(4));
+    let last = *before.last().expect("estimates before the kill");
+    h.kill("sinsd-estimator");
+    let _ = nav.drain(|_| {});
+    let wall = Duration::from_secs(2);
+    let during = collect(&nav, wall);
+    // Expected rate: 100 Hz × 30 = 3000 samples/s of wall time; allow 25 % for a
+    // loaded 2-core machine (safe overflow never blocks the integrator).
+    let expected = IMU_HZ * SPEED * wall.as_secs_f64();
+    assert!(
+        during.len() as f64 > 0.75 * expected,
+        "{} NavStates in 2 s without the estimator, expected ~{expected}",
+        during.len()
+    );
+    let spec = h.spec.clone();
+    h.system().restart(&spec, "sinsd-estimator").expect("restart");
+    let after = collect(&est, Duration::from_secs(4));
+    let first = after.first().expect("estimates after the restart");
+    // The covariance survived: every 1σ after the restart is the one before the
+    // kill grown by at most some seconds of process noise — and not the initial
+    // one (the position σ, pinned by two minutes of GNSS, is far below it).
+    for i in 0..shared_types::messages::N_STATES {
+        let (b, a) = (last.sigma[i], first.sigma[i]);
+        assert!(
+            a <= 1.05 * b + 1e-12 && a >= 0.95 * b,
+            "{}: σ {b} before, {a} after the restart",
+            Estimates::STATE_NAMES[i]
+        );
+    }
+    let cfg = pipeline::RunConfig::from_file(&h.spec.nav_toml).expect("nav.toml");
+    let initial = pipeline::EstimatorNode::initial_sigma(&cfg).expect("initial σ");
+    let pos_e = first.sigma[Estimates::POS];
+    assert!(pos_e < 0.5 * initial[3], "position E σ {pos_e} m after the restart vs initial {} m", initial[3]);
+}
+
+#[test]
+fn killed_integrator_resumes_flagged_not_valid() {
+    let (mut h, nav, _est) = Harness::start(10.0);
+    let before = collect(&nav, Duration::from_secs(3));
+    let last = *before.last().expect("navigation before the kill");
+    assert!(last.header.has(NavState::ATTITUDE_VALID) && last.mode() == Ok(NavMode::Navigating));
+    h.kill("sinsd-integrator");
+    std::thread::sleep(Duration::from_millis(500));
+    let _ = nav.drain(|_| {});
+    let spec = h.spec.clone();
+    h.system().restart(&spec, "sinsd-integrator").expect("restart");
+    let after = collect(&nav, Duration::from_secs(3));
+    let first = after.first().expect("navigation after the restart");
+    assert_eq!(
+        first.header.flags & (NavState::ATTITUDE_VALID | NavState::POSITION_VALID),
+        0,
+        "validity bits cleared"
+    );
+    assert_eq!(first.mode(), Ok(NavMode::Aligning));
+    // Resumed, not reinitialised: the position is the one before the kill, moved by
+    // at most the ship's speed (10 m/s) over the sensor time of the outage.
+    let gap_s = (first.header.sensor_time_ns - last.header.sensor_time_ns) as f64 * 1e-9;
+    let (mn, me) = (6.36e6, 6.36e6 * last.lat.cos());
+    let d = (((first.lat - last.lat) * mn).powi(2) + ((first.lon - last.lon) * me).powi(2)).sqrt();
+    assert!(d < 12.0 * gap_s + 50.0, "moved {d} m in a {gap_s} s outage");
+    assert!(first.heading.is_finite() && first.v_n.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn a_consumer_that_stops_reading_does_not_slow_the_integrator() {
+    let (h, nav, _est) = Harness::start(5.0);
+    // A subscriber that never reads: its queue fills, iceoryx2 overwrites the
+    // oldest samples (safe overflow), the publisher never waits for it.
+    let stuck = Subscriber::<NavState>::create(h.node.as_ref().expect("node"), &PortConfig::realtime())
+        .expect("stuck");
+    std::thread::sleep(Duration::from_secs(1));
+    let _ = nav.drain(|_| {});
+    let wall = Duration::from_secs(2);
+    let got = collect(&nav, wall);
+    let expected = IMU_HZ * SPEED * wall.as_secs_f64();
+    assert!(
+        got.len() as f64 > 0.75 * expected,
+        "{} NavStates in 2 s with a stuck consumer, expected ~{expected}",
+        got.len()
+    );
+    assert!(stuck.has_pending().expect("pending"), "the stuck consumer's queue holds samples");
+    drop(stuck);
+}
