@@ -106,3 +106,64 @@ fn lockstep_daemons_write_the_same_bytes_as_sinsctl_run() {
         }
     }
 }
+
+/// Real time (safe overflow, the integrator never waits, corrections applied
+/// when they arrive, measurements paired by arrival), the recording replayed at
+/// 30×: the solution agrees with the batch run within the error that a few
+/// milliseconds of correction delay and of measurement pairing can make.
+///
+/// Expected: the two runs are two realisations of the same filter whose
+/// measurements are paired with IMU samples a few samples apart (by arrival, not
+/// by time) and whose corrections land a few samples late; their difference must
+/// be small against the filter's own 1σ. Tolerances: heading within 0.1 σ of the
+/// heading (σ from 1° at start to 0.16°), pitch and roll within 0.5 σ of the level
+/// (σ ≈ 0.035°), position within 2 m, velocity within 0.02 m/s.
+#[test]
+fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let mut s = Scenario {
+        duration_s: 900.0,
+        turns: vec![Turn { start_s: 300.0, ..Turn::default() }],
+        ..Scenario::default()
+    };
+    s.gnss.available_until_s = Some(450.0);
+    let rec = tmp.path().join("rec");
+    simulate(&s, &rec).expect("simulate");
+    let nav_toml = rec.join("nav.toml");
+    let batch = tmp.path().join("batch");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    let sys = tmp.path().join("rt");
+    let summary = run_daemons(&rec, &nav_toml, &sys, Timing::Realtime, Speed::Times(30.0));
+    assert!(summary.recorded.samples > 80_000, "{} samples joined", summary.recorded.samples);
+    let a = e2e_tests::Table::read(&batch.join("nav.csv")).expect("batch nav");
+    let b = e2e_tests::Table::read(&sys.join("nav.csv")).expect("daemon nav");
+    let col = |t: &e2e_tests::Table, n: &str| t.columns.iter().position(|c| c == n).expect("column");
+    let times: std::collections::HashMap<u64, usize> =
+        a.rows.iter().enumerate().map(|(i, r)| ((r[0] * 1000.0).round() as u64, i)).collect();
+    let mut compared = 0;
+    let (mut dh, mut dl, mut dp, mut dv) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+    for r in &b.rows {
+        let Some(&i) = times.get(&((r[0] * 1000.0).round() as u64)) else { continue };
+        let q = &a.rows[i];
+        compared += 1;
+        let angle = |c: &str| ((r[col(&b, c)] - q[col(&a, c)] + 540.0).rem_euclid(360.0) - 180.0).abs();
+        dh = dh.max(angle("heading_deg") / q[col(&a, "heading_sigma_deg")]);
+        for c in ["pitch_deg", "roll_deg"] {
+            dl = dl.max(angle(c) / q[col(&a, "level_sigma_deg")]);
+        }
+        let dlat = (r[col(&b, "lat_deg")] - q[col(&a, "lat_deg")]).to_radians() * 6.37e6;
+        let dlon = (r[col(&b, "lon_deg")] - q[col(&a, "lon_deg")]).to_radians() * 6.37e6 * 0.5;
+        dp = dp.max(dlat.hypot(dlon));
+        for c in ["ve_mps", "vn_mps"] {
+            dv = dv.max((r[col(&b, c)] - q[col(&a, c)]).abs());
+        }
+    }
+    assert!(compared > 800, "{compared} rows at common times");
+    assert!(dh < 0.1, "heading differs by up to {dh} σ");
+    assert!(dl < 0.5, "pitch/roll differ by up to {dl} σ");
+    assert!(dp < 2.0, "position differs by up to {dp} m");
+    assert!(dv < 0.02, "velocity differs by up to {dv} m/s");
+    eprintln!(
+        "real time 30x vs batch over {compared} rows: heading {dh:.3} σ, level {dl:.3} σ, position {dp:.2e} m, velocity {dv:.2e} m/s"
+    );
+}

@@ -59,6 +59,9 @@ pub struct EstimatorNode {
     maneuver: Option<ManeuverState>,
     counters: EstimatorCounters,
     sequence: u64,
+    /// Corrections sent that the integrator had not applied at the last snapshot
+    /// (real time only; lockstep waits for each, so this stays empty).
+    outstanding: std::collections::VecDeque<Correction>,
 }
 
 impl EstimatorNode {
@@ -79,6 +82,7 @@ impl EstimatorNode {
             maneuver: None,
             counters: EstimatorCounters::default(),
             sequence: 0,
+            outstanding: std::collections::VecDeque::new(),
         })
     }
 
@@ -216,8 +220,45 @@ impl EstimatorNode {
         self.maneuver = Some(*m);
     }
 
+    /// The request as if the integrator had already applied the corrections it had
+    /// not yet received when it took the snapshot (real time: "a correction is
+    /// applied when it arrives, referred to the epoch it was computed for"). Without
+    /// this, an epoch requested before the previous correction arrived would see
+    /// the error that correction removes and remove it a second time.
+    fn with_outstanding(&mut self, req: &FilterEpoch) -> FilterEpoch {
+        // Corrections the integrator had received, and any older than 10 s (a
+        // restarted integrator counts from zero again), are settled.
+        while let Some(c) = self.outstanding.front() {
+            let settled = c.header.sequence < req.corrections_applied
+                || shared_types::units::ns_to_seconds(req.header.sensor_time_ns - c.header.sensor_time_ns)
+                    > 10.0;
+            if !settled {
+                break;
+            }
+            self.outstanding.pop_front();
+        }
+        let mut r = *req;
+        for c in &self.outstanding {
+            r.lat -= c.d_lat;
+            r.lon -= c.d_lon;
+            r.h -= c.d_h;
+            for i in 0..3 {
+                r.v_n[i] -= c.dv_n[i];
+            }
+            // C_b^n = (I + [φ×]) C_b^n' (the integrator's attitude correction, to first order).
+            let phi = nalgebra::Vector3::from(c.phi_n);
+            let fix = nalgebra::Matrix3::identity() + phi.cross_matrix();
+            r.c_b_n = crate::integrator_node::row_major(&(fix * from_row_major(&r.c_b_n)));
+            r.c_b_n_mean = crate::integrator_node::row_major(&(fix * from_row_major(&r.c_b_n_mean)));
+            r.gyro_drift_b = c.gyro_drift_b;
+            r.accel_bias_b = c.accel_bias_b;
+        }
+        r
+    }
+
     /// One filter epoch.
     pub fn on_epoch(&mut self, req: &FilterEpoch) -> Result<EpochResult, NavError> {
+        let req = &self.with_outstanding(req);
         let t = req.t_s;
         let mut events = Vec::new();
         let fcfg = self.fcfg;
@@ -373,6 +414,7 @@ impl EstimatorNode {
             correction.header.set(Correction::SENSOR_ERRORS_FROZEN, true);
         }
         let estimates = self.estimates_now(req.header.sensor_time_ns, drift, bias, aiding);
+        self.outstanding.push_back(correction);
         self.sequence += 1;
         Ok(EpochResult { correction, estimates, events })
     }

@@ -70,6 +70,8 @@ pub struct IntegratorNode {
     /// The solution was resumed after a restart and has not been checked since:
     /// published with the validity bits cleared and mode `Aligning`.
     resumed: bool,
+    /// Corrections received (applied or refused), for [`FilterEpoch::corrections_applied`].
+    corrections: u64,
 }
 
 /// A measurement is used at the first IMU sample at or after its time; 1 ns of
@@ -124,6 +126,7 @@ impl IntegratorNode {
             counters: PairingCounters::default(),
             resume: None,
             resumed: false,
+            corrections: 0,
         }
     }
 
@@ -374,6 +377,7 @@ impl IntegratorNode {
                 ..Header::default()
             },
             nav_sequence: self.nav_sequence.wrapping_sub(1),
+            corrections_applied: self.corrections,
             t_s: t,
             dt_s: t - self.last_epoch_t,
             lat: s.lat,
@@ -408,6 +412,7 @@ impl IntegratorNode {
     /// A correction with a non-finite field is refused whole (`false`).
     pub fn apply(&mut self, c: &Correction) -> bool {
         let Some(integ) = self.integ.as_mut() else { return false };
+        self.corrections += 1;
         if !c.is_finite() {
             return false;
         }

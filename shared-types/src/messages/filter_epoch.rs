@@ -34,6 +34,12 @@ pub struct FilterEpoch {
     pub header: Header,
     /// `header.sequence` of the `NavState` of the epoch's IMU sample. `[count]`
     pub nav_sequence: u64,
+    /// Corrections the integrator had applied when it took this snapshot (it
+    /// counts every `Correction` it received). In real time an epoch can be
+    /// requested before the previous epoch's correction arrived: the estimator then
+    /// applies its own outstanding corrections to this snapshot first, so that an
+    /// error is never removed twice. `[count]`
+    pub corrections_applied: u64,
     /// Epoch time, exactly as the integrator holds it (the sample time). `[s]`
     /// `[@clock sensor]`
     pub t_s: f64,
@@ -69,24 +75,25 @@ pub struct FilterEpoch {
     pub log: LogSpeed,
 }
 
-message_layout!(FilterEpoch, size = 552, align = 8, chain = [Header, GnssFix, LogSpeed], {
+message_layout!(FilterEpoch, size = 560, align = 8, chain = [Header, GnssFix, LogSpeed], {
     header: Header = "Header" @ 0,
     nav_sequence: u64 = "u64" @ 32,
-    t_s: f64 = "f64" @ 40,
-    dt_s: f64 = "f64" @ 48,
-    lat: f64 = "f64" @ 56,
-    lon: f64 = "f64" @ 64,
-    h: f64 = "f64" @ 72,
-    v_n: [f64; 3] = "f64[3]" @ 80,
-    c_b_n_mean: [f64; 9] = "f64[9]" @ 104,
-    f_n_mean: [f64; 3] = "f64[3]" @ 176,
-    w_ib_b_mean: [f64; 3] = "f64[3]" @ 200,
-    c_b_n: [f64; 9] = "f64[9]" @ 224,
-    f_n: [f64; 3] = "f64[3]" @ 296,
-    gyro_drift_b: [f64; 3] = "f64[3]" @ 320,
-    accel_bias_b: [f64; 3] = "f64[3]" @ 344,
-    gnss: GnssFix = "GnssFix" @ 368,
-    log: LogSpeed = "LogSpeed" @ 504,
+    corrections_applied: u64 = "u64" @ 40,
+    t_s: f64 = "f64" @ 48,
+    dt_s: f64 = "f64" @ 56,
+    lat: f64 = "f64" @ 64,
+    lon: f64 = "f64" @ 72,
+    h: f64 = "f64" @ 80,
+    v_n: [f64; 3] = "f64[3]" @ 88,
+    c_b_n_mean: [f64; 9] = "f64[9]" @ 112,
+    f_n_mean: [f64; 3] = "f64[3]" @ 184,
+    w_ib_b_mean: [f64; 3] = "f64[3]" @ 208,
+    c_b_n: [f64; 9] = "f64[9]" @ 232,
+    f_n: [f64; 3] = "f64[3]" @ 304,
+    gyro_drift_b: [f64; 3] = "f64[3]" @ 328,
+    accel_bias_b: [f64; 3] = "f64[3]" @ 352,
+    gnss: GnssFix = "GnssFix" @ 376,
+    log: LogSpeed = "LogSpeed" @ 512,
 });
 
 #[cfg(test)]
@@ -131,6 +138,7 @@ impl Default for FilterEpoch {
         Self {
             header: Header::default(),
             nav_sequence: 0,
+            corrections_applied: 0,
             t_s: f64::NAN,
             dt_s: f64::NAN,
             lat: f64::NAN,

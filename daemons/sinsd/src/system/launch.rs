@@ -28,11 +28,21 @@ pub enum DaemonCommand {
 }
 
 impl DaemonCommand {
-    /// The binaries beside `exe` if all six are there, else `exe` in multi-call mode.
+    /// The binaries beside `exe` if all six are there and none is older than
+    /// `exe` (a stale build would run old code), else `exe` in multi-call mode.
     #[must_use]
     pub fn beside(exe: &Path) -> Self {
+        let modified = |p: &Path| fs::metadata(p).and_then(|m| m.modified()).ok();
+        let exe_time = modified(exe);
         match exe.parent() {
-            Some(dir) if DAEMONS.iter().all(|d| dir.join(d).is_file()) => Self::Binaries(dir.to_path_buf()),
+            Some(dir)
+                if DAEMONS.iter().all(|d| {
+                    let t = modified(&dir.join(d));
+                    t.is_some() && t >= exe_time
+                }) =>
+            {
+                Self::Binaries(dir.to_path_buf())
+            }
             _ => Self::MultiCall(exe.to_path_buf()),
         }
     }
