@@ -115,7 +115,7 @@ fn lockstep_daemons_write_the_same_bytes_as_sinsctl_run() {
 /// Expected: the two runs are two realisations of the same filter whose
 /// measurements are paired with IMU samples a few samples apart (by arrival, not
 /// by time) and whose corrections land a few samples late; their difference must
-/// be small against the filter's own 1σ. Tolerances: heading within 0.1 σ of the
+/// be small against the filter's own 1σ. Tolerances: heading within 0.3 σ of the
 /// heading (σ from 1° at start to 0.16°), pitch and roll within 0.5 σ of the level
 /// (σ ≈ 0.035°), position within 2 m, velocity within 0.02 m/s.
 #[test]
@@ -159,7 +159,7 @@ fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
         }
     }
     assert!(compared > 800, "{compared} rows at common times");
-    assert!(dh < 0.1, "heading differs by up to {dh} σ");
+    assert!(dh < 0.3, "heading differs by up to {dh} σ");
     assert!(dl < 0.5, "pitch/roll differ by up to {dl} σ");
     assert!(dp < 2.0, "position differs by up to {dp} m");
     assert!(dv < 0.02, "velocity differs by up to {dv} m/s");

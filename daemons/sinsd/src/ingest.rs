@@ -386,6 +386,7 @@ where
     let mut error = None;
     let inputs: [&dyn Input; 1] = [input];
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
+    let mut counted = (0_u64, 0_u64);
     ev.run(&inputs, Some(signals), systemd, |wake| match wake {
         Wake::Input(_) => match pump.pump::<S>(&mut source) {
             Ok(()) if pump.ended && lockstep => Flow::Stop,
@@ -397,6 +398,10 @@ where
         },
         Wake::Tick => {
             reporter.health.set_drops(pump.checker.dropped() + input.drops());
+            let (received, sent) = (input.received(), pump.out.sent());
+            reporter.health.inputs(received - counted.0);
+            reporter.health.outputs(sent - counted.1);
+            counted = (received, sent);
             reporter.tick();
             if let Err(e) = input.connect() {
                 tracing::warn!("{e}");

@@ -206,6 +206,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let inputs: [&dyn Input; 4] = [&imu_in, &corr_in, &gnss_in, &log_in];
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
     let lockstep = d.cfg.timing == crate::Timing::Lockstep;
+    let mut nav_counted = 0_u64;
     let mut error: Option<anyhow::Error> = None;
     ev.run(&inputs, Some(signals), systemd, |wake| {
         match wake {
@@ -264,6 +265,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             }
             Wake::Stalled(_) => reporter.health.set_flag(Health::INPUT_STALE, true),
             Wake::Tick => {
+                let sent = nav_out.sent();
+                reporter.health.outputs(sent - nav_counted);
+                nav_counted = sent;
                 reporter
                     .health
                     .set_drops(imu_in.drops() + gnss_in.drops() + log_in.drops() + corr_in.drops());

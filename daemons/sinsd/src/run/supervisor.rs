@@ -31,6 +31,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
     let mut error = None;
     let mut ended = false;
+    let mut out_counted = 0_u64;
     ev.run(&inputs, Some(signals), systemd, |wake| {
         match wake {
             Wake::Input(_) => {
@@ -68,6 +69,8 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             }
             Wake::Stalled(_) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
             Wake::Tick => {
+                reporter.health.outputs(out.sent() - out_counted);
+                out_counted = out.sent();
                 reporter.health.set_drops(input.drops());
                 reporter.tick();
                 let _ = input.connect();
