@@ -40,10 +40,29 @@ pub fn run_daemons(
         prefix: unique_prefix("demo"),
     };
     let mut t0 = None;
+    // A bar redrawn in place on a terminal; in a log (CI, journal) a line per 10 %.
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let mut last_decile = -1_i32;
     let result = run_system(&run, &mut sink, |t| {
         let t0 = *t0.get_or_insert(t);
         let done = t - t0;
         let mut err = std::io::stderr();
+        if !tty {
+            if let Some(total) = duration_s.filter(|d| *d > 0.0) {
+                let decile = ((done / total) * 10.0).floor() as i32;
+                if decile > last_decile {
+                    last_decile = decile;
+                    let _ = writeln!(
+                        err,
+                        "{:3.0}%  {:.2} h of {:.2} h",
+                        (done / total * 100.0).min(100.0),
+                        done / 3600.0,
+                        total / 3600.0
+                    );
+                }
+            }
+            return;
+        }
         match duration_s {
             Some(total) if total > 0.0 => {
                 let f = (done / total).clamp(0.0, 1.0);
@@ -64,7 +83,9 @@ pub fn run_daemons(
         }
         let _ = err.flush();
     });
-    eprintln!();
+    if tty {
+        eprintln!();
+    }
     let flushed = sink.flush();
     drop(sink);
     // The daemons log their events (turns, mode changes, gate rejections) to the
