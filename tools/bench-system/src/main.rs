@@ -1,1 +1,142 @@
-fn main() {}
+//! `sinsd-bench`: system benchmarks of the six sinsd daemons (docs/benchmarks.md,
+//! "The daemons (issue 4)").
+//!
+//! * `latency`: IMU sample published → attitude received, two hops, real time at
+//!   100 Hz, against a bare iceoryx2 two-hop path in the same run; filter on/off.
+//! * `resources`: CPU and memory per daemon at 100 Hz.
+//! * `throughput`: lockstep system vs in-process `sinsctl run`, paper case.
+//!
+//! Every run uses its own iceoryx2 prefixes, removes what they leave in shared
+//! memory and lists anything that is still there. Results go to
+//! `OUT/{latency,resources,throughput}.{json,md}` (default OUT: target/bench-system).
+
+mod common;
+mod latency;
+mod probe;
+mod resources;
+mod throughput;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+#[derive(Debug, Parser)]
+#[command(name = "sinsd-bench", about = "System benchmarks of the sinsd daemons")]
+struct Cli {
+    /// Work and result directory.
+    #[arg(long, global = true, default_value = "target/bench-system")]
+    out: PathBuf,
+    /// Directory of the sinsd-* binaries (default: beside this executable; build
+    /// them with `cargo build --release -p sinsd -p sinsctl`).
+    #[arg(long, global = true)]
+    bin_dir: Option<PathBuf>,
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum VariantArg {
+    FilterOn,
+    FilterOff,
+}
+
+#[derive(Debug, Subcommand)]
+enum Cmd {
+    /// Latency IMU → attitude (two hops) vs a bare iceoryx2 two-hop path.
+    Latency {
+        /// IMU samples per variant (100 Hz: 100000 = 1000 s of real time each).
+        #[arg(long, default_value_t = 100_000)]
+        samples: u64,
+        /// Blocks per variant; the variants alternate block by block.
+        #[arg(long, default_value_t = 4)]
+        blocks: u32,
+        /// Busy-looping threads in the bench during the measurement (extra CPU load).
+        #[arg(long, default_value_t = 0)]
+        load_threads: u32,
+        /// Variants (default: both).
+        #[arg(long, value_enum, value_delimiter = ',', default_values_t = [VariantArg::FilterOn, VariantArg::FilterOff])]
+        variants: Vec<VariantArg>,
+    },
+    /// CPU and memory of each daemon at 100 Hz real time.
+    Resources {
+        /// Measurement window [s].
+        #[arg(long, default_value_t = 60)]
+        seconds: u64,
+    },
+    /// Lockstep system vs in-process throughput on the paper case.
+    Throughput {
+        /// Hours of the paper case.
+        #[arg(long, default_value_t = 8.0)]
+        hours: f64,
+        /// Runs per path (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        runs: u32,
+        /// Skip the binary-recording runs.
+        #[arg(long)]
+        no_binary: bool,
+    },
+    /// Remove what runs with these iceoryx2 prefixes left (dead nodes' resources,
+    /// the global segment) and list what is still there.
+    Cleanup {
+        /// Prefixes (e.g. `sinsd_blat_9269_0_`).
+        #[arg(required = true)]
+        prefixes: Vec<String>,
+    },
+    /// The middle of the bare two-hop path (started by `latency`).
+    #[command(hide = true)]
+    Relay {
+        /// iceoryx2 prefix.
+        #[arg(long)]
+        prefix: String,
+        /// What the process does.
+        #[arg(long, value_enum)]
+        stage: probe::Stage,
+        /// `forward`: subscribers to wait for on the output before subscribing.
+        #[arg(long, default_value_t = 0)]
+        wait_subscribers: usize,
+    },
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    if let Cmd::Relay { prefix, stage, wait_subscribers } = &cli.cmd {
+        return probe::relay(prefix, *stage, *wait_subscribers);
+    }
+    if let Cmd::Cleanup { prefixes } = &cli.cmd {
+        return common::cleanup(prefixes);
+    }
+    let command = common::daemon_command(cli.bin_dir.as_deref())?;
+    std::fs::create_dir_all(&cli.out)?;
+    let out = std::path::absolute(&cli.out)?;
+    match cli.cmd {
+        Cmd::Latency { samples, blocks, load_threads, variants } => latency::run(&latency::Args {
+            samples,
+            blocks,
+            load_threads,
+            variants: variants
+                .into_iter()
+                .map(|v| match v {
+                    VariantArg::FilterOn => latency::Variant::FilterOn,
+                    VariantArg::FilterOff => latency::Variant::FilterOff,
+                })
+                .collect(),
+            out,
+            command,
+        }),
+        Cmd::Resources { seconds } => resources::run(&resources::Args { seconds, out, command }),
+        Cmd::Throughput { hours, runs, no_binary } => {
+            throughput::run(&throughput::Args { hours, runs, binary: !no_binary, out, command })
+        }
+        Cmd::Relay { .. } | Cmd::Cleanup { .. } => Ok(()),
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("sinsd-bench: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
