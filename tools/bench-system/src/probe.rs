@@ -108,17 +108,22 @@ pub fn spawn_probe(
                 return Flow::Stop;
             }
             let step = (|| -> anyhow::Result<()> {
-                // IMU first: a NavState's IMU sample was published before it, so it
-                // is in our queue by the time the NavState is.
-                imu.drain(|m| {
+                // A NavState's IMU sample was published before it. Drain the IMU
+                // queue, take the NavStates (with their receive times), and drain
+                // the IMU queue again: an IMU sample published while we took the
+                // NavStates must not leave its NavState unmatched.
+                let mut record = |m: ImuSample| {
                     r.imu_received += 1;
                     published.insert(m.header.sensor_time_ns, m.header.publish_time_ns);
-                })?;
-                nav.drain(|n| {
-                    let now = monotonic_ns();
+                };
+                imu.drain(&mut record)?;
+                let mut navs: Vec<(i64, NavState)> = Vec::new();
+                nav.drain(|n| navs.push((monotonic_ns(), n)))?;
+                imu.drain(&mut record)?;
+                for (now, n) in navs {
                     if n.header.has(Header::END_OF_STREAM) {
                         r.ended = true;
-                        return;
+                        continue;
                     }
                     r.nav_received += 1;
                     let t = n.header.sensor_time_ns;
@@ -129,7 +134,7 @@ pub fn spawn_probe(
                     // IMU samples whose NavState never came (lost): forget them.
                     let keep = published.split_off(&(t - 5_000_000_000));
                     published = keep;
-                })?;
+                }
                 if let Some((e, s)) = &extra {
                     e.drain(|m| {
                         if !m.header.has(Header::END_OF_STREAM) {
