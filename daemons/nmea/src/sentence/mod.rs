@@ -23,7 +23,7 @@ pub use gst::Gst;
 pub use heading::{Hdt, Rot, Ths};
 pub use mode::Mode;
 pub use rmc::Rmc;
-pub use vbw::Vbw;
+pub use vbw::{SpeedPair, Vbw};
 pub use vhw::Vhw;
 pub use vtg::Vtg;
 pub use zda::Zda;

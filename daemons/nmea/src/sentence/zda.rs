@@ -20,7 +20,7 @@ pub struct Zda {
     pub date: Option<UtcDate>,
     /// Local zone hours.
     pub zone_hours: Option<i32>,
-    /// Local zone minutes.
+    /// Local zone minutes as written (unsigned; the offset's sign is the hours').
     pub zone_minutes: Option<u32>,
 }
 
