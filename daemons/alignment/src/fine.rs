@@ -82,6 +82,22 @@ impl QuayConfig {
         }
     }
 
+    /// At sea with GNSS (the sim's receiver: 2 m / 3 m position, 0.05 m/s velocity
+    /// noise; heave 0.5 m): the paper's IMU priors, a 300 s velocity-aided coarse
+    /// phase (its heading is GNSS-velocity-noise limited: ≈8° after 120 s, ≈1.3°
+    /// after 300 s, measured — docs/alignment.md) assumed good to 3°; `h` is the
+    /// vertical-channel reference (0 at sea); `lat`, `lon` are unused (the fixes
+    /// carry the position).
+    #[must_use]
+    pub fn sea_gnss(lat: f64, lon: f64) -> Self {
+        let mut c = Self::paper_imu(lat, lon, 0.0);
+        c.filter.initial_sigma.attitude_rad.z = 3.0 * DEG;
+        c.zero_velocity_sigma_mps = [0.05, 0.05];
+        c.position_sigma_m = [2.0, 3.0];
+        c.coarse_duration_s = 300.0;
+        c
+    }
+
     fn validate(&self) -> Result<(), AlignError> {
         let bad = |key: &'static str, v: f64| AlignError::BadConfig {
             key,
@@ -127,6 +143,20 @@ struct Means {
     duration: f64,
 }
 
+/// A position/velocity reference at one epoch: the quay's survey and zero velocity,
+/// or a GNSS fix at sea.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fix {
+    /// Latitude \[rad\].
+    pub lat: f64,
+    /// Longitude \[rad\].
+    pub lon: f64,
+    /// Ellipsoidal height \[m\].
+    pub h: f64,
+    /// Velocity over ground, ENU \[m/s\].
+    pub v_n: Vector3<f64>,
+}
+
 /// What the navigation takes over when the alignment is done.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Handover {
@@ -159,6 +189,18 @@ impl FineAlignment {
     /// Start at time `t0` from the coarse attitude `c_b_n` (IMU to ENU), at rest at the
     /// configured position.
     pub fn new(config: QuayConfig, t0: f64, c_b_n: &Matrix3<f64>) -> Result<Self, AlignError> {
+        let fix = Fix { lat: config.lat, lon: config.lon, h: config.h, v_n: Vector3::zeros() };
+        Self::new_at(config, t0, c_b_n, &fix)
+    }
+
+    /// Start at time `t0` from the attitude `c_b_n` at the position and velocity of
+    /// `start` (at sea: the GNSS fix at t0).
+    pub fn new_at(
+        config: QuayConfig,
+        t0: f64,
+        c_b_n: &Matrix3<f64>,
+        start: &Fix,
+    ) -> Result<Self, AlignError> {
         config.validate()?;
         let mut filter = config.filter;
         let [vh, vv] = config.zero_velocity_sigma_mps;
@@ -178,14 +220,7 @@ impl FineAlignment {
             }),
         };
         let q_b_n = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(c_b_n));
-        let sol = NavSolution {
-            t: t0,
-            lat: config.lat,
-            lon: config.lon,
-            h: config.h,
-            v_n: Vector3::zeros(),
-            q_b_n,
-        };
+        let sol = NavSolution { t: t0, lat: start.lat, lon: start.lon, h: start.h, v_n: start.v_n, q_b_n };
         let s = est.sigma();
         Ok(Self {
             config,
@@ -208,6 +243,20 @@ impl FineAlignment {
 
     /// Add one increment; returns the new status at each filter epoch.
     pub fn push(&mut self, imu: &ImuIncrement) -> Result<Option<AlignStatus>, AlignError> {
+        self.push_imu_only(imu)?;
+        if imu.t + 1e-9 < self.next_update {
+            return Ok(None);
+        }
+        self.next_update += self.config.update_interval_s;
+        let c = &self.config;
+        let fix = Fix { lat: c.lat, lon: c.lon, h: c.h, v_n: Vector3::zeros() };
+        self.epoch(imu.t, &fix)?;
+        Ok(Some(self.status))
+    }
+
+    /// Add one increment without running a filter epoch (the epochs come from
+    /// [`FineAlignment::gnss`]: alignment at sea).
+    pub fn push_imu_only(&mut self, imu: &ImuIncrement) -> Result<(), AlignError> {
         let t_prev = self.integ.solution().t;
         self.integ.step(imu)?;
         let dt = imu.t - t_prev;
@@ -215,15 +264,26 @@ impl FineAlignment {
         self.means.f_n += self.integ.f_n() * dt;
         self.means.w_ib_b += self.integ.w_ib_b() * dt;
         self.means.duration += dt;
-        if imu.t + 1e-9 < self.next_update {
-            return Ok(None);
-        }
-        self.next_update += self.config.update_interval_s;
-        self.epoch(imu.t)?;
-        Ok(Some(self.status))
+        Ok(())
     }
 
-    fn epoch(&mut self, t: f64) -> Result<(), AlignError> {
+    /// A filter epoch with a GNSS fix valid at the time of the last increment (its
+    /// σ are the configured `zero_velocity_sigma_mps` / `position_sigma_m`, which at
+    /// sea are the receiver's). Error if the fix is not at that time.
+    pub fn gnss(&mut self, fix: &Fix) -> Result<AlignStatus, AlignError> {
+        let t = self.integ.solution().t;
+        if !(fix.lat.is_finite()
+            && fix.lon.is_finite()
+            && fix.h.is_finite()
+            && fix.v_n.iter().all(|x| x.is_finite()))
+        {
+            return Err(AlignError::NonFinite { field: "GNSS fix", t });
+        }
+        self.epoch(t, fix)?;
+        Ok(self.status)
+    }
+
+    fn epoch(&mut self, t: f64, fix: &Fix) -> Result<(), AlignError> {
         let m = std::mem::take(&mut self.means);
         let s = *self.integ.solution();
         let d = m.duration;
@@ -242,8 +302,8 @@ impl FineAlignment {
         let snap = NavSnapshot { c_b_n: self.integ.c_b_n(), f_n: self.integ.f_n(), ..mean_snap };
         let c = &self.config;
         for meas in [
-            Measurement::GnssVelocity { v_n: Vector3::zeros(), sigma_mps: None },
-            Measurement::GnssPosition { lat: c.lat, lon: c.lon, h: c.h, sigma_m: None },
+            Measurement::GnssVelocity { v_n: fix.v_n, sigma_mps: None },
+            Measurement::GnssPosition { lat: fix.lat, lon: fix.lon, h: fix.h, sigma_m: None },
         ] {
             match self.est.update(&meas, &snap, &EstimationMask::ALL) {
                 UpdateOutcome::Accepted { .. } | UpdateOutcome::Skipped(_) => {}

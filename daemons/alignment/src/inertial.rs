@@ -29,11 +29,11 @@
 //! direction change Ω cosφ t is large against the noise (see [`crate::accuracy`]).
 
 use crate::attitude_fit::wahba;
+use crate::body_integral::BodyIntegral;
 use crate::error::AlignError;
 use integrator::ImuIncrement;
-use integrator::coning::MultiSample;
 use integrator::rotation::quat_from_rotation_vector;
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use shared_types::earth;
 
 /// Interval between the stored pairs `(V_b0, V_n0)` \[s\].
@@ -46,10 +46,7 @@ pub struct InertialFrameCoarse {
     f_n: Vector3<f64>,
     w_ie_n: Vector3<f64>,
     t0: f64,
-    t: f64,
-    q_b_b0: UnitQuaternion<f64>,
-    multi: MultiSample,
-    v_b0: Vector3<f64>,
+    body: BodyIntegral,
     v_n0: Vector3<f64>,
     next_pair_t: f64,
     pairs: Vec<(f64, Vector3<f64>, Vector3<f64>)>,
@@ -65,10 +62,7 @@ impl InertialFrameCoarse {
             f_n: -earth::gravity_n(lat, h),
             w_ie_n: earth::earth_rate_n(lat),
             t0,
-            t: t0,
-            q_b_b0: UnitQuaternion::identity(),
-            multi: MultiSample::new(integrator::CONING_PREVIOUS_SAMPLES),
-            v_b0: Vector3::zeros(),
+            body: BodyIntegral::new(t0),
             v_n0: Vector3::zeros(),
             next_pair_t: t0 + PAIR_INTERVAL_S,
             pairs: Vec::new(),
@@ -78,13 +72,13 @@ impl InertialFrameCoarse {
     /// Seconds of data accumulated.
     #[must_use]
     pub fn duration(&self) -> f64 {
-        self.t - self.t0
+        self.body.t - self.t0
     }
 
     /// Time of the last increment \[s\].
     #[must_use]
     pub fn time(&self) -> f64 {
-        self.t
+        self.body.t
     }
 
     /// `C_n^n0` at time `t`: the ENU frame turned with the Earth by `(t − t0) w_ie`.
@@ -94,28 +88,13 @@ impl InertialFrameCoarse {
 
     /// Add one increment over `(time(), imu.t]`.
     pub fn push(&mut self, imu: &ImuIncrement) -> Result<(), AlignError> {
-        if !(imu.t.is_finite() && imu.dtheta_b.iter().chain(imu.dv_b.iter()).all(|x| x.is_finite())) {
-            return Err(AlignError::NonFinite { field: "IMU increment", t: imu.t });
-        }
-        let dt = imu.t - self.t;
-        if !(dt > 0.0) {
-            return Err(AlignError::Step(integrator::StepError::TimeNotIncreasing {
-                t: imu.t,
-                t_prev: self.t,
-            }));
-        }
-        // Body rotation vector and velocity increment in b(k−1), coning/sculling
-        // compensated exactly as in the strapdown integrator (integrator::coning).
-        let (phi_b, dv_b) = self.multi.update(&imu.dtheta_b, &imu.dv_b, dt);
-        self.v_b0 += self.q_b_b0 * dv_b;
-        self.q_b_b0 =
-            UnitQuaternion::new_normalize((self.q_b_b0 * quat_from_rotation_vector(&phi_b)).into_inner());
+        let t_prev = self.body.t;
+        let dt = self.body.push(imu)?;
         // ∫ C_n^n0 f_n dτ over the step: midpoint rule (error ∝ (Ω dt)², < 1e-16).
-        let t_mid = 0.5 * (self.t + imu.t);
+        let t_mid = t_prev + 0.5 * dt;
         self.v_n0 += self.c_n_n0(t_mid) * self.f_n * dt;
-        self.t = imu.t;
-        if self.t + 1e-9 >= self.next_pair_t {
-            self.pairs.push((self.t, self.v_b0, self.v_n0));
+        if self.body.t + 1e-9 >= self.next_pair_t {
+            self.pairs.push((self.body.t, self.body.v_b0, self.v_n0));
             self.next_pair_t += PAIR_INTERVAL_S;
         }
         Ok(())
@@ -130,8 +109,8 @@ impl InertialFrameCoarse {
     /// TRIAD does, the common direction is split off: the observations are the unit
     /// vector of the last `V` and the unit cross products `V(t_k) × V(T)`, which are
     /// perpendicular to it and carry the rotation about it. Each cross product is
-    /// weighted by its length (∝ |V(t_k)| · angle to V(T): the information it holds),
-    /// normalised so that the two groups weigh equally.
+    /// weighted by its expected length (∝ |V(t_k)| · (T − t_k), the information it
+    /// holds), normalised so that the two groups weigh equally.
     pub fn c_b0_n0(&self, min_duration_s: f64) -> Result<Matrix3<f64>, AlignError> {
         let have = self.duration();
         if have < min_duration_s || self.pairs.len() < 2 {
@@ -141,32 +120,14 @@ impl InertialFrameCoarse {
                 need: min_duration_s,
             });
         }
-        let (_, vb_t, vn_t) = self.pairs[self.pairs.len() - 1];
-        let (Some(ub), Some(un)) = (vb_t.try_normalize(0.0), vn_t.try_normalize(0.0)) else {
-            return Err(AlignError::Degenerate {
-                what: "inertial-frame coarse alignment",
-                detail: "zero velocity integral".into(),
-            });
-        };
-        let crosses: Vec<_> = self.pairs[..self.pairs.len() - 1]
-            .iter()
-            .map(|(_, vb, vn)| (vb.cross(&vb_t), vn.cross(&vn_t)))
-            .collect();
-        let total: f64 = crosses.iter().map(|(_, cn)| cn.norm()).sum();
-        let mut used = vec![(ub, un, 1.0)];
-        for (cb, cn) in &crosses {
-            if let (Some(b), Some(n)) = (cb.try_normalize(0.0), cn.try_normalize(0.0)) {
-                used.push((b, n, cn.norm() / total));
-            }
-        }
-        wahba(&used)
+        solve_pairs(&self.pairs)
     }
 
     /// `C_b^n` at the time of the last increment.
     pub fn c_b_n(&self, min_duration_s: f64) -> Result<Matrix3<f64>, AlignError> {
         let c_b0_n0 = self.c_b0_n0(min_duration_s)?;
-        let c_n0_n = self.c_n_n0(self.t).transpose();
-        Ok(c_n0_n * c_b0_n0 * self.q_b_b0.to_rotation_matrix().into_inner())
+        let c_n0_n = self.c_n_n0(self.body.t).transpose();
+        Ok(c_n0_n * c_b0_n0 * self.body.q_b_b0.to_rotation_matrix().into_inner())
     }
 
     /// Latitude it was started with \[rad\].
@@ -174,4 +135,33 @@ impl InertialFrameCoarse {
     pub fn latitude(&self) -> f64 {
         self.lat
     }
+}
+
+/// `C_b0^n0` from pairs `(t, V_b0, V_n0)`: Wahba's problem on the unit vector of the
+/// last pair and the unit cross products `V(t_k) × V(T)` weighted by their length
+/// (see [`InertialFrameCoarse::c_b0_n0`]).
+pub(crate) fn solve_pairs(pairs: &[(f64, Vector3<f64>, Vector3<f64>)]) -> Result<Matrix3<f64>, AlignError> {
+    let degenerate =
+        |d: &str| AlignError::Degenerate { what: "inertial-frame coarse alignment", detail: d.into() };
+    let Some(&(_, vb_t, vn_t)) = pairs.last() else { return Err(degenerate("no pairs")) };
+    let (Some(ub), Some(un)) = (vb_t.try_normalize(0.0), vn_t.try_normalize(0.0)) else {
+        return Err(degenerate("zero velocity integral"));
+    };
+    let t_end = pairs[pairs.len() - 1].0;
+    // Weight of a cross product: its expected (noise-free) length ∝ |V(t_k)| times
+    // the angle the reference turned through since t_k (∝ T − t_k), not its measured
+    // length — a short early V with velocity noise δ has a cross product of length
+    // δ |V(T)| whatever the signal, and would weigh as much as the good ones.
+    let crosses: Vec<_> = pairs[..pairs.len() - 1]
+        .iter()
+        .map(|(t, vb, vn)| (vb.cross(&vb_t), vn.cross(&vn_t), vn.norm() * (t_end - t)))
+        .collect();
+    let total: f64 = crosses.iter().map(|c| c.2).sum();
+    let mut used = vec![(ub, un, 1.0)];
+    for (cb, cn, w) in &crosses {
+        if let (Some(b), Some(n)) = (cb.try_normalize(0.0), cn.try_normalize(0.0)) {
+            used.push((b, n, w / total));
+        }
+    }
+    wahba(&used)
 }
