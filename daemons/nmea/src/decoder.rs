@@ -95,6 +95,11 @@ impl Decoder {
         }
     }
 
+    /// One complete line (no line end), e.g. from a file read line by line.
+    pub fn line(&mut self, bytes: &[u8], mut on: impl FnMut(Result<Decoded, Error>)) {
+        line(Piece::Line(bytes), &mut self.counters, &mut on);
+    }
+
     /// End of stream: decode a last line without line end.
     pub fn finish(&mut self, mut on: impl FnMut(Result<Decoded, Error>)) {
         let counters = &mut self.counters;
@@ -104,6 +109,7 @@ impl Decoder {
 
 fn line(p: Piece<'_>, counters: &mut Counters, on: &mut impl FnMut(Result<Decoded, Error>)) {
     let bytes = match p {
+        Piece::Line([]) => return,
         Piece::Line(l) => l,
         Piece::Overlong(n) => {
             let e = Err(Error::TooLong(n));

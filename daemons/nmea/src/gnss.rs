@@ -253,7 +253,7 @@ pub struct TimeCounters {
 /// Groups GNSS sentences into epochs by UTC time.
 ///
 /// An epoch is emitted when a sentence of a later UTC time arrives, or as soon as
-/// it has every sentence kind the previous epoch had (no waiting for the next
+/// it has every sentence kind seen in the epochs before (no waiting for the next
 /// second once the receiver's pattern is known). Sentences without a time (VTG)
 /// belong to the epoch being assembled. ZDA only updates the date.
 #[derive(Debug, Clone, Default)]
@@ -359,7 +359,11 @@ impl EpochAssembler {
 
     fn close(&mut self) -> Option<GnssEpoch> {
         let e = self.current.take()?;
-        self.pattern = e.kinds;
+        // The pattern only grows: an epoch that lacked a kind (a dropped sentence, a
+        // dead-reckoning epoch without GST) must not make the next ones complete
+        // before their σ arrives. A kind that stops for good costs one interval of
+        // latency (epochs then close when the next UTC time starts).
+        self.pattern |= e.kinds;
         let t = e.time?;
         // Repeated / backwards UTC (compare with the date when both have it).
         if let Some(prev) = self.last_emitted {

@@ -14,7 +14,8 @@
 //! * [`sentence`] — the sentences read and written;
 //! * [`decoder`] — all of it chained with counters per error kind;
 //! * [`write`] — fixed-decimal writing; [`iec450`] — datagrams;
-//! * [`gnss`] — sentences → the project's GNSS fix and log speed, with validity.
+//! * [`gnss`] — sentences → the project's GNSS fix and log speed, with validity;
+//! * [`import`] — NMEA log files (optionally time-prefixed lines) → timed measurements.
 
 pub mod decoder;
 pub mod error;
@@ -22,6 +23,7 @@ pub mod field;
 pub mod frame;
 pub mod gnss;
 pub mod iec450;
+pub mod import;
 pub mod sentence;
 pub mod splitter;
 pub mod tag_block;

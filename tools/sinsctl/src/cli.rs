@@ -157,6 +157,26 @@ pub enum Command {
         #[arg(long, value_parser = crate::commands::record::parse_seconds)]
         seconds: Option<f64>,
     },
+    /// Convert an NMEA 0183 log (GNSS and/or log sentences, one per line, optionally
+    /// prefixed by a receipt time) into gnss.csv / log.csv for `sinsctl run`
+    /// (docs/nmea.md).
+    ImportNmea {
+        /// The NMEA log file.
+        file: PathBuf,
+        /// Output recording directory (gnss.csv, log.csv; existing ones are not overwritten).
+        #[arg(long)]
+        out: PathBuf,
+        /// Clock of the times written: `receipt` (the line prefixes), `utc` (the
+        /// sentences' UTC), `auto` (receipt if the first sentence line has a prefix).
+        #[arg(long, default_value = "auto", value_parser = ["auto", "receipt", "utc"])]
+        time: String,
+        /// GNSS latency subtracted from receipt times [s].
+        #[arg(long, default_value_t = 0.0)]
+        gnss_latency_s: f64,
+        /// Log latency subtracted from receipt times [s].
+        #[arg(long, default_value_t = 0.0)]
+        log_latency_s: f64,
+    },
     /// Run one daemon in this process (`sinsd-integrator`, ...): the same code as the
     /// `sinsd-*` binaries, for machines where only sinsctl is installed.
     #[command(hide = true)]
@@ -318,6 +338,35 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                 Some(&signals),
                 &mut std::io::stdout().lock(),
             )?;
+        }
+        Command::ImportNmea { file, out, time, gnss_latency_s, log_latency_s } => {
+            let time = match time.as_str() {
+                "receipt" => Some(nmea0183::import::TimeBase::Receipt),
+                "utc" => Some(nmea0183::import::TimeBase::Utc),
+                _ => None,
+            };
+            for (name, v) in [("--gnss-latency-s", gnss_latency_s), ("--log-latency-s", log_latency_s)] {
+                if !v.is_finite() {
+                    anyhow::bail!("{name} {v} is not a number of seconds");
+                }
+            }
+            let opts =
+                nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, ..Default::default() };
+            let s = crate::commands::import_nmea::import_nmea(&file, &out, &opts)?;
+            println!(
+                "{}: {} lines, time base {:?}; gnss.csv {} rows ({} epochs not a reference or incomplete), log.csv {} rows; {} malformed, {} unsupported",
+                file.display(),
+                s.lines,
+                s.time_base,
+                s.gnss_rows.map_or("not written".to_string(), |n| n.to_string()),
+                s.gnss_skipped,
+                s.log_rows.map_or("not written".to_string(), |n| n.to_string()),
+                s.malformed,
+                s.unsupported
+            );
+            for (k, v) in &s.details {
+                println!("  {k} = {v}");
+            }
         }
         Command::Daemon { .. } => unreachable!("handled before logging is set up"),
     }

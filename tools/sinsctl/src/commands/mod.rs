@@ -2,6 +2,7 @@
 //! tests call.
 
 pub mod demo;
+pub mod import_nmea;
 pub mod monitor;
 pub mod record;
 pub mod report;

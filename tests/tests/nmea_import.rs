@@ -1,0 +1,214 @@
+//! `sinsctl import-nmea` end to end: a simulated voyage's gnss.csv and log.csv are
+//! written as an NMEA 0183 log with receipt-time prefixes (GGA, RMC, GST, VBW, with
+//! noise lines, a bad checksum, an unsupported sentence, a dead-reckoning epoch and a
+//! VBW with status V mixed in), imported back, and navigated by `sinsctl run`. The
+//! rows must come back to within the quantisation of the written decimals, and the
+//! navigation must match the run on the original CSV.
+//!
+//! Recording: the paper's case shortened to 20 min (turn at 10 min; GNSS until
+//! 18 min, then the log only), as tests/tests/cli.rs.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use e2e_tests::Table;
+use nmea0183::frame::checksum;
+use nmea0183::import::{ImportOptions, TimeBase};
+use nmea0183::sentence::{Gga, GgaQuality, Gst, Mode, Rmc, SpeedPair, Vbw};
+use nmea0183::{Decimals, KNOT_MPS, Sentence, Talker, UtcDate, UtcTime};
+use recording::{GnssReader, GnssRow, LogReader, LogRow};
+use sim::{Scenario, Turn};
+use sinsctl::commands::import_nmea::import_nmea;
+use sinsctl::commands::run::run_with_config_file;
+use sinsctl::commands::simulate::simulate;
+
+/// Geoid separation written in GGA [m] (any value: h = altitude + separation).
+const GEOID_M: f64 = 18.5;
+
+fn rows<R: Iterator<Item = Result<T, E>>, T, E: std::fmt::Debug>(r: R) -> Vec<T> {
+    r.map(|x| x.expect("row")).collect()
+}
+
+fn push(out: &mut String, prefix_s: f64, s: &Sentence, talker: &str) {
+    write!(out, "{prefix_s:.3} ").expect("string");
+    s.encode(Talker::new(talker).expect("talker"), &Decimals::default(), out).expect("encode");
+}
+
+/// The NMEA log of the recording's GNSS and log rows (receipt time = t_s).
+fn nmea_log(gnss: &[GnssRow], log: &[LogRow]) -> String {
+    let date = UtcDate::new(2026, 12, 19);
+    let utc = |t: f64| Some(UtcTime::from_hms(12, 0, t));
+    let mut out = String::new();
+    let (mut gi, mut li) = (0, 0);
+    while gi < gnss.len() || li < log.len() {
+        let take_gnss = li >= log.len() || (gi < gnss.len() && gnss[gi].t_s <= log[li].t_s);
+        if take_gnss {
+            let g = &gnss[gi];
+            gi += 1;
+            let [ve, vn, _] = g.v_enu_mps;
+            let gga = Gga {
+                time: utc(g.t_s),
+                lat_deg: Some(g.lat_deg),
+                lon_deg: Some(g.lon_deg),
+                quality: Some(GgaQuality::Autonomous),
+                satellites: Some(10),
+                hdop: Some(0.9),
+                altitude_m: Some(g.h_m - GEOID_M),
+                geoid_separation_m: Some(GEOID_M),
+                ..Gga::default()
+            };
+            let rmc = Rmc {
+                time: utc(g.t_s),
+                valid: Some(true),
+                lat_deg: Some(g.lat_deg),
+                lon_deg: Some(g.lon_deg),
+                sog_kn: Some(ve.hypot(vn) / KNOT_MPS),
+                cog_deg: Some(ve.atan2(vn).to_degrees().rem_euclid(360.0)),
+                date,
+                mode: Some(Mode::Autonomous),
+                ..Rmc::default()
+            };
+            let gst = Gst {
+                time: utc(g.t_s),
+                sigma_lat_m: g.sigma_pos_m,
+                sigma_lon_m: g.sigma_pos_m,
+                ..Gst::default()
+            };
+            push(&mut out, g.t_s, &Sentence::Gga(gga), "GP");
+            // Noise the import must count and drop.
+            out.push_str(&format!("{:.3} \x01\x02garbage\r\n", g.t_s));
+            push(&mut out, g.t_s, &Sentence::Rmc(rmc), "GN");
+            push(&mut out, g.t_s, &Sentence::Gst(gst), "GP");
+            if gi == 100 {
+                // A corrupted copy of the GGA, a GSV (not read), and half a second
+                // later a dead-reckoning epoch: none may become a row.
+                let mut bad = String::new();
+                push(&mut bad, g.t_s, &Sentence::Gga(Gga { altitude_m: Some(999.0), ..gga }), "GP");
+                let star = bad.rfind('*').expect("star");
+                bad.replace_range(star + 1..star + 3, "00");
+                out.push_str(&bad);
+                let gsv = "GPGSV,1,1,01,01,40,083,46";
+                out.push_str(&format!("{:.3} ${gsv}*{:02X}\r\n", g.t_s, checksum(gsv.as_bytes())));
+                let dr = Gga { time: utc(g.t_s + 0.5), quality: Some(GgaQuality::Estimated), ..gga };
+                push(&mut out, g.t_s + 0.5, &Sentence::Gga(dr), "GP");
+                push(
+                    &mut out,
+                    g.t_s + 0.5,
+                    &Sentence::Rmc(Rmc { time: utc(g.t_s + 0.5), mode: Some(Mode::Estimated), ..rmc }),
+                    "GP",
+                );
+                push(
+                    &mut out,
+                    g.t_s + 0.5,
+                    &Sentence::Vbw(Vbw {
+                        water: SpeedPair {
+                            longitudinal_kn: Some(9.9),
+                            transverse_kn: None,
+                            valid: Some(false),
+                        },
+                        ..Vbw::default()
+                    }),
+                    "VD",
+                );
+            }
+        } else {
+            let l = &log[li];
+            li += 1;
+            let vbw = Vbw {
+                water: SpeedPair {
+                    longitudinal_kn: Some(l.v_long_mps / KNOT_MPS),
+                    transverse_kn: l.v_trans_mps.map(|v| v / KNOT_MPS),
+                    valid: Some(true),
+                },
+                ..Vbw::default()
+            };
+            push(&mut out, l.t_s, &Sentence::Vbw(vbw), "VD");
+        }
+    }
+    out
+}
+
+fn last_row(path: &Path) -> Vec<f64> {
+    Table::read(path).expect("nav.csv").rows.pop().expect("a row")
+}
+
+#[test]
+fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let rec = tmp.path().join("rec");
+    let sc = Scenario {
+        duration_s: 1200.0,
+        turns: vec![Turn { start_s: 600.0, ..Turn::default() }],
+        ..Scenario::default()
+    };
+    simulate(&sc, &rec).expect("simulate");
+    let gnss: Vec<GnssRow> = rows(GnssReader::open(rec.join("gnss.csv")).expect("gnss.csv"));
+    let log: Vec<LogRow> = rows(LogReader::open(rec.join("log.csv")).expect("log.csv"));
+    let nmea = tmp.path().join("voyage.nmea");
+    std::fs::write(&nmea, nmea_log(&gnss, &log)).expect("write nmea");
+
+    let imported = tmp.path().join("imported");
+    let s = import_nmea(&nmea, &imported, &ImportOptions::default()).expect("import");
+    assert_eq!(s.time_base, Some(TimeBase::Receipt), "prefixes present: receipt time");
+    assert_eq!((s.gnss_rows, s.log_rows), (Some(gnss.len() as u64), Some(log.len() as u64)), "{s:?}");
+    assert_eq!(s.gnss_skipped, 1, "the dead-reckoning epoch");
+    // One noise line per GNSS row (no `$`), one bad checksum.
+    assert_eq!(s.malformed, gnss.len() as u64 + 1, "{s:?}");
+    assert_eq!(s.unsupported, 1);
+    assert!(s.details.contains(&("log.status_invalid".to_string(), 1)), "{:?}", s.details);
+    // Refuses to overwrite.
+    assert!(import_nmea(&nmea, &imported, &ImportOptions::default()).is_err());
+
+    // Rows back within the written decimals (sentence/mod.rs `Decimals::default`):
+    // 1e-5' of arc = 1.9 cm → 0.5e-5/60 deg; height 0.005 m; speed 0.005 kn =
+    // 2.6 mm/s plus course 0.005° × speed; σ 0.0005 m. v_U is 0 by decision (NMEA
+    // has none; docs/decisions.md), whatever the simulated heave velocity was.
+    let back: Vec<GnssRow> = rows(GnssReader::open(imported.join("gnss.csv")).expect("gnss.csv"));
+    for (a, b) in gnss.iter().zip(&back) {
+        assert!((a.t_s - b.t_s).abs() < 1e-9, "{} vs {}", a.t_s, b.t_s);
+        assert!(
+            (a.lat_deg - b.lat_deg).abs() <= 0.5e-5 / 60.0 + 1e-12
+                && (a.lon_deg - b.lon_deg).abs() <= 0.5e-5 / 60.0 + 1e-12
+        );
+        assert!((a.h_m - b.h_m).abs() <= 0.01 + 1e-9, "{} vs {}", a.h_m, b.h_m);
+        let speed = a.v_enu_mps[0].hypot(a.v_enu_mps[1]);
+        let tol = 0.005 * KNOT_MPS + speed * 0.005_f64.to_radians() + 1e-9;
+        for k in 0..2 {
+            assert!(
+                (a.v_enu_mps[k] - b.v_enu_mps[k]).abs() <= tol,
+                "t {} axis {k}: {:?} vs {:?}",
+                a.t_s,
+                a.v_enu_mps,
+                b.v_enu_mps
+            );
+        }
+        assert_eq!(b.v_enu_mps[2], 0.0);
+        match (a.sigma_pos_m, b.sigma_pos_m) {
+            (Some(x), Some(y)) => assert!((x - y).abs() <= 0.0005 + 1e-12, "σ {x} vs {y}"),
+            (x, y) => assert_eq!(x, y, "σ absent in both"),
+        }
+    }
+    let back_log: Vec<LogRow> = rows(LogReader::open(imported.join("log.csv")).expect("log.csv"));
+    for (a, b) in log.iter().zip(&back_log) {
+        assert!(
+            (a.t_s - b.t_s).abs() < 1e-9 && (a.v_long_mps - b.v_long_mps).abs() <= 0.005 * KNOT_MPS + 1e-9
+        );
+        assert_eq!(a.v_trans_mps.is_some(), b.v_trans_mps.is_some());
+    }
+
+    // Navigate both: the IMU and nav.toml of the recording, GNSS and log from NMEA.
+    for f in ["imu.csv", "nav.toml"] {
+        std::fs::copy(rec.join(f), imported.join(f)).expect("copy");
+    }
+    run_with_config_file(&rec, None, &tmp.path().join("out_csv")).expect("run csv");
+    run_with_config_file(&imported, None, &tmp.path().join("out_nmea")).expect("run nmea");
+    let (a, b) =
+        (last_row(&tmp.path().join("out_csv/nav.csv")), last_row(&tmp.path().join("out_nmea/nav.csv")));
+    let d_heading = (a[7] - b[7] + 540.0).rem_euclid(360.0) - 180.0;
+    let d_north_m = (a[1] - b[1]).to_radians() * 6.371e6;
+    let d_east_m = (a[2] - b[2]).to_radians() * 6.371e6 * a[1].to_radians().cos();
+    eprintln!("final heading diff {d_heading:e} deg, position diff {d_north_m:.3} m N {d_east_m:.3} m E");
+    // Tolerances: see the measured values in docs/nmea.md ("import-nmea").
+    assert!(d_heading.abs() < 0.01, "heading {} vs {}", a[7], b[7]);
+    assert!(d_north_m.hypot(d_east_m) < 5.0, "position {d_north_m} m N, {d_east_m} m E");
+}
