@@ -14,7 +14,13 @@
 //! [log]                          # level, journald
 //! [source]                       # ingest daemons only
 //! kind = "inject"                # fed by `sinsctl replay`; or "recording" with
-//!                                # dir = "...", speed = 1.0 (0 = as fast as possible)
+//!                                # dir = "...", speed = 1.0 (0 = as fast as possible);
+//!                                # or "nmea" (sinsd-gnss, sinsd-log; docs/nmea.md):
+//!                                # transport = "udp" | "tcp" | "serial" | "file",
+//!                                # address = "0.0.0.0:10110" (udp bind, tcp server),
+//!                                # multicast = "239.192.0.1", interface = "10.0.0.2",
+//!                                # device = "/dev/ttyS0", baud = 4800, path = "x.nmea",
+//!                                # speed = 1.0 (file), latency_s = 0.05, stale_after_s = 0.5
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -71,10 +77,106 @@ pub enum SourceConfig {
         #[serde(default = "one")]
         speed: f64,
     },
+    /// NMEA 0183 sentences from a transport (sinsd-gnss, sinsd-log).
+    Nmea(NmeaSourceConfig),
 }
 
 fn one() -> f64 {
     1.0
+}
+
+/// How an NMEA source receives its bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NmeaTransport {
+    /// UDP datagrams (plain NMEA or IEC 61162-450), unicast or multicast.
+    Udp,
+    /// TCP client of a server that streams sentences.
+    Tcp,
+    /// A serial line.
+    Serial,
+    /// A logged file replayed at its prefixes' timing (docs/nmea.md).
+    File,
+}
+
+/// `[source] kind = "nmea"`: sentences from a receiver or log (docs/nmea.md).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NmeaSourceConfig {
+    /// The transport.
+    pub transport: NmeaTransport,
+    /// UDP: address to bind (`0.0.0.0:10110`); TCP: the server.
+    #[serde(default)]
+    pub address: Option<String>,
+    /// UDP: multicast group to join.
+    #[serde(default)]
+    pub multicast: Option<std::net::Ipv4Addr>,
+    /// UDP multicast: the interface address to join on (default: any).
+    #[serde(default)]
+    pub interface: Option<std::net::Ipv4Addr>,
+    /// Serial: the device.
+    #[serde(default)]
+    pub device: Option<String>,
+    /// Serial: baud rate (default 4800, IEC 61162-1; 38400 for IEC 61162-2).
+    #[serde(default = "default_baud")]
+    pub baud: u32,
+    /// File: the log (relative to the config file).
+    #[serde(default)]
+    pub path: Option<PathBuf>,
+    /// File: replay speed, 1 = recorded timing, 0 = as fast as possible.
+    #[serde(default = "one")]
+    pub speed: f64,
+    /// Sensor latency subtracted from the receipt time [s] (sensor time = receipt − latency).
+    #[serde(default)]
+    pub latency_s: f64,
+    /// GNSS: an epoch later than the usual receipt − UTC lag by this much is stale [s].
+    #[serde(default = "default_stale")]
+    pub stale_after_s: f64,
+}
+
+fn default_baud() -> u32 {
+    4800
+}
+
+fn default_stale() -> f64 {
+    0.5
+}
+
+impl NmeaSourceConfig {
+    /// Check the keys the transport needs; the message names the key.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let need = |v: bool, key: &'static str| {
+            if v { Ok(()) } else { Err((key, format!("is required for transport {:?}", self.transport))) }
+        };
+        match self.transport {
+            NmeaTransport::Udp | NmeaTransport::Tcp => {
+                need(self.address.is_some(), "source.address")?;
+                if let Some(a) = &self.address
+                    && a.parse::<std::net::SocketAddr>().is_err()
+                {
+                    return Err(("source.address", format!("{a:?} is not an IP address and port")));
+                }
+            }
+            NmeaTransport::Serial => need(self.device.is_some(), "source.device")?,
+            NmeaTransport::File => need(self.path.is_some(), "source.path")?,
+        }
+        if !(self.latency_s.is_finite() && (0.0..=10.0).contains(&self.latency_s)) {
+            return Err(("source.latency_s", format!("{} is not in [0, 10] s", self.latency_s)));
+        }
+        if !(self.stale_after_s.is_finite() && self.stale_after_s > 0.0) {
+            return Err((
+                "source.stale_after_s",
+                format!("{} is not a positive number of seconds", self.stale_after_s),
+            ));
+        }
+        if !(self.speed.is_finite() && self.speed >= 0.0) {
+            return Err(("source.speed", format!("{} is not ≥ 0", self.speed)));
+        }
+        if self.baud == 0 {
+            return Err(("source.baud", "0 is not a baud rate".into()));
+        }
+        Ok(())
+    }
 }
 
 fn default_stall() -> f64 {
@@ -135,6 +237,11 @@ impl DaemonConfig {
                 message: format!("{speed} is not ≥ 0 (0 = as fast as possible)"),
             });
         }
+        if let Some(SourceConfig::Nmea(n)) = &c.source
+            && let Err((key, message)) = n.check()
+        {
+            return Err(ConfigError::Invalid { file: path.to_path_buf(), key, message });
+        }
         Ok(c)
     }
 
@@ -193,5 +300,31 @@ mod tests {
         assert!(e.to_string().contains("serial"), "{e}");
         let e = parse("[source]\nkind = \"recording\"\ndir = \"r\"\nspeed = -2\n").expect_err("speed");
         assert!(e.to_string().contains("source.speed"), "{e}");
+    }
+
+    #[test]
+    fn nmea_sources() -> Result<(), ConfigError> {
+        let c = parse(
+            "[source]\nkind = \"nmea\"\ntransport = \"udp\"\naddress = \"0.0.0.0:10110\"\nmulticast = \"239.192.0.1\"\nlatency_s = 0.05\n",
+        )?;
+        let Some(SourceConfig::Nmea(n)) = c.source else { panic!("not nmea") };
+        assert_eq!(
+            (n.transport, n.multicast, n.latency_s, n.baud),
+            (NmeaTransport::Udp, Some(std::net::Ipv4Addr::new(239, 192, 0, 1)), 0.05, 4800)
+        );
+        for (text, key) in [
+            ("transport = \"udp\"\n", "source.address"),
+            ("transport = \"tcp\"\naddress = \"receiver:2000\"\n", "source.address"),
+            ("transport = \"serial\"\n", "source.device"),
+            ("transport = \"file\"\n", "source.path"),
+            ("transport = \"file\"\npath = \"x\"\nlatency_s = -1\n", "source.latency_s"),
+        ] {
+            let e = parse(&format!("[source]\nkind = \"nmea\"\n{text}")).expect_err(text);
+            assert!(e.to_string().contains(key), "{text}: {e}");
+        }
+        let e = parse("[source]\nkind = \"nmea\"\ntransport = \"udp\"\naddress = \"0.0.0.0:1\"\nbogus = 1\n")
+            .expect_err("unknown key");
+        assert!(e.to_string().contains("bogus"), "{e}");
+        Ok(())
     }
 }

@@ -4,7 +4,11 @@
 //! A source is a small trait so that real sensor interfaces (serial, UDP, NMEA;
 //! a later issue) plug in beside the two of today: a recording directory
 //! ([`RecordingSource`], paced at real time, N× or as fast as possible) and the
-//! injection service that `sinsctl replay` feeds ([`InjectSource`]).
+//! injection service that `sinsctl replay` feeds ([`InjectSource`]), and NMEA 0183
+//! from UDP, TCP, serial or a logged file ([`nmea::NmeaSource`], docs/nmea.md).
+
+pub mod nmea;
+pub mod transport;
 
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -15,7 +19,7 @@ use runtime::{EventLoop, Flow, Input, LoopOptions, Message, Publisher, Subscribe
 use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 use shared_types::services::{INJECT_GNSS, INJECT_IMU, INJECT_LOG, Topic};
 
-use crate::config::SourceConfig;
+use crate::config::{NmeaSourceConfig, NmeaTransport, SourceConfig};
 use crate::daemon::{BadConfig, Daemon};
 
 /// What a source has now.
@@ -37,6 +41,8 @@ pub trait Source<M> {
     fn input(&self) -> Option<&dyn Input> {
         None
     }
+    /// Log what the source counted (at the end of the run).
+    fn report(&self) {}
 }
 
 /// One sensor stream: its message, its injection topic, how to read it from a
@@ -52,6 +58,10 @@ pub trait Stream: 'static {
     fn read(dir: &Path) -> anyhow::Result<Option<Box<dyn Iterator<Item = anyhow::Result<Self::Msg>>>>>;
     /// Every number that must be finite is.
     fn finite(m: &Self::Msg) -> bool;
+    /// An NMEA source of this stream (`None`: the stream has no NMEA sentences).
+    fn nmea(_transport: transport::Transport, _cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<Self::Msg>>> {
+        None
+    }
 }
 
 /// The IMU stream.
@@ -96,6 +106,9 @@ impl Stream for Gnss {
     fn finite(m: &GnssFix) -> bool {
         [m.lat, m.lon, m.h].iter().chain(&m.v_n).all(|v| v.is_finite())
     }
+    fn nmea(t: transport::Transport, cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<GnssFix>>> {
+        Some(Box::new(nmea::NmeaSource::<GnssFix>::new(t, cfg.latency_s, cfg.stale_after_s)))
+    }
 }
 
 impl Stream for Log {
@@ -108,6 +121,9 @@ impl Stream for Log {
     }
     fn finite(m: &LogSpeed) -> bool {
         m.v_long.is_finite()
+    }
+    fn nmea(t: transport::Transport, cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<LogSpeed>>> {
+        Some(Box::new(nmea::NmeaSource::<LogSpeed>::new(t, cfg.latency_s, cfg.stale_after_s)))
     }
 }
 
@@ -353,6 +369,28 @@ where
             d.ready(&format!("publishing {} from {}", S::NAME, dir.display()));
             paced::<S>(d, &mut source, &mut pump)?;
         }
+        SourceConfig::Nmea(cfg) => {
+            if d.lockstep() {
+                return Err(BadConfig(anyhow::anyhow!(
+                    "{}: an NMEA source is live input: it needs timing = \"realtime\"",
+                    d.cfg.path.display()
+                ))
+                .into());
+            }
+            let t = open_transport(d, cfg).map_err(BadConfig)?;
+            let what = format!("{:?}", cfg.transport).to_lowercase();
+            let Some(mut source) = S::nmea(t, cfg) else {
+                return Err(BadConfig(anyhow::anyhow!(
+                    "{}: sinsd-{} has no NMEA sentences (only sinsd-gnss and sinsd-log)",
+                    d.cfg.path.display(),
+                    S::NAME
+                ))
+                .into());
+            };
+            d.ready(&format!("publishing {} from NMEA over {what}", S::NAME));
+            paced::<S>(d, source.as_mut(), &mut pump)?;
+            source.report();
+        }
     }
     tracing::info!(
         published = out.sent(),
@@ -413,9 +451,27 @@ where
     error.map_or(Ok(()), Err)
 }
 
+/// The transport of an NMEA source (paths relative to the config file).
+fn open_transport(d: &Daemon, cfg: &NmeaSourceConfig) -> anyhow::Result<transport::Transport> {
+    use transport::Transport;
+    let addr = || -> anyhow::Result<std::net::SocketAddr> {
+        let a = cfg.address.as_deref().unwrap_or_default();
+        a.parse().with_context(|| format!("source.address {a:?} is not an IP address and port"))
+    };
+    match cfg.transport {
+        NmeaTransport::Udp => Transport::udp(addr()?, cfg.multicast, cfg.interface),
+        NmeaTransport::Tcp => Ok(Transport::tcp(addr()?)),
+        NmeaTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud),
+        NmeaTransport::File => {
+            let p = d.cfg.resolve(cfg.path.as_deref().unwrap_or(Path::new("")));
+            Transport::file(&p, cfg.speed)
+        }
+    }
+}
+
 fn paced<S: Stream>(
     d: &mut Daemon,
-    source: &mut RecordingSource<S::Msg>,
+    source: &mut dyn Source<S::Msg>,
     pump: &mut Pump<'_, S::Msg>,
 ) -> anyhow::Result<()>
 where
