@@ -211,6 +211,9 @@ pub struct DaemonConfig {
     /// Ingest source.
     #[serde(default)]
     pub source: Option<SourceConfig>,
+    /// `sinsd-nmea-out`: the sentences, rates and outputs.
+    #[serde(default)]
+    pub output: Option<crate::nmea_out::OutputConfig>,
     /// Where the file was read from (paths in it are relative to its directory).
     #[serde(skip)]
     pub path: PathBuf,

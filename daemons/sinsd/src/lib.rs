@@ -6,6 +6,7 @@
 pub mod config;
 pub mod daemon;
 pub mod ingest;
+pub mod nmea_out;
 pub mod persist;
 pub mod run;
 pub mod system;

@@ -1,0 +1,224 @@
+//! NavState → the sentences `sinsd-nmea-out` writes (docs/nmea.md, "Output").
+//!
+//! Validity follows the `NavState` bits and mode: a value not fit for use is a null
+//! field (and THS mode V, ROT status V), never a stale number. THS mode: `A` while
+//! navigating with GNSS aiding (observation mode), `E` (estimated, dead reckoning)
+//! while navigating on the log or free inertial, `V` while initialising, aligning,
+//! in fault, or without a valid heading. NavState carries no UTC, so the time
+//! fields of PASHR and GGA are null; GGA's altitude is the ellipsoidal height with
+//! geoid separation 0 (no geoid model in the INS).
+
+use nmea0183::sentence::{Gga, GgaQuality, Hdt, Mode, Pashr, Prdid, Rot, Ths, Vtg};
+use nmea0183::{KNOT_MPS, Sentence};
+use shared_types::messages::{AidingMode, NavMode, NavState};
+
+/// The sentences that can be written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Kind {
+    /// Heading, true.
+    Hdt,
+    /// True heading and status.
+    Ths,
+    /// Rate of turn.
+    Rot,
+    /// Attitude (Ashtech/Applanix/Trimble).
+    Pashr,
+    /// Attitude (Teledyne RDI).
+    Prdid,
+    /// Course and speed over ground.
+    Vtg,
+    /// Position.
+    Gga,
+}
+
+impl Kind {
+    /// From its name in the config (`HDT`, ...).
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        Some(match s {
+            "HDT" => Kind::Hdt,
+            "THS" => Kind::Ths,
+            "ROT" => Kind::Rot,
+            "PASHR" => Kind::Pashr,
+            "PRDID" => Kind::Prdid,
+            "VTG" => Kind::Vtg,
+            "GGA" => Kind::Gga,
+            _ => return None,
+        })
+    }
+}
+
+fn navigating(n: &NavState) -> bool {
+    n.mode() == Ok(NavMode::Navigating)
+}
+
+fn valid(n: &NavState, bit: u32, v: f64) -> Option<f64> {
+    (navigating(n) && n.header.has(bit) && v.is_finite()).then_some(v)
+}
+
+/// THS / VTG mode of a solution.
+#[must_use]
+pub fn mode(n: &NavState) -> Mode {
+    if valid(n, NavState::HEADING_VALID, n.heading).is_none() {
+        return Mode::Invalid;
+    }
+    if n.aiding() == Ok(AidingMode::Observation) { Mode::Autonomous } else { Mode::Estimated }
+}
+
+/// The sentence of `kind` for solution `n`.
+#[must_use]
+pub fn compose(kind: Kind, n: &NavState) -> Sentence {
+    let heading = valid(n, NavState::HEADING_VALID, n.heading).map(f64::to_degrees);
+    let att_ok = |v: f64| valid(n, NavState::ATTITUDE_VALID, v).map(f64::to_degrees);
+    let (pitch, roll) = (att_ok(n.pitch), att_ok(n.roll));
+    match kind {
+        Kind::Hdt => Sentence::Hdt(Hdt { heading_deg: heading }),
+        Kind::Ths => Sentence::Ths(Ths { heading_deg: heading, mode: mode(n) }),
+        Kind::Rot => {
+            // K̇ [rad/s] → [deg/min]; positive = starboard turn = ROT's sign.
+            let rate = heading.and(Some(n.attitude_rates[0].to_degrees() * 60.0)).filter(|r| r.is_finite());
+            Sentence::Rot(Rot { rate_deg_per_min: rate, valid: rate.is_some() })
+        }
+        Kind::Pashr => {
+            let (s_pitch, s_roll) = level_sigmas(n);
+            let gnss = u32::from(n.aiding() == Ok(AidingMode::Observation));
+            let status = match n.mode() {
+                Ok(NavMode::Aligning) => 1,
+                Ok(NavMode::Navigating) => 3,
+                _ => 0,
+            };
+            Sentence::Pashr(Pashr {
+                time: None,
+                heading_deg: heading,
+                roll_deg: roll,
+                pitch_deg: pitch,
+                heave_m: None,
+                roll_sigma_deg: roll.and(s_roll),
+                pitch_sigma_deg: pitch.and(s_pitch),
+                heading_sigma_deg: heading.and(Some(n.sigma_heading.to_degrees())).filter(|s| s.is_finite()),
+                gnss_quality: Some(gnss),
+                ins_status: Some(status),
+            })
+        }
+        Kind::Prdid => Sentence::Prdid(Prdid { pitch_deg: pitch, roll_deg: roll, heading_deg: heading }),
+        Kind::Vtg => {
+            let [ve, vn, _] = n.v_n;
+            let ok = valid(n, NavState::VELOCITY_VALID, ve.hypot(vn));
+            let sog = ok.map(|s| s / KNOT_MPS);
+            let cog = ok.map(|_| ve.atan2(vn).to_degrees().rem_euclid(360.0));
+            Sentence::Vtg(Vtg {
+                cog_true_deg: cog,
+                cog_magnetic_deg: None,
+                sog_kn: sog,
+                sog_kmh: ok.map(|s| s * 3.6),
+                mode: Some(if ok.is_some() { mode(n) } else { Mode::NotValid }),
+            })
+        }
+        Kind::Gga => {
+            let lat = valid(n, NavState::POSITION_VALID, n.lat).map(f64::to_degrees);
+            let lon = lat.and(Some(n.lon.to_degrees()));
+            let quality = match (lat.is_some(), n.aiding()) {
+                (false, _) => GgaQuality::Invalid,
+                (true, Ok(AidingMode::Observation)) => GgaQuality::Autonomous,
+                (true, _) => GgaQuality::Estimated,
+            };
+            Sentence::Gga(Gga {
+                time: None,
+                lat_deg: lat,
+                lon_deg: lon,
+                quality: Some(quality),
+                altitude_m: lat.and(Some(n.h)).filter(|h| h.is_finite()),
+                geoid_separation_m: lat.and(Some(0.0)),
+                ..Gga::default()
+            })
+        }
+    }
+}
+
+/// Pitch and roll 1σ [deg] from the level errors [σ(φ_E), σ(φ_N)] at heading K: the
+/// pitch error is the tilt about the starboard axis (cos K, −sin K), the roll error
+/// about the bow axis (sin K, cos K), so σ_ψ² = σ_E² cos²K + σ_N² sin²K and
+/// σ_θ² = σ_E² sin²K + σ_N² cos²K (the E/N correlation neglected).
+#[must_use]
+pub fn level_sigmas(n: &NavState) -> (Option<f64>, Option<f64>) {
+    let [se, sn] = n.sigma_level_n;
+    let (s, c) = n.heading.sin_cos();
+    let pitch = (se * se * c * c + sn * sn * s * s).sqrt().to_degrees();
+    let roll = (se * se * s * s + sn * sn * c * c).sqrt().to_degrees();
+    (pitch.is_finite().then_some(pitch), roll.is_finite().then_some(roll))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shared_types::messages::Header;
+
+    fn nav(mode: NavMode, aiding: AidingMode, flags: u32) -> NavState {
+        let mut n = NavState {
+            header: Header { flags, ..Header::default() },
+            lat: 59.9_f64.to_radians(),
+            lon: 10.5_f64.to_radians(),
+            h: 25.0,
+            v_n: [5.0, 5.0, 0.0],
+            heading: 45.0_f64.to_radians(),
+            pitch: 1.0_f64.to_radians(),
+            roll: -2.0_f64.to_radians(),
+            attitude_rates: [0.5_f64.to_radians(), 0.0, 0.0],
+            sigma_heading: 0.05_f64.to_radians(),
+            sigma_level_n: [0.01_f64.to_radians(), 0.01_f64.to_radians()],
+            ..NavState::default()
+        };
+        n.mode = mode.as_raw();
+        n.aiding = aiding.as_raw();
+        n
+    }
+
+    const ALL: u32 = NavState::ATTITUDE_VALID
+        | NavState::HEADING_VALID
+        | NavState::VELOCITY_VALID
+        | NavState::POSITION_VALID;
+
+    #[test]
+    fn modes_and_validity() {
+        let gnss = nav(NavMode::Navigating, AidingMode::Observation, ALL);
+        assert_eq!(mode(&gnss), Mode::Autonomous);
+        assert_eq!(mode(&nav(NavMode::Navigating, AidingMode::Autonomous, ALL)), Mode::Estimated);
+        assert_eq!(mode(&nav(NavMode::Aligning, AidingMode::None, ALL)), Mode::Invalid);
+        assert_eq!(
+            mode(&nav(NavMode::Navigating, AidingMode::Observation, NavState::ATTITUDE_VALID)),
+            Mode::Invalid
+        );
+        let Sentence::Hdt(h) = compose(Kind::Hdt, &nav(NavMode::Aligning, AidingMode::None, ALL)) else {
+            panic!()
+        };
+        assert_eq!(h.heading_deg, None, "no heading while aligning");
+        let Sentence::Rot(r) = compose(Kind::Rot, &gnss) else { panic!() };
+        // 0.5 °/s = 30 °/min, starboard positive.
+        assert!(r.valid && (r.rate_deg_per_min.expect("rate") - 30.0).abs() < 1e-9);
+        let Sentence::Vtg(v) = compose(Kind::Vtg, &gnss) else { panic!() };
+        // v_E = v_N = 5 m/s: course 045°, speed 5√2 m/s.
+        assert!((v.cog_true_deg.expect("cog") - 45.0).abs() < 1e-9);
+        assert!((v.sog_kn.expect("sog") - 50.0_f64.sqrt() / KNOT_MPS).abs() < 1e-9);
+        let Sentence::Gga(g) = compose(Kind::Gga, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL))
+        else {
+            panic!()
+        };
+        assert_eq!(g.quality, Some(GgaQuality::Estimated));
+        let Sentence::Prdid(p) = compose(Kind::Prdid, &gnss) else { panic!() };
+        assert!(
+            (p.roll_deg.expect("roll") + 2.0).abs() < 1e-9
+                && (p.pitch_deg.expect("pitch") - 1.0).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn level_sigma_rotation() {
+        // At heading 90° the bow points east: pitch is the tilt about the south axis,
+        // i.e. the north level error → σ_pitch = σ_N, σ_roll = σ_E.
+        let mut n = nav(NavMode::Navigating, AidingMode::Observation, ALL);
+        n.heading = 90.0_f64.to_radians();
+        n.sigma_level_n = [0.02_f64.to_radians(), 0.01_f64.to_radians()];
+        let (p, r) = level_sigmas(&n);
+        assert!((p.expect("p") - 0.01).abs() < 1e-9 && (r.expect("r") - 0.02).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,363 @@
+//! `sinsd-nmea-out`: the navigation solution as NMEA 0183 for radar, ECDIS and
+//! autopilots (docs/nmea.md, "Output"). Subscribes to `NavState` (100 Hz), writes
+//! each configured sentence at its rate (heading up to 50 Hz) to UDP (unicast or
+//! multicast, optionally with the IEC 61162-450 header and tag blocks) and/or a
+//! serial port. Sentences due at the same sample go out in one datagram.
+//!
+//! ```toml
+//! [output]
+//! talker = "IN"                          # or "HE"
+//! udp = "239.192.0.1:60001"              # destination (optional)
+//! iec450_source = "IN0001"               # with it: UdPbC header + s:/n: tag blocks
+//! serial = "/dev/ttyS1"                  # optional
+//! baud = 38400
+//! [output.rates_hz]                      # sentence = rate [Hz] (0 or absent: off)
+//! HDT = 50.0
+//! THS = 10.0
+//! ROT = 10.0
+//! PASHR = 10.0
+//! ```
+
+pub mod compose;
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::net::{SocketAddr, UdpSocket};
+
+use anyhow::Context;
+use nmea0183::iec450::DatagramWriter;
+use nmea0183::{Decimals, Talker};
+use runtime::{EventLoop, Flow, Input, LoopOptions, Subscriber, Wake};
+use serde::Deserialize;
+use shared_types::messages::{Header, NavState};
+
+use compose::{Kind, compose};
+
+/// `[output]` of `sinsd-nmea-out`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Talker of the standard sentences (`IN`, `HE`).
+    #[serde(default = "default_talker")]
+    pub talker: String,
+    /// Sentence name → rate [Hz].
+    #[serde(default)]
+    pub rates_hz: BTreeMap<String, f64>,
+    /// UDP destination.
+    #[serde(default)]
+    pub udp: Option<String>,
+    /// IEC 61162-450 source id (`IN0001`); without it plain NMEA datagrams.
+    #[serde(default)]
+    pub iec450_source: Option<String>,
+    /// Serial device.
+    #[serde(default)]
+    pub serial: Option<String>,
+    /// Serial baud rate.
+    #[serde(default = "default_baud")]
+    pub baud: u32,
+}
+
+fn default_talker() -> String {
+    "IN".into()
+}
+
+fn default_baud() -> u32 {
+    38_400
+}
+
+/// The checked configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Talker.
+    pub talker: Talker,
+    /// Sentences and their intervals [ns].
+    pub schedule: Vec<(Kind, i64)>,
+}
+
+impl OutputConfig {
+    /// Check names and rates; the error names the key.
+    pub fn plan(&self) -> anyhow::Result<Plan> {
+        let talker = Talker::new(&self.talker).with_context(|| {
+            format!("output.talker {:?} is not two upper-case letters/digits", self.talker)
+        })?;
+        let mut schedule = Vec::new();
+        for (name, &hz) in &self.rates_hz {
+            let kind = Kind::from_name(name).with_context(|| {
+                format!("output.rates_hz.{name}: not one of HDT THS ROT PASHR PRDID VTG GGA")
+            })?;
+            anyhow::ensure!(
+                hz.is_finite() && (0.0..=100.0).contains(&hz),
+                "output.rates_hz.{name} = {hz}: not in [0, 100] Hz"
+            );
+            if hz > 0.0 {
+                schedule.push((kind, (1e9 / hz).round() as i64));
+            }
+        }
+        anyhow::ensure!(!schedule.is_empty(), "output.rates_hz: no sentence enabled");
+        anyhow::ensure!(
+            self.udp.is_some() || self.serial.is_some(),
+            "output: neither `udp` nor `serial` is set"
+        );
+        if let Some(u) = &self.udp {
+            u.parse::<SocketAddr>()
+                .with_context(|| format!("output.udp {u:?} is not an IP address and port"))?;
+        }
+        Ok(Plan { talker, schedule })
+    }
+}
+
+/// Where the sentences go.
+pub struct Sinks {
+    udp: Option<(UdpSocket, SocketAddr, Option<DatagramWriter>)>,
+    serial: Option<Box<dyn serialport::SerialPort>>,
+    /// Sentences written.
+    pub sent: u64,
+}
+
+impl std::fmt::Debug for Sinks {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sinks")
+            .field("udp", &self.udp.as_ref().map(|u| u.1))
+            .field("sent", &self.sent)
+            .finish()
+    }
+}
+
+impl Sinks {
+    /// Open the configured outputs.
+    pub fn open(c: &OutputConfig) -> anyhow::Result<Self> {
+        let udp = match &c.udp {
+            Some(u) => {
+                let to: SocketAddr = u.parse().with_context(|| format!("output.udp {u:?}"))?;
+                let bind: SocketAddr = if to.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse()?;
+                let s = UdpSocket::bind(bind).context("UDP socket")?;
+                Some((s, to, c.iec450_source.as_deref().map(DatagramWriter::new)))
+            }
+            None => None,
+        };
+        let serial = match &c.serial {
+            Some(dev) => Some(
+                serialport::new(dev, c.baud)
+                    .open()
+                    .with_context(|| format!("cannot open serial port {dev} at {} Bd", c.baud))?,
+            ),
+            None => None,
+        };
+        Ok(Self { udp, serial, sent: 0 })
+    }
+
+    /// Send sentences (each with its CR LF). A failed send is logged and counted
+    /// by the caller, never fatal: consumers come and go.
+    pub fn send(&mut self, sentences: &[String]) -> anyhow::Result<()> {
+        if sentences.is_empty() {
+            return Ok(());
+        }
+        if let Some((s, to, w)) = &mut self.udp {
+            let refs: Vec<&str> = sentences.iter().map(String::as_str).collect();
+            let d = match w {
+                Some(w) => w.datagram(&refs, None)?,
+                None => refs.concat().into_bytes(),
+            };
+            s.send_to(&d, *to).with_context(|| format!("UDP send to {to}"))?;
+        }
+        if let Some(p) = &mut self.serial {
+            for s in sentences {
+                p.write_all(s.as_bytes()).context("serial write")?;
+            }
+        }
+        self.sent += sentences.len() as u64;
+        Ok(())
+    }
+}
+
+/// Which sentences are due at each solution (by its sensor time).
+#[derive(Debug, Clone)]
+pub struct Scheduler {
+    plan: Plan,
+    next_ns: Vec<Option<i64>>,
+    decimals: Decimals,
+}
+
+impl Scheduler {
+    /// For a plan.
+    #[must_use]
+    pub fn new(plan: Plan) -> Self {
+        let n = plan.schedule.len();
+        Self { plan, next_ns: vec![None; n], decimals: Decimals::default() }
+    }
+
+    /// The sentences due for `n`, encoded.
+    pub fn due(&mut self, n: &NavState, out: &mut Vec<String>) {
+        let t = n.header.sensor_time_ns;
+        for (i, (kind, every)) in self.plan.schedule.iter().enumerate() {
+            // A sentence is due at the first sample at or after its next slot; slots
+            // stay on the grid k·every so rates do not drift with the IMU jitter.
+            if self.next_ns[i].is_some_and(|next| t < next) {
+                continue;
+            }
+            self.next_ns[i] = Some((t.div_euclid(*every) + 1) * every);
+            let mut s = String::new();
+            match compose(*kind, n).encode(self.plan.talker, &self.decimals, &mut s) {
+                Ok(()) => out.push(s),
+                Err(e) => tracing::warn!(?kind, "sentence not written: {e}"),
+            }
+        }
+    }
+}
+
+/// The daemon body.
+pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
+    let cfg = d.cfg.output.clone().ok_or_else(|| {
+        crate::BadConfig(anyhow::anyhow!(
+            "{}: the [output] table is required for sinsd-nmea-out",
+            d.cfg.path.display()
+        ))
+    })?;
+    let plan = cfg.plan().map_err(|e| crate::BadConfig(e.context(d.cfg.path.display().to_string())))?;
+    let mut sinks = Sinks::open(&cfg).map_err(crate::BadConfig)?;
+    let mut sched = Scheduler::new(plan);
+    let input = Subscriber::<NavState>::create(&d.node, &d.ports())?;
+    if !d.handshake(&[&input])? {
+        return Ok(());
+    }
+    d.ready("writing NMEA");
+    let ev = EventLoop::new(LoopOptions {
+        tick: Some(d.tick_period()),
+        spin: d.spin(),
+        stall_timeout: Some(std::time::Duration::from_secs_f64(d.cfg.stall_timeout_s)),
+        ..LoopOptions::default()
+    })?;
+    let inputs: [&dyn Input; 1] = [&input];
+    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
+    let (mut batch, mut failures, mut counted) = (Vec::new(), 0_u64, 0_u64);
+    let mut last_warning: Option<std::time::Instant> = None;
+    ev.run(&inputs, Some(signals), systemd, |wake| {
+        match wake {
+            Wake::Input(_) => {
+                let r = input.drain(|nav| {
+                    if nav.header.has(Header::END_OF_STREAM) {
+                        return;
+                    }
+                    batch.clear();
+                    sched.due(&nav, &mut batch);
+                    if let Err(e) = sinks.send(&batch) {
+                        failures += 1;
+                        if last_warning.is_none_or(|w| w.elapsed() > std::time::Duration::from_secs(10)) {
+                            last_warning = Some(std::time::Instant::now());
+                            tracing::warn!(failures, "{e:#}");
+                        }
+                    }
+                });
+                if let Ok(n) = r {
+                    reporter.health.inputs(n as u64);
+                }
+                reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, false);
+            }
+            Wake::Stalled(_) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
+            Wake::Tick => {
+                reporter.health.outputs(sinks.sent - counted);
+                counted = sinks.sent;
+                reporter.health.set_drops(input.drops() + failures);
+                reporter.tick();
+                let _ = input.connect();
+            }
+            Wake::Reload => tracing::info!("SIGHUP: restart to change the output configuration"),
+        }
+        Flow::Continue
+    })?;
+    tracing::info!(sentences = sinks.sent, send_failures = failures, "sinsd-nmea-out done");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shared_types::messages::{AidingMode, NavMode};
+
+    #[test]
+    fn fifty_hz_heading_from_a_100_hz_stream_over_udp() -> anyhow::Result<()> {
+        let rx = UdpSocket::bind("127.0.0.1:0")?;
+        rx.set_read_timeout(Some(std::time::Duration::from_secs(2)))?;
+        let cfg = OutputConfig {
+            talker: "HE".into(),
+            rates_hz: [("HDT".to_string(), 50.0), ("PASHR".to_string(), 1.0), ("VTG".to_string(), 0.0)]
+                .into(),
+            udp: Some(rx.local_addr()?.to_string()),
+            iec450_source: Some("HE0001".into()),
+            serial: None,
+            baud: 38_400,
+        };
+        let mut sched = Scheduler::new(cfg.plan()?);
+        let mut sinks = Sinks::open(&cfg)?;
+        let mut nav = NavState { heading: 123.456_f64.to_radians(), ..NavState::default() };
+        nav.mode = NavMode::Navigating.as_raw();
+        nav.aiding = AidingMode::Observation.as_raw();
+        nav.header.flags = NavState::HEADING_VALID | NavState::ATTITUDE_VALID;
+        let mut batch = Vec::new();
+        let mut hdt = 0;
+        // One second of 100 Hz samples.
+        for k in 0..100 {
+            nav.header.sensor_time_ns = k * 10_000_000;
+            batch.clear();
+            sched.due(&nav, &mut batch);
+            hdt += batch.iter().filter(|s| s.starts_with("$HEHDT")).count();
+            sinks.send(&batch)?;
+        }
+        assert_eq!(hdt, 50, "50 Hz of 100 Hz samples");
+        // The first datagram: 61162-450 header, HDT and PASHR, decoded by our codec.
+        let mut buf = [0_u8; 2048];
+        let n = rx.recv(&mut buf)?;
+        let mut dec = nmea0183::Decoder::new();
+        let mut got = Vec::new();
+        dec.datagram(&buf[..n], |r| got.push(r));
+        assert!(buf.starts_with(b"UdPbC\0"));
+        let ok: Vec<_> = got.into_iter().map(|r| r.expect("decodes")).collect();
+        assert_eq!(ok.len(), 2);
+        let nmea0183::Sentence::Hdt(h) = &ok[0].sentence else { panic!("{:?}", ok[0]) };
+        assert!((h.heading_deg.expect("heading") - 123.46).abs() < 1e-9, "2 decimals");
+        assert!(matches!(ok[1].sentence, nmea0183::Sentence::Pashr(_)));
+        assert_eq!(ok[0].tags.as_ref().and_then(|t| t.source.clone()).as_deref(), Some("HE0001"));
+        Ok(())
+    }
+
+    #[test]
+    fn the_shipped_example_config_is_valid() -> anyhow::Result<()> {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../deploy/config/nmea-out.toml");
+        let c = crate::DaemonConfig::load(&p)?;
+        let plan = c.output.context("[output]")?.plan()?;
+        assert_eq!(plan.talker.as_str(), "IN");
+        // HDT at 50 Hz = every 20 ms; PRDID at 0 Hz is off.
+        assert!(plan.schedule.contains(&(Kind::Hdt, 20_000_000)));
+        assert!(!plan.schedule.iter().any(|(k, _)| *k == Kind::Prdid));
+        Ok(())
+    }
+
+    #[test]
+    fn bad_configs_name_the_key() {
+        let base = OutputConfig {
+            talker: "IN".into(),
+            rates_hz: [("HDT".to_string(), 10.0)].into(),
+            udp: Some("127.0.0.1:1".into()),
+            iec450_source: None,
+            serial: None,
+            baud: 4800,
+        };
+        assert!(base.plan().is_ok());
+        for (c, key) in [
+            (OutputConfig { talker: "in".into(), ..base.clone() }, "output.talker"),
+            (
+                OutputConfig { rates_hz: [("XYZ".to_string(), 1.0)].into(), ..base.clone() },
+                "output.rates_hz.XYZ",
+            ),
+            (
+                OutputConfig { rates_hz: [("HDT".to_string(), 500.0)].into(), ..base.clone() },
+                "output.rates_hz.HDT",
+            ),
+            (OutputConfig { udp: None, ..base.clone() }, "neither"),
+            (OutputConfig { udp: Some("host".into()), ..base.clone() }, "output.udp"),
+        ] {
+            let e = c.plan().expect_err(key);
+            assert!(format!("{e:#}").contains(key), "{key}: {e:#}");
+        }
+    }
+}
