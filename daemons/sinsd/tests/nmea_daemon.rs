@@ -161,3 +161,79 @@ fn nmea_source_in_lockstep_is_a_config_error() {
     drop(create_node("nmea-cleanup", &iox));
     let _ = remove_global_segment(&iox);
 }
+
+#[test]
+fn nmea_out_process_sends_heading_that_a_consumer_parses() {
+    use runtime::Publisher;
+    use shared_types::messages::{AidingMode, NavMode, NavState};
+
+    let tmp = tempfile::tempdir().expect("tmp");
+    let prefix = unique_prefix("nmea-out");
+    let iox = IpcConfig::with_prefix(&prefix).iceoryx2(Path::new("test")).expect("iox");
+    let rx = UdpSocket::bind("127.0.0.1:0").expect("consumer socket");
+    rx.set_read_timeout(Some(Duration::from_millis(200))).expect("timeout");
+    let cfg = tmp.path().join("nmea-out.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "timing = \"realtime\"\nstall_timeout_s = 5.0\n[ipc]\nprefix = {prefix:?}\n[log]\nlevel = \"info\"\njournald = \"off\"\n\
+             [output]\ntalker = \"HE\"\nudp = \"{}\"\niec450_source = \"HE0001\"\n[output.rates_hz]\nHDT = 50.0\nTHS = 10.0\n",
+            rx.local_addr().expect("addr")
+        ),
+    )
+    .expect("config");
+    let mut out = spawn("sinsd-nmea-out", &cfg, &tmp.path().join("out.log"));
+    let mut heard = Vec::new();
+    {
+        let (node, _) = create_node("nmea-out-test", &iox).expect("node");
+        let publisher = Publisher::<NavState>::create(&node, &PortConfig::realtime()).expect("publisher");
+        let mut nav = NavState { heading: 271.234_f64.to_radians(), ..NavState::default() };
+        nav.mode = NavMode::Navigating.as_raw();
+        nav.aiding = AidingMode::Autonomous.as_raw();
+        nav.header.flags = NavState::HEADING_VALID | NavState::ATTITUDE_VALID;
+        let mut dec = nmea0183::Decoder::new();
+        let mut buf = [0_u8; 2048];
+        let end = Instant::now() + Duration::from_secs(20);
+        let mut k = 0_i64;
+        // 100 Hz of NavState until 20 HDT came back (the daemon connects first).
+        while heard.iter().filter(|s| matches!(s, nmea0183::Sentence::Hdt(_))).count() < 20
+            && Instant::now() < end
+        {
+            for _ in 0..10 {
+                nav.header.sensor_time_ns = k * 10_000_000;
+                nav.header.sequence = k as u64;
+                k += 1;
+                publisher.send(nav).expect("publish");
+            }
+            publisher.flush().expect("flush");
+            std::thread::sleep(Duration::from_millis(100));
+            while let Ok(n) = rx.recv(&mut buf) {
+                assert!(buf.starts_with(b"UdPbC\0"), "IEC 61162-450 header");
+                dec.datagram(&buf[..n], |r| heard.push(r.expect("every datagram decodes").sentence));
+            }
+        }
+    }
+    sinsd::system::launch::signal(out.id(), rustix::process::Signal::TERM);
+    let code = wait(&mut out, Duration::from_secs(10));
+    let log = std::fs::read_to_string(tmp.path().join("out.log")).unwrap_or_default();
+    let hdt: Vec<f64> = heard
+        .iter()
+        .filter_map(|s| match s {
+            nmea0183::Sentence::Hdt(h) => h.heading_deg,
+            _ => None,
+        })
+        .collect();
+    assert!(hdt.len() >= 20, "{} HDT\n{log}", hdt.len());
+    assert!(hdt.iter().all(|h| (h - 271.23).abs() < 1e-9), "2 decimals of 271.234°: {hdt:?}");
+    let ths: Vec<_> = heard.iter().filter(|s| matches!(s, nmea0183::Sentence::Ths(_))).collect();
+    // THS at 10 Hz against HDT at 50 Hz: about one in five; mode E (log-aided).
+    assert!(!ths.is_empty() && ths.len() * 3 < hdt.len(), "{} THS, {} HDT", ths.len(), hdt.len());
+    assert!(
+        ths.iter().all(
+            |s| matches!(s, nmea0183::Sentence::Ths(t) if t.mode == nmea0183::sentence::Mode::Estimated)
+        )
+    );
+    assert_eq!(code, Some(0), "clean stop\n{log}");
+    drop(create_node("nmea-cleanup", &iox));
+    let _ = remove_global_segment(&iox);
+}
