@@ -66,6 +66,26 @@ pub struct InitialConfig {
     pub vn_mps: f64,
     /// Velocity up [m/s].
     pub vu_mps: f64,
+    /// Where the initial attitude comes from (`align`, default `"given"`: the keys
+    /// above). With `"quay"` or `"sea"` the run first aligns itself
+    /// (docs/alignment.md) and the navigation starts when aligned.
+    #[serde(default)]
+    pub align: AlignMode,
+}
+
+/// `[initial] align`: the source of the initial attitude.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum AlignMode {
+    /// The attitude, position and velocity of `[initial]` (no alignment).
+    #[default]
+    Given,
+    /// Gyrocompassing at the quay: at rest at the `[initial]` position (its attitude
+    /// keys are ignored).
+    Quay,
+    /// At sea with GNSS (position and velocity from the fixes; `[initial]`'s
+    /// attitude, position and velocity are ignored).
+    Sea,
 }
 
 impl InitialConfig {

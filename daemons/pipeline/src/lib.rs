@@ -22,6 +22,7 @@
 //! pass the same messages, in lockstep in the same order, so both give
 //! bit-identical results (docs/daemons.md).
 
+pub mod alignment_phase;
 pub mod config;
 pub mod convert;
 pub mod estimator_node;

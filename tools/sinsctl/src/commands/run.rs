@@ -157,10 +157,33 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
             ignored.push(format!("{name}: {c}"));
         }
     }
+    // `[initial] align = "quay" | "sea"`: align on the leading rows first; the
+    // navigation starts at the row where the alignment finished (docs/alignment.md).
+    // With "given" (the default) this consumes nothing and the run is unchanged.
+    let mut imu = imu.into_iter();
+    let mut gnss = gnss.map(Iterator::peekable);
+    let mut cfg = cfg;
+    let mut first_row = None;
+    let mut aligned = None;
+    if let Some(mut phase) = ::pipeline::alignment_phase::AlignmentPhase::new(&cfg)? {
+        let mode = phase.mode();
+        let start = align_prepass(&mut phase, &mut imu, &mut gnss)?;
+        let (start, row) = start.ok_or_else(|| phase.not_finished())?;
+        cfg.initial = start.initial;
+        // The navigation filter starts from the aligned attitude's σ (not its
+        // `[estimator]` prior: with a 1° heading prior it re-learns the heading from
+        // GNSS and wanders by up to 1.6° for minutes — measured, moored case).
+        cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
+        first_row = Some(Ok(row));
+        aligned = Some(start.event(mode));
+    }
     let mut nav = Navigator::new(cfg, gnss.is_some(), log.is_some())?;
     let with_filter = nav_has_filter(&nav, gnss.is_some() || log.is_some());
     let mut outputs = FileOutputs::create(out, with_filter)?;
-    let result = navigate(&mut nav, imu, gnss, log, &mut outputs);
+    if let Some(ev) = &aligned {
+        outputs.event(ev)?;
+    }
+    let result = navigate(&mut nav, first_row.into_iter().chain(imu), gnss, log, &mut outputs);
     // Whatever happened, keep what was computed.
     let flushed = outputs.flush();
     let result = result.and_then(|n| flushed.map(|()| n));
@@ -171,6 +194,33 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
         out_dir: out.to_path_buf(),
         ignored_columns: ignored,
     })
+}
+
+/// Feed the alignment phase until it is aligned: `Some((start, row))` with the IMU
+/// row the navigation starts at, `None` if the data ended first. GNSS rows are
+/// handed over as to the navigator (at the first IMU row at or after their time).
+fn align_prepass<E, I, G>(
+    phase: &mut ::pipeline::alignment_phase::AlignmentPhase,
+    imu: &mut I,
+    gnss: &mut Option<Peekable<G>>,
+) -> anyhow::Result<Option<(::pipeline::alignment_phase::AlignedStart, ImuRow)>>
+where
+    E: std::error::Error + Send + Sync + 'static,
+    I: Iterator<Item = Result<ImuRow, E>>,
+    G: Iterator<Item = Result<GnssRow, E>>,
+{
+    for row in imu.by_ref() {
+        let row = row?;
+        if let Some(g) = gnss.as_mut() {
+            while let Some(r) = g.next_if(|r| r.as_ref().map_or(true, |r| r.t_s <= row.t_s + 1e-9)) {
+                phase.push_gnss(&r?);
+            }
+        }
+        if let Some(start) = phase.on_imu(&row)? {
+            return Ok(Some((start, row)));
+        }
+    }
+    Ok(None)
 }
 
 /// Feed a navigator from three time-ordered streams: every measurement is handed

@@ -1,0 +1,221 @@
+//! The alignment phase of a run (`[initial] align = "quay" | "sea"`,
+//! docs/alignment.md): the leading IMU rows (and, at sea, the GNSS fixes) go to the
+//! `alignment` crate until its σ criteria are met; the navigation then starts from
+//! the aligned state at that IMU row. With `align = "given"` nothing here runs and
+//! a run is unchanged.
+//!
+//! Hand-over: the aligned position, velocity and attitude become the `[initial]` of
+//! the navigation; the alignment filter's drift/bias estimates and covariance are
+//! not carried over (the navigation filter starts from its `[estimator]` priors) —
+//! docs/alignment.md, "Not done".
+
+use alignment::{AlignError, AlignPhase, AlignStatus, Fix, QuayAlignment, QuayConfig, SeaAlignment};
+use integrator::ImuIncrement;
+use nalgebra::Vector3;
+use recording::{GnssRow, ImuRow};
+use shared_types::units::DEG;
+
+use crate::config::{AlignMode, InitialConfig, RunConfig};
+use crate::outputs::Event;
+
+/// Why the alignment phase failed.
+#[derive(Debug, thiserror::Error)]
+pub enum AlignPhaseError {
+    /// The alignment library refused a sample or a configuration.
+    #[error("alignment at t = {t_s} s: {source}")]
+    Align {
+        /// Time of the IMU row.
+        t_s: f64,
+        /// Why.
+        source: AlignError,
+    },
+    /// The estimator configuration of `nav.toml` is invalid.
+    #[error("alignment: [estimator]: {0}")]
+    Config(#[from] estimator::ConfigError),
+    /// The IMU rows ended before the σ criteria were met.
+    #[error(
+        "alignment did not finish: the IMU data ended at t = {t_s} s in phase {phase:?} \
+         (heading σ {sigma_heading_deg:.3}°; criteria: docs/alignment.md)"
+    )]
+    NotFinished {
+        /// Last IMU time.
+        t_s: f64,
+        /// Phase reached.
+        phase: AlignPhase,
+        /// Heading σ reached \[deg\].
+        sigma_heading_deg: f64,
+    },
+}
+
+/// The aligned start of the navigation.
+#[derive(Debug, Clone, Copy)]
+pub struct AlignedStart {
+    /// Time of the IMU row the navigation starts at \[s\].
+    pub t_s: f64,
+    /// The state at that row (`align = "given"`).
+    pub initial: InitialConfig,
+    /// The final alignment status.
+    pub status: AlignStatus,
+}
+
+impl AlignedStart {
+    /// 1σ of the aligned attitude `[φ_E, φ_N, φ_U]` \[deg\] (the navigation filter's
+    /// initial attitude σ).
+    #[must_use]
+    pub fn attitude_sigma_deg(&self) -> [f64; 3] {
+        let s = &self.status;
+        [s.sigma_level[0] / DEG, s.sigma_level[1] / DEG, s.sigma_heading / DEG]
+    }
+
+    /// The `aligned` event for `events.csv`.
+    #[must_use]
+    pub fn event(&self, mode: AlignMode) -> Event {
+        let i = &self.initial;
+        Event {
+            t_s: self.t_s,
+            kind: "aligned",
+            detail: format!(
+                "{mode:?} heading_deg={:.4} pitch_deg={:.4} roll_deg={:.4} sigma_heading_deg={:.4} sigma_level_deg={:.4};{:.4}",
+                i.heading_deg,
+                i.pitch_deg,
+                i.roll_deg,
+                self.status.sigma_heading / DEG,
+                self.status.sigma_level[0] / DEG,
+                self.status.sigma_level[1] / DEG
+            ),
+        }
+    }
+}
+
+#[derive(Debug)]
+enum Engine {
+    Quay(Box<QuayAlignment>),
+    Sea(Box<SeaAlignment>),
+}
+
+/// The alignment phase, fed like the navigator (GNSS rows queued, then the IMU row).
+#[derive(Debug)]
+pub struct AlignmentPhase {
+    mode: AlignMode,
+    config: QuayConfig,
+    engine: Option<Engine>,
+    pending: Vec<Fix>,
+    last: Option<(f64, AlignStatus)>,
+}
+
+impl AlignmentPhase {
+    /// The phase for `cfg`, or `None` with `align = "given"`.
+    pub fn new(cfg: &RunConfig) -> Result<Option<Self>, AlignPhaseError> {
+        let i = &cfg.initial;
+        let (lat, lon) = (i.lat_deg * DEG, i.lon_deg * DEG);
+        let mut config = match i.align {
+            AlignMode::Given => return Ok(None),
+            AlignMode::Quay => QuayConfig::paper_imu(lat, lon, i.h_m),
+            AlignMode::Sea => QuayConfig::sea_gnss(lat, lon),
+        };
+        // The run's own filter priors and noises; the attitude, velocity and position
+        // σ are the alignment's (the coarse result's accuracy, at rest / the fix).
+        let run_filter = cfg.estimator.to_config()?;
+        let s0 = config.filter.initial_sigma;
+        config.filter = run_filter;
+        config.filter.initial_sigma.attitude_rad = s0.attitude_rad;
+        config.filter.initial_sigma.velocity_mps = s0.velocity_mps;
+        config.filter.initial_sigma.position_m = s0.position_m;
+        config.mounting = cfg.imu.mounting();
+        Ok(Some(Self { mode: i.align, config, engine: None, pending: Vec::new(), last: None }))
+    }
+
+    /// The mode.
+    #[must_use]
+    pub fn mode(&self) -> AlignMode {
+        self.mode
+    }
+
+    /// Queue a GNSS row (used at sea at the next IMU row; ignored at the quay).
+    pub fn push_gnss(&mut self, row: &GnssRow) {
+        if self.mode == AlignMode::Sea {
+            self.pending.push(Fix {
+                lat: row.lat_deg * DEG,
+                lon: row.lon_deg * DEG,
+                h: row.h_m,
+                v_n: Vector3::from(row.v_enu_mps),
+            });
+        }
+    }
+
+    /// One IMU row; `Some` when aligned at this row (the navigation starts here).
+    pub fn on_imu(&mut self, row: &ImuRow) -> Result<Option<AlignedStart>, AlignPhaseError> {
+        let t = row.t_s;
+        let err = |source| AlignPhaseError::Align { t_s: t, source };
+        let Some(engine) = self.engine.as_mut() else {
+            // The first row starts the alignment (its increments are not used, as
+            // the navigator does with the first row).
+            let mut e = match self.mode {
+                AlignMode::Sea => Engine::Sea(Box::new(SeaAlignment::new(self.config, t))),
+                _ => Engine::Quay(Box::new(QuayAlignment::new(self.config, t))),
+            };
+            if let Engine::Sea(s) = &mut e {
+                for f in self.pending.drain(..) {
+                    s.gnss(&f).map_err(err)?;
+                }
+            }
+            self.engine = Some(e);
+            return Ok(None);
+        };
+        let imu =
+            ImuIncrement { t, dtheta_b: Vector3::from(row.dtheta_rad), dv_b: Vector3::from(row.dv_mps) };
+        let status = match engine {
+            Engine::Quay(q) => q.push(&imu).map_err(err)?,
+            Engine::Sea(s) => {
+                s.push(&imu).map_err(err)?;
+                // A fix is used at the first IMU row at or after its time (as in
+                // navigation), i.e. up to one IMU interval late.
+                let mut st = None;
+                for f in self.pending.drain(..) {
+                    st = Some(s.gnss(&f).map_err(err)?);
+                }
+                st
+            }
+        };
+        let Some(st) = status else { return Ok(None) };
+        self.last = Some((t, st));
+        if st.phase != AlignPhase::Aligned {
+            return Ok(None);
+        }
+        let fine = match engine {
+            Engine::Quay(q) => q.fine(),
+            Engine::Sea(s) => s.fine(),
+        };
+        let Some(f) = fine else { return Ok(None) };
+        let sol = f.solution();
+        let a = f.ship_attitude();
+        let initial = InitialConfig {
+            lat_deg: sol.lat / DEG,
+            lon_deg: sol.lon / DEG,
+            h_m: sol.h,
+            heading_deg: a.heading / DEG,
+            pitch_deg: a.pitch / DEG,
+            roll_deg: a.roll / DEG,
+            ve_mps: sol.v_n.x,
+            vn_mps: sol.v_n.y,
+            vu_mps: sol.v_n.z,
+            align: AlignMode::Given,
+        };
+        Ok(Some(AlignedStart { t_s: t, initial, status: st }))
+    }
+
+    /// The error for data that ended before the alignment finished.
+    #[must_use]
+    pub fn not_finished(&self) -> AlignPhaseError {
+        let (t_s, st) = self.last.unwrap_or((
+            f64::NAN,
+            AlignStatus {
+                phase: AlignPhase::Coarse,
+                t: f64::NAN,
+                sigma_heading: f64::INFINITY,
+                sigma_level: [f64::INFINITY; 2],
+            },
+        ));
+        AlignPhaseError::NotFinished { t_s, phase: st.phase, sigma_heading_deg: st.sigma_heading / DEG }
+    }
+}

@@ -1,0 +1,74 @@
+//! `sinsctl run` with `[initial] align = "quay"`: the run aligns itself on a moored
+//! ship (the nav.toml heading 90° wrong) and navigates from the aligned state.
+
+use e2e_tests::Table;
+use sim::Scenario;
+use std::path::Path;
+
+/// Moored at 60° N (scenarios/moored.toml's motion), paper's IMU, 15 min.
+fn scenario() -> Scenario {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/moored.toml"))
+            .expect("scenarios/moored.toml");
+    let mut s = Scenario::from_toml_str(&text).expect("scenario");
+    s.duration_s = 900.0;
+    s
+}
+
+/// Expected: the alignment finishes at 420 s (120 s coarse + 300 s minimum fine,
+/// the σ criteria met: docs/alignment.md) whatever the nav.toml heading, and the
+/// navigated heading then stays within 0.5° of the truth (the quay alignment's
+/// limit is 0.18° σ for this IMU at 60° N; 0.5° ≈ 3σ). With `align` absent the run
+/// starts from the (wrong) given heading — the comparison shows the key is used.
+#[test]
+fn run_aligns_at_the_quay_before_navigating() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let rec = tmp.path().join("rec");
+    let sc = scenario();
+    sinsctl::commands::simulate::simulate(&sc, &rec).expect("simulate");
+    let given = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml");
+    let truth = Table::read(&rec.join("truth.csv")).expect("truth");
+    let k_true = truth.column("heading_deg").expect("heading");
+    let t_truth = truth.column("t_s").expect("t");
+    let wrong: String = given
+        .lines()
+        .map(|l| {
+            if l.starts_with("heading_deg") {
+                format!("heading_deg = {}", k_true[0] + 90.0)
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let aligned = wrong.replace("[initial]\n", "[initial]\nalign = \"quay\"\n");
+    std::fs::write(rec.join("aligned.toml"), &aligned).expect("write");
+    let out = tmp.path().join("out");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("aligned.toml")), &out).expect("run");
+    let events = std::fs::read_to_string(out.join("events.csv")).expect("events");
+    let line = events.lines().find(|l| l.contains(",aligned,")).expect("an aligned event");
+    let t_aligned: f64 = line.split(',').next().and_then(|t| t.parse().ok()).expect("time");
+    let t0 = t_truth[0];
+    assert!((t_aligned - t0 - 420.0).abs() < 1.0, "aligned at {} s: {line}", t_aligned - t0);
+    let nav = Table::read(&out.join("nav.csv")).expect("nav");
+    let (tn, kn) = (nav.column("t_s").expect("t"), nav.column("heading_deg").expect("heading"));
+    assert!(tn[0] >= t_aligned - 1e-6, "navigation starts at the aligned row");
+    let mut worst = 0f64;
+    for (t, k) in tn.iter().zip(&kn) {
+        let i = t_truth.partition_point(|x| *x < t - 1e-6);
+        if i < t_truth.len() && (t_truth[i] - t).abs() < 1e-6 {
+            let d = (k - k_true[i] + 540.0).rem_euclid(360.0) - 180.0;
+            worst = worst.max(d.abs());
+        }
+    }
+    println!("aligned at {:.0} s ({line}); worst heading error while navigating {worst:.3}°", t_aligned - t0);
+    assert!(worst < 0.5, "heading error {worst}°");
+    // Without `align` the given (wrong) heading is used: the key changes the run.
+    std::fs::write(rec.join("wrong.toml"), &wrong).expect("write");
+    let out2 = tmp.path().join("out2");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("wrong.toml")), &out2).expect("run");
+    let nav2 = Table::read(&out2.join("nav.csv")).expect("nav");
+    let k2 = nav2.column("heading_deg").expect("heading");
+    let d0 = (k2[0] - k_true[0] + 540.0).rem_euclid(360.0) - 180.0;
+    assert!((d0 - 90.0).abs() < 1.0, "given heading used: {d0}");
+}
