@@ -268,7 +268,25 @@ fn event_service(
     cfg: &PortConfig,
     topic: Topic,
 ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, PortError> {
-    let name = ServiceName::new(topic.event).map_err(open_err(topic.event, "form the service name"))?;
+    event_service_named(node, cfg, topic.event)
+}
+
+/// The name of a topic's sparse event service ([`Publisher::with_sparse_notifier`]):
+/// `<event>/sparse`, e.g. `sinsd/nav_state/v1/event/sparse`.
+#[must_use]
+pub fn sparse_event_name(topic: Topic) -> &'static str {
+    // Leaked once per port created (a few per daemon, for the process's lifetime):
+    // the error types name services by `&'static str`.
+    Box::leak(format!("{}/sparse", topic.event).into_boxed_str())
+}
+
+fn event_service_named(
+    node: &Node<Svc>,
+    cfg: &PortConfig,
+    event: &'static str,
+) -> Result<iceoryx2::service::port_factory::event::PortFactory<Svc>, PortError> {
+    let topic_event = event;
+    let name = ServiceName::new(topic_event).map_err(open_err(topic_event, "form the service name"))?;
     retry_transient(
         || {
             node.service_builder(&name)
@@ -285,7 +303,7 @@ fn event_service(
             )
         },
     )
-    .map_err(open_err(topic.event, "open or create the event service"))
+    .map_err(open_err(topic_event, "open or create the event service"))
 }
 
 /// Attempts of [`retry_transient`], 10 ms apart (0.5 s in all).
@@ -311,6 +329,26 @@ fn retry_transient<V, E>(
     }
 }
 
+/// Retries of a send blocked by a full subscriber queue ([`Delivery::Backpressure`])
+/// that only yield the CPU; later retries sleep [`BACKPRESSURE_SLEEP`] each.
+pub const BACKPRESSURE_YIELDS: u64 = 8;
+/// Sleep between later retries of a blocked send.
+pub const BACKPRESSURE_SLEEP: std::time::Duration = std::time::Duration::from_micros(50);
+
+/// The back-pressure handler of lockstep publishers. Without one, iceoryx2 0.10
+/// retries a blocked send with 10 000 `sched_yield`s before it first sleeps
+/// (`AdaptiveWait`, iceoryx2-bb-posix `config.rs`): a lockstep source that is
+/// ahead of its consumer (the normal case: reading a recording is faster than
+/// integrating it) then keeps a CPU busy yielding, on a 2-core machine one of the
+/// two the consumers need. Sleeping lets the consumer run; it drains a 256-sample
+/// queue in ≈ 0.2 ms, so the source wakes to a queue with room.
+fn sleep_when_blocked(info: &iceoryx2::port::BackpressureInfo) -> iceoryx2::port::BackpressureAction {
+    if info.retries >= BACKPRESSURE_YIELDS {
+        std::thread::sleep(BACKPRESSURE_SLEEP);
+    }
+    iceoryx2::port::BackpressureAction::Retry
+}
+
 /// Publishes `T` and notifies the topic's listeners after each message.
 pub struct Publisher<T: Message> {
     topic: Topic,
@@ -321,6 +359,16 @@ pub struct Publisher<T: Message> {
     sequence: Cell<u64>,
     sent: Cell<u64>,
     notify_every: u32,
+    unnotified: Cell<u32>,
+    sparse: Option<Sparse>,
+}
+
+/// A second notifier, on the topic's sparse event service, notified once per
+/// `every` messages only (never by [`Publisher::flush`]).
+struct Sparse {
+    notifier: Notifier<Svc>,
+    event: &'static str,
+    every: u32,
     unnotified: Cell<u32>,
 }
 
@@ -349,11 +397,11 @@ impl<T: Message> Publisher<T> {
             Delivery::SafeOverflow => BackpressureStrategy::DiscardData,
             Delivery::Backpressure => BackpressureStrategy::RetryUntilDelivered,
         };
-        let publisher = factory
-            .publisher_builder()
-            .backpressure_strategy(strategy)
-            .create()
-            .map_err(open_err(service, "create a publisher"))?;
+        let mut builder = factory.publisher_builder().backpressure_strategy(strategy);
+        if cfg.delivery == Delivery::Backpressure {
+            builder = builder.set_backpressure_handler(sleep_when_blocked);
+        }
+        let publisher = builder.create().map_err(open_err(service, "create a publisher"))?;
         let notifier = event_service(node, cfg, topic)?
             .notifier_builder()
             .create()
@@ -368,7 +416,38 @@ impl<T: Message> Publisher<T> {
             sent: Cell::new(0),
             notify_every: cfg.notify_every.clamp(1, u32::try_from(cfg.buffer / 4).unwrap_or(u32::MAX).max(1)),
             unnotified: Cell::new(0),
+            sparse: None,
         })
+    }
+
+    /// Also notify the topic's sparse event service ([`sparse_event_name`]) once per
+    /// `every` messages (and with every `END_OF_STREAM` message), for a consumer
+    /// that needs every message but not each at once ([`Subscriber::create_sparse`]):
+    /// the real-time turn detector reads the 100 Hz navigation state in batches of
+    /// 10, one wake-up per batch, while attitude consumers are still woken per
+    /// sample. A wake-up costs 30–65 µs of CPU on the target VM (docs/benchmarks.md),
+    /// so this saves ≈ 0.4 % of a core per such consumer at 100 Hz. The wake-up
+    /// rate follows the message rate, so a replay at N× cannot overflow the
+    /// consumer's queue as a fixed-period poll would. `every` is capped at a quarter
+    /// of the buffer, like [`PortConfig::notify_every`].
+    pub fn with_sparse_notifier(
+        mut self,
+        node: &Node<Svc>,
+        cfg: &PortConfig,
+        every: u32,
+    ) -> Result<Self, PortError> {
+        let event = sparse_event_name(self.topic);
+        let notifier = event_service_named(node, cfg, event)?
+            .notifier_builder()
+            .create()
+            .map_err(open_err(event, "create a notifier"))?;
+        self.sparse = Some(Sparse {
+            notifier,
+            event,
+            every: every.clamp(1, u32::try_from(cfg.buffer / 4).unwrap_or(u32::MAX).max(1)),
+            unnotified: Cell::new(0),
+        });
+        Ok(self)
     }
 
     /// Notify the listeners if messages were sent since the last notification (call
@@ -412,6 +491,7 @@ impl<T: Message> Publisher<T> {
     fn send_inner(&self, mut msg: T, stamp_sequence: bool) -> Result<Header, PortError> {
         let service = self.topic.service;
         let header = msg.header_mut();
+        let end_of_stream = header.has(Header::END_OF_STREAM);
         if stamp_sequence {
             header.sequence = self.sequence.get();
         }
@@ -426,6 +506,15 @@ impl<T: Message> Publisher<T> {
         self.unnotified.set(self.unnotified.get() + 1);
         if self.unnotified.get() >= self.notify_every {
             self.flush()?;
+        }
+        if let Some(sp) = &self.sparse {
+            sp.unnotified.set(sp.unnotified.get() + 1);
+            if sp.unnotified.get() >= sp.every || end_of_stream {
+                sp.unnotified.set(0);
+                sp.notifier
+                    .notify()
+                    .map_err(|e| PortError::Send { service: sp.event, message: format!("{e:?}") })?;
+            }
         }
         if self.delivery == Delivery::Backpressure {
             let subscribers = self.factory.dynamic_config().number_of_subscribers();
@@ -457,6 +546,8 @@ impl<T: Message> Publisher<T> {
 /// Receives `T`, with a listener on the topic's event service for wake-ups.
 pub struct Subscriber<T: Message> {
     topic: Topic,
+    /// The event service the listener is on (the topic's, or its sparse one).
+    event: &'static str,
     factory: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Svc, T, ()>,
     listener: Listener<Svc>,
     subscriber: IoxSubscriber<Svc, T, ()>,
@@ -485,11 +576,29 @@ impl<T: Message> Subscriber<T> {
     /// [`Subscriber::create`] on other services than `T`'s own; `topic` must carry
     /// `T`'s type name, size and layout hash.
     pub fn create_on(node: &Node<Svc>, cfg: &PortConfig, topic: Topic) -> Result<Self, PortError> {
+        Self::open(node, cfg, topic, topic.event)
+    }
+
+    /// A subscriber whose listener is on the topic's sparse event service: woken
+    /// once per batch of messages by a publisher with
+    /// [`Publisher::with_sparse_notifier`], not per message. Messages of a
+    /// publisher without a sparse notifier (or the tail of a batch when the stream
+    /// pauses) are found by the event loop's tick (`EventLoop` safety net).
+    pub fn create_sparse(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
+        Self::open(node, cfg, T::TOPIC, sparse_event_name(T::TOPIC))
+    }
+
+    fn open(
+        node: &Node<Svc>,
+        cfg: &PortConfig,
+        topic: Topic,
+        event: &'static str,
+    ) -> Result<Self, PortError> {
         check_topic::<T>(topic)?;
-        let listener = event_service(node, cfg, topic)?
+        let listener = event_service_named(node, cfg, event)?
             .listener_builder()
             .create()
-            .map_err(open_err(topic.event, "create a listener"))?;
+            .map_err(open_err(event, "create a listener"))?;
         let factory = pubsub_service::<T>(node, cfg, topic)?;
         let subscriber = factory
             .subscriber_builder()
@@ -498,6 +607,7 @@ impl<T: Message> Subscriber<T> {
             .map_err(open_err(topic.service, "create a subscriber"))?;
         Ok(Self {
             topic,
+            event,
             factory,
             listener,
             subscriber,
@@ -588,7 +698,7 @@ impl<T: Message> Subscriber<T> {
     pub fn consume_notifications(&self) -> Result<u64, PortError> {
         self.listener
             .try_wait(|_| {})
-            .map_err(|e| PortError::Receive { service: self.topic.event, message: format!("{e:?}") })
+            .map_err(|e| PortError::Receive { service: self.event, message: format!("{e:?}") })
     }
 
     /// Connect to every publisher of the service now, without receiving. In lockstep

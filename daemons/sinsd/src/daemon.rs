@@ -163,7 +163,9 @@ impl Daemon {
     #[must_use]
     pub fn tick_period(&self) -> Duration {
         match self.cfg.timing {
-            Timing::Realtime => Duration::from_millis(100),
+            // Health goes out once a second (every 1.0–1.25 s); each tick is a
+            // wake-up, 30–65 µs of CPU on the target VM (docs/benchmarks.md).
+            Timing::Realtime => Duration::from_millis(250),
             Timing::Lockstep => Duration::from_millis(1),
         }
     }

@@ -5,7 +5,11 @@
 //!
 //! Lockstep: an epoch waits until the maneuver state of its own navigation sample
 //! has arrived (the in-process order). Real time: it uses the maneuver states
-//! that have arrived (the turn flag is at most a few samples old).
+//! that have arrived. The supervisor is woken once per 10 navigation samples, so
+//! they are at most ≈ 10 samples (0.1 s of sensor time) old, whatever the replay
+//! speed; the turn detector smooths over minutes. (Waiting for the epoch's own
+//! state instead delays each correction by up to a supervisor period, which at
+//! 30× replay is several epochs: the realtime test then failed by 70 σ.)
 
 use std::collections::VecDeque;
 use std::time::Duration;

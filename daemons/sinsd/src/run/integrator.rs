@@ -137,6 +137,10 @@ impl Integrator<'_> {
     }
 }
 
+/// Real time: `NavState`s per notification of the sparse event service (the
+/// supervisor's wake-ups: 10 Hz at 100 Hz).
+pub const NAV_SPARSE_EVERY: u32 = 10;
+
 /// The daemon body.
 pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
@@ -147,7 +151,17 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         None
     };
     let ports = d.ports();
-    let nav_out = Publisher::<NavState>::create(&d.node, &ports)?;
+    // Real time: the supervisor is woken once per 10 samples (sparse notifier),
+    // attitude consumers per sample.
+    let nav_out = if d.lockstep() {
+        Publisher::<NavState>::create(&d.node, &ports)?
+    } else {
+        Publisher::<NavState>::create(&d.node, &ports)?.with_sparse_notifier(
+            &d.node,
+            &ports,
+            NAV_SPARSE_EVERY,
+        )?
+    };
     let epoch_out = Publisher::<FilterEpoch>::create(&d.node, &ports)?;
     let imu_in = Subscriber::<ImuSample>::create(&d.node, &ports)?;
     let gnss_in = Subscriber::<GnssFix>::create(&d.node, &ports)?;

@@ -1,10 +1,17 @@
 //! `sinsd-supervisor`: the turn detector on every navigation sample
 //! (pipeline::SupervisorNode, method.md "Maneuver flag"), publishing one
 //! `ManeuverState` per `NavState`.
+//!
+//! Real time: woken once per 10 `NavState`s (runtime `Subscriber::create_sparse`
+//! on the integrator's sparse notifier), not per sample: the detector smooths the
+//! heading rate over minutes (five 15 s lags) and its turn flag feeds a 1 Hz
+//! filter, so 0.1 s of delay changes nothing, while a wake-up per sample would
+//! cost ≈ 0.5 % of a core (docs/benchmarks.md). Lockstep: woken per batch of 64
+//! and at each epoch, as fast as the replay runs.
 
 use std::time::Duration;
 
-use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake};
+use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake};
 use shared_types::messages::{Header, ManeuverState, NavState};
 
 /// The daemon body.
@@ -14,8 +21,14 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         pipeline::SupervisorNode::new(nav_cfg.maneuver, nav_cfg.filter.sideslip_lag_time_constant_s)
             .map_err(|e| crate::BadConfig(e.into()))?;
     let ports = d.ports();
-    let out = Publisher::<ManeuverState>::create(&d.node, &ports)?;
-    let input = Subscriber::<NavState>::create(&d.node, &ports)?;
+    // One notification per batch read (the flush after each drain), not per
+    // message: the estimator wakes once per batch.
+    let out = Publisher::<ManeuverState>::create(&d.node, &PortConfig { notify_every: u32::MAX, ..ports })?;
+    let input = if d.lockstep() {
+        Subscriber::<NavState>::create(&d.node, &ports)?
+    } else {
+        Subscriber::<NavState>::create_sparse(&d.node, &ports)?
+    };
     if !d.handshake(&[&input])? {
         return Ok(());
     }
