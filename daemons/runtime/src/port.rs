@@ -349,6 +349,12 @@ fn sleep_when_blocked(info: &iceoryx2::port::BackpressureInfo) -> iceoryx2::port
     iceoryx2::port::BackpressureAction::Retry
 }
 
+/// A notification batch of `n` messages, at least 1 and at most a quarter of the
+/// subscriber queue, so that a consumer is woken long before its queue is full.
+fn batch_cap(n: u32, buffer: usize) -> u32 {
+    n.clamp(1, u32::try_from(buffer / 4).unwrap_or(u32::MAX).max(1))
+}
+
 /// Publishes `T` and notifies the topic's listeners after each message.
 pub struct Publisher<T: Message> {
     topic: Topic,
@@ -414,7 +420,7 @@ impl<T: Message> Publisher<T> {
             notifier,
             sequence: Cell::new(0),
             sent: Cell::new(0),
-            notify_every: cfg.notify_every.clamp(1, u32::try_from(cfg.buffer / 4).unwrap_or(u32::MAX).max(1)),
+            notify_every: batch_cap(cfg.notify_every, cfg.buffer),
             unnotified: Cell::new(0),
             sparse: None,
         })
@@ -441,12 +447,8 @@ impl<T: Message> Publisher<T> {
             .notifier_builder()
             .create()
             .map_err(open_err(event, "create a notifier"))?;
-        self.sparse = Some(Sparse {
-            notifier,
-            event,
-            every: every.clamp(1, u32::try_from(cfg.buffer / 4).unwrap_or(u32::MAX).max(1)),
-            unnotified: Cell::new(0),
-        });
+        self.sparse =
+            Some(Sparse { notifier, event, every: batch_cap(every, cfg.buffer), unnotified: Cell::new(0) });
         Ok(self)
     }
 

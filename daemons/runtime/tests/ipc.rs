@@ -309,3 +309,32 @@ fn backpressure_reports_a_message_lost_before_the_subscriber_connected() -> anyh
     assert_eq!(seqs, [0, 1]);
     Ok(())
 }
+
+/// The sparse notifier wakes its listeners once per `every` messages (and on an
+/// END_OF_STREAM message), while the topic's own listeners are notified per
+/// message; the sparse subscriber still receives every message.
+#[test]
+fn a_sparse_subscriber_is_notified_once_per_batch() -> anyhow::Result<()> {
+    let domain = common::Domain::new("sparse")?;
+    let cfg = &domain.cfg;
+    let (node, _) = create_node("sparse", cfg)?;
+    let ports = PortConfig { history: 0, buffer: 64, ..PortConfig::realtime() };
+    let every_sample = Subscriber::<ImuSample>::create(&node, &ports)?;
+    let batched = Subscriber::<ImuSample>::create_sparse(&node, &ports)?;
+    let publisher = Publisher::<ImuSample>::create(&node, &ports)?.with_sparse_notifier(&node, &ports, 4)?;
+    for i in 0..3 {
+        publisher.send(imu(i))?;
+        assert!(every_sample.consume_notifications()? > 0, "message {i}: per-message listener notified");
+    }
+    assert_eq!(batched.consume_notifications()?, 0, "3 of a batch of 4: no sparse notification yet");
+    publisher.send(imu(3))?;
+    assert!(batched.consume_notifications()? > 0, "the 4th message notifies the sparse listener");
+    let mut seqs = Vec::new();
+    batched.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, [0, 1, 2, 3]);
+    let mut end = imu(4);
+    end.header.set(Header::END_OF_STREAM, true);
+    publisher.send(end)?;
+    assert!(batched.consume_notifications()? > 0, "END_OF_STREAM notifies at once");
+    Ok(())
+}
