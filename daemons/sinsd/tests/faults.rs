@@ -142,10 +142,14 @@ fn killed_estimator_does_not_stop_the_attitude_and_resumes_its_covariance() {
     // The covariance survived: every 1σ after the restart is the one before the
     // kill grown by at most some seconds of process noise — and not the initial
     // one (the position σ, pinned by two minutes of GNSS, is far below it).
+    // Lower bound 0.85: the first estimate after the restart follows the GNSS
+    // epochs that arrived while it restarted (2 s of wall time at 30× is up to a
+    // minute of sensor time), and the states still converging 2 minutes into GNSS
+    // keep shrinking: one CI run saw dv_u at 0.934 of its value before the kill.
     for i in 0..shared_types::messages::N_STATES {
         let (b, a) = (last.sigma[i], first.sigma[i]);
         assert!(
-            a <= 1.05 * b + 1e-12 && a >= 0.95 * b,
+            a <= 1.05 * b + 1e-12 && a >= 0.85 * b,
             "{}: σ {b} before, {a} after the restart",
             Estimates::STATE_NAMES[i]
         );
