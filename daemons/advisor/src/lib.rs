@@ -1,0 +1,1 @@
+//! The sinsd maneuver advisor (issue 7): see docs/advisor.md.
