@@ -7,7 +7,8 @@
 //! version, as do the payload type names (`sinsd.<Name>.v1`).
 
 use crate::messages::{
-    Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed, ManeuverState, NavState,
+    AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed, ManeuverState,
+    NavState,
 };
 
 /// [`ImuSample`] publish-subscribe service.
@@ -28,6 +29,8 @@ pub const ESTIMATES: &str = "sinsd/estimates/v1";
 pub const MANEUVER: &str = "sinsd/maneuver/v1";
 /// [`Health`] publish-subscribe service (all daemons publish on it).
 pub const HEALTH: &str = "sinsd/health/v1";
+/// [`AlignmentState`] publish-subscribe service (integrator → estimator, consumers).
+pub const ALIGNMENT: &str = "sinsd/alignment/v1";
 
 /// Event service notified after each [`IMU`] sample.
 pub const IMU_EVENT: &str = "sinsd/imu/v1/event";
@@ -47,6 +50,8 @@ pub const ESTIMATES_EVENT: &str = "sinsd/estimates/v1/event";
 pub const MANEUVER_EVENT: &str = "sinsd/maneuver/v1/event";
 /// Event service notified after each [`HEALTH`] report.
 pub const HEALTH_EVENT: &str = "sinsd/health/v1/event";
+/// Event service notified after each [`ALIGNMENT`] state.
+pub const ALIGNMENT_EVENT: &str = "sinsd/alignment/v1/event";
 
 /// One topic: its services and its payload's identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,7 +82,7 @@ macro_rules! topic {
 }
 
 /// Every topic of the system (for `sinsctl status` and for tests).
-pub const TOPICS: [Topic; 9] = [
+pub const TOPICS: [Topic; 10] = [
     topic!(IMU, IMU_EVENT, ImuSample),
     topic!(GNSS, GNSS_EVENT, GnssFix),
     topic!(LOG, LOG_EVENT, LogSpeed),
@@ -87,6 +92,7 @@ pub const TOPICS: [Topic; 9] = [
     topic!(ESTIMATES, ESTIMATES_EVENT, Estimates),
     topic!(MANEUVER, MANEUVER_EVENT, ManeuverState),
     topic!(HEALTH, HEALTH_EVENT, Health),
+    topic!(ALIGNMENT, ALIGNMENT_EVENT, AlignmentState),
 ];
 
 /// Raw sensor data injected by `sinsctl replay` (a recording played into the

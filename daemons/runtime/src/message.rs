@@ -4,7 +4,8 @@ use core::fmt::Debug;
 
 use iceoryx2::prelude::ZeroCopySend;
 use shared_types::messages::{
-    Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed, ManeuverState, NavState,
+    AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
+    ManeuverState, NavState,
 };
 use shared_types::services::{self, Topic};
 
@@ -52,6 +53,7 @@ message!(Correction, CORRECTION, CORRECTION_EVENT);
 message!(Estimates, ESTIMATES, ESTIMATES_EVENT);
 message!(ManeuverState, MANEUVER, MANEUVER_EVENT);
 message!(Health, HEALTH, HEALTH_EVENT);
+message!(AlignmentState, ALIGNMENT, ALIGNMENT_EVENT);
 
 #[cfg(test)]
 mod tests {
@@ -71,6 +73,7 @@ mod tests {
             Estimates::TOPIC,
             ManeuverState::TOPIC,
             Health::TOPIC,
+            AlignmentState::TOPIC,
         ];
         assert_eq!(impls.len(), services::TOPICS.len());
         for t in impls {

@@ -177,6 +177,19 @@ fn health_round_trip() -> TestResult {
 }
 
 #[test]
+fn alignment_state_round_trips() -> TestResult {
+    let mut m = AlignmentState {
+        header: header(21),
+        sigma_heading: 0.003,
+        sigma_level_n: [1e-4, 2e-4],
+        heading: 1.5,
+        ..AlignmentState::default()
+    };
+    m.set_phase(AlignmentPhase::Fine);
+    round_trip("align", services::ALIGNMENT, AlignmentState::TYPE_NAME, AlignmentState::LAYOUT_HASH, m)
+}
+
+#[test]
 fn a_subscriber_expecting_another_layout_cannot_open() -> TestResult {
     let node = node("hash")?;
     let name = ServiceName::new(services::IMU)?;

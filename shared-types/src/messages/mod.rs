@@ -12,6 +12,7 @@
 //! | [`Correction`] | 216 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias, 1σ, aiding |
 //! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
 //! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |
+//! | [`AlignmentState`] | 136 | integrator → estimator, consumers | ≤ 1 Hz while aligning | alignment phase, attitude σ, the aligned start state |
 //! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
 //!
 //! # Rules common to all messages
@@ -34,6 +35,7 @@
 //! * Changing a layout means a new type name (`.v2`) and a new `LAYOUT_HASH`.
 
 mod aiding_mode;
+mod alignment_state;
 mod correction;
 mod estimates;
 mod filter_epoch;
@@ -49,6 +51,7 @@ mod raw_enum;
 mod text;
 
 pub use aiding_mode::AidingMode;
+pub use alignment_state::{AlignmentPhase, AlignmentState};
 pub use correction::Correction;
 pub use estimates::{Estimates, N_STATES};
 pub use filter_epoch::FilterEpoch;

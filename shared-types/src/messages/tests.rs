@@ -37,6 +37,7 @@ fn all() -> Vec<Row> {
         row!(Estimates),
         row!(ManeuverState),
         row!(Health),
+        row!(AlignmentState),
     ]
 }
 
@@ -107,6 +108,14 @@ fn every_enum_round_trips_and_rejects_unknown_values() {
     for &m in AidingMode::ALL {
         assert_eq!(AidingMode::try_from(m.as_raw()), Ok(m));
     }
+    for &p in AlignmentPhase::ALL {
+        assert_eq!(AlignmentPhase::try_from(p.as_raw()), Ok(p));
+    }
+    let a = AlignmentState { phase: 3, ..AlignmentState::default() };
+    assert_eq!(
+        a.phase().expect_err("3 is not a phase").to_string(),
+        "invalid value 3 in field `phase` of AlignmentState"
+    );
     // Discriminants are 0..len, so len is the first unknown value.
     assert_eq!(FixQuality::try_from(FixQuality::ALL.len() as u8), Err(6));
     let g = GnssFix { fix_quality: 200, ..GnssFix::default() };
@@ -149,6 +158,8 @@ fn defaults_mean_unknown() {
     assert!(e.x.iter().chain(&e.sigma).all(|v| v.is_nan()));
     let m = ManeuverState::default();
     assert!(!m.in_turn() && m.turn_start_ns == TIME_NONE_NS && m.event() == Ok(TurnEventKind::None));
+    let a = AlignmentState::default();
+    assert!(a.phase() == Ok(AlignmentPhase::Coarse) && a.sigma_heading.is_nan() && a.heading.is_nan());
 }
 
 #[test]
