@@ -21,14 +21,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod config;
 pub mod error;
 pub mod motion;
 pub mod predict;
 pub mod rank;
 pub mod timeline;
 
+pub use config::from_run_config;
 pub use error::AdvisorError;
 pub use motion::{Candidate, NavPoint, PlannedMotion};
-pub use predict::{Cadence, LogModel, PredictorConfig, SigmaCurve, predict};
+pub use predict::{Cadence, LogModel, PredictorConfig, SigmaCurve, attitude_sigmas, predict};
 pub use rank::{Assessment, Ranking, rank, standard_candidates};
 pub use timeline::{Aiding, MaskTimeline, WindowState};

@@ -153,9 +153,17 @@ impl PlannedMotion {
     /// at 10 m/s the latitude changes by < 2°, which moves Ω sinφ by < 3 %; docs/advisor.md).
     #[must_use]
     pub fn snapshot(&self, t: f64) -> NavSnapshot {
+        self.snapshot_yawed(t, 0.0)
+    }
+
+    /// [`PlannedMotion::snapshot`] with the bow turned by `yaw` \[rad\] from the planned
+    /// heading and the velocity unchanged: the ship's yaw oscillation about its course
+    /// through the water (the simulator's harmonic yaw, `motion.rs`).
+    #[must_use]
+    pub fn snapshot_yawed(&self, t: f64, yaw: f64) -> NavSnapshot {
         let p = self.at(t);
         let nav = &self.nav;
-        let c_o_n = Attitude { heading: p.heading, pitch: 0.0, roll: 0.0 }.c_o_n();
+        let c_o_n = Attitude { heading: p.heading + yaw, pitch: 0.0, roll: 0.0 }.c_o_n();
         let chi = p.heading - p.drift;
         let (s, c) = chi.sin_cos();
         let v_n = Vector3::new(nav.speed_mps * s, nav.speed_mps * c, 0.0);

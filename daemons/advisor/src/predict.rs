@@ -78,6 +78,14 @@ pub struct PredictorConfig {
     pub drift_angle_deg: f64,
     /// Prediction horizon \[s\].
     pub horizon_s: f64,
+    /// RMS of the ship's yaw oscillation about its course through the water \[rad\]
+    /// (measured on the recent motion; the paper's 1°/15 s yaw is 1°/√2). It matters:
+    /// with the bow off the water velocity by ε the one-component log senses the
+    /// heading error with gain V sin ε, so the filter gains heading/level/bias
+    /// information of mean V²⟨ε²⟩ per update (docs/advisor.md, "Yaw oscillation").
+    /// Modelled by splitting each log update into two at ε = ±yaw_rms, each with
+    /// twice the R: the same mean and second moment of H as the oscillation.
+    pub yaw_rms_rad: f64,
     /// Output every this many seconds (a multiple of the coarse straight step).
     pub sample_s: f64,
     /// Time stepping.
@@ -95,6 +103,7 @@ impl Default for PredictorConfig {
             ramp_s: 10.0,
             drift_angle_deg: 6.0,
             horizon_s: 6.0 * 3600.0,
+            yaw_rms_rad: 0.0,
             sample_s: 60.0,
             cadence: Cadence::DEFAULT,
         }
@@ -113,6 +122,9 @@ impl PredictorConfig {
         }
         if !(self.ramp_s > 0.0 && self.ramp_s.is_finite()) {
             return bad("ramp_s", self.ramp_s, "must be positive");
+        }
+        if !(self.yaw_rms_rad >= 0.0 && self.yaw_rms_rad < 0.2) {
+            return bad("yaw_rms_rad", self.yaw_rms_rad, "must be in [0, 0.2) rad");
         }
         if !(self.drift_angle_deg >= 0.0 && self.drift_angle_deg < 45.0) {
             return bad("drift_angle_deg", self.drift_angle_deg, "must be in [0, 45)");
@@ -156,17 +168,11 @@ pub struct SigmaCurve {
 
 impl SigmaCurve {
     fn push(&mut self, t: f64, p: &StateMatrix, heading: f64, window: bool) {
-        let att = p.fixed_view::<3, 3>(ATT.idx, ATT.idx).into_owned();
-        // Level ship: starboard axis [cos K, −sin K, 0], bow [sin K, cos K, 0] in ENU
-        // (conventions.rs C_o^n columns); pitch is a rotation about starboard, roll
-        // about the bow, so their error variances are the quadratic forms of φ's.
-        let (s, c) = heading.sin_cos();
-        let stbd = Vector3::new(c, -s, 0.0);
-        let bow = Vector3::new(s, c, 0.0);
+        let [h, pi, r] = attitude_sigmas(p, heading);
         self.t_s.push(t);
-        self.heading.push(p[(ATT.at(2), ATT.at(2))].max(0.0).sqrt());
-        self.pitch.push((stbd.transpose() * att * stbd)[0].max(0.0).sqrt());
-        self.roll.push((bow.transpose() * att * bow)[0].max(0.0).sqrt());
+        self.heading.push(h);
+        self.pitch.push(pi);
+        self.roll.push(r);
         let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
         self.drift_xy.push([sd(DRIFT.at(0)), sd(DRIFT.at(1))]);
         self.bias_xy.push([sd(BIAS.at(0)), sd(BIAS.at(1))]);
@@ -189,32 +195,76 @@ impl SigmaCurve {
     }
 }
 
+/// σ of heading, pitch and roll \[rad\] from the attitude block of P for a level
+/// ship on `heading`: heading error = φ_U; starboard axis `[cos K, −sin K, 0]` and
+/// bow `[sin K, cos K, 0]` in ENU (conventions.rs C_o^n columns); pitch is a rotation
+/// about starboard, roll about the bow, so their variances are the quadratic forms
+/// of φ's covariance.
+#[must_use]
+pub fn attitude_sigmas(p: &StateMatrix, heading: f64) -> [f64; 3] {
+    let att = p.fixed_view::<3, 3>(ATT.idx, ATT.idx).into_owned();
+    let (s, c) = heading.sin_cos();
+    let stbd = Vector3::new(c, -s, 0.0);
+    let bow = Vector3::new(s, c, 0.0);
+    [
+        p[(ATT.at(2), ATT.at(2))].max(0.0).sqrt(),
+        (stbd.transpose() * att * stbd)[0].max(0.0).sqrt(),
+        (bow.transpose() * att * bow)[0].max(0.0).sqrt(),
+    ]
+}
+
 fn mask_of(m: Mask) -> EstimationMask {
     EstimationMask { gyro_drift: m.gyro_drift, accel_bias: m.accel_bias, current: m.current }
 }
 
-/// The synthetic measurements of one epoch (each equal to its prediction at `snap`).
-fn measurements(cfg: &PredictorConfig, aiding: Aiding, snap: &NavSnapshot) -> Vec<Measurement> {
-    let c_o_n = snap.c_b_n * cfg.estimator.c_b_o.transpose();
-    let v_long = (c_o_n * Vector3::y()).dot(&snap.v_n);
-    let v_trans = (c_o_n * Vector3::x()).dot(&snap.v_n);
-    let log = match cfg.log {
-        LogModel::OneComponent => Measurement::LogOneComponent { v_long },
-        LogModel::TwoComponent => Measurement::LogTwoComponent { v_long, v_trans },
+/// The synthetic measurements of one epoch at `t`, each equal to its prediction,
+/// with the snapshot it is linearized at and its R multiplier.
+fn measurements(
+    cfg: &PredictorConfig,
+    aiding: Aiding,
+    motion: &PlannedMotion,
+    t: f64,
+) -> Vec<(Measurement, NavSnapshot, f64)> {
+    let snap = motion.snapshot(t);
+    let log_at = |yaw: f64| {
+        let s = motion.snapshot_yawed(t, yaw);
+        let c_o_n = s.c_b_n * cfg.estimator.c_b_o.transpose();
+        let v_long = (c_o_n * Vector3::y()).dot(&s.v_n);
+        let v_trans = (c_o_n * Vector3::x()).dot(&s.v_n);
+        let m = match cfg.log {
+            LogModel::OneComponent => Measurement::LogOneComponent { v_long },
+            LogModel::TwoComponent => Measurement::LogTwoComponent { v_long, v_trans },
+        };
+        (m, s)
     };
+    let mut out = Vec::with_capacity(4);
+    let use_log = aiding == Aiding::Log || cfg.log_in_observation;
+    if use_log {
+        if cfg.yaw_rms_rad > 0.0 {
+            for yaw in [cfg.yaw_rms_rad, -cfg.yaw_rms_rad] {
+                let (m, s) = log_at(yaw);
+                out.push((m, s, 2.0));
+            }
+        } else {
+            let (m, s) = log_at(0.0);
+            out.push((m, s, 1.0));
+        }
+    }
     match aiding {
         Aiding::Gnss => {
-            let mut m = vec![
-                Measurement::GnssPosition { lat: snap.lat, lon: snap.lon, h: snap.h, sigma_m: None },
-                Measurement::GnssVelocity { v_n: snap.v_n, sigma_mps: None },
-            ];
-            if cfg.log_in_observation {
-                m.push(log);
-            }
-            m
+            out.insert(0, (Measurement::GnssVelocity { v_n: snap.v_n, sigma_mps: None }, snap, 1.0));
+            out.insert(
+                0,
+                (
+                    Measurement::GnssPosition { lat: snap.lat, lon: snap.lon, h: snap.h, sigma_m: None },
+                    snap,
+                    1.0,
+                ),
+            );
         }
-        Aiding::Log => vec![log, Measurement::Height { h_ref: snap.h }],
+        Aiding::Log => out.push((Measurement::Height { h_ref: snap.h }, snap, 1.0)),
     }
+    out
 }
 
 /// Predict the σ curves of one candidate from the filter's covariance `p0` at the
@@ -293,17 +343,15 @@ pub fn predict(
         let mask = mask_of(timeline.mask_at(b));
         if exact {
             est.predict(n, &motion.snapshot(t + 0.5 * n)).map_err(|e| fail(b, &e))?;
-            let snap = motion.snapshot(b);
-            for m in measurements(cfg, aiding, &snap) {
-                check(est.update(&m, &snap, &mask), b)?;
+            for (m, snap, r) in measurements(cfg, aiding, &motion, b) {
+                check(est.update_scaled(&m, &snap, &mask, r), b)?;
             }
         } else {
             let mid = t + 0.5 * n;
             est.predict(0.5 * n, &motion.snapshot(t + 0.25 * n)).map_err(|e| fail(b, &e))?;
             // Centroid of the epochs t+1 … t+n.
-            let snap = motion.snapshot(t + 0.5 * (n + 1.0));
-            for m in measurements(cfg, aiding, &snap) {
-                check(est.update_scaled(&m, &snap, &mask, 1.0 / n), b)?;
+            for (m, snap, r) in measurements(cfg, aiding, &motion, t + 0.5 * (n + 1.0)) {
+                check(est.update_scaled(&m, &snap, &mask, r / n), b)?;
             }
             est.predict(0.5 * n, &motion.snapshot(mid + 0.25 * n)).map_err(|e| fail(b, &e))?;
         }

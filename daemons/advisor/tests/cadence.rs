@@ -33,8 +33,9 @@ fn coarse_cadence_matches_the_filter_cadence() {
     let t0 = 7200.0;
     let p0 = common::paper_prior(t0);
     let nav = common::paper_nav(t0);
-    let fine = PredictorConfig { cadence: Cadence::Filter, ..PredictorConfig::default() };
-    let coarse = PredictorConfig::default();
+    let yaw = common::paper_yaw_rms();
+    let fine = PredictorConfig { cadence: Cadence::Filter, yaw_rms_rad: yaw, ..PredictorConfig::default() };
+    let coarse = PredictorConfig { yaw_rms_rad: yaw, ..PredictorConfig::default() };
     let cases = [
         (Aiding::Log, Candidate { angle_deg: 90.0, rate_dps: 1.0, delay_s: 0.0 }),
         (Aiding::Log, Candidate { angle_deg: -90.0, rate_dps: 0.15, delay_s: 600.0 }),

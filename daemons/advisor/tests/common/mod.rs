@@ -17,11 +17,20 @@ pub fn paper_nav(t_s: f64) -> NavPoint {
     }
 }
 
+/// The paper's yaw oscillation, 1° amplitude (method.md "Simulation case"): RMS 1°/√2.
+pub fn paper_yaw_rms() -> f64 {
+    1f64.to_radians() / std::f64::consts::SQRT_2
+}
+
 /// The filter's covariance on the paper's schedule at `t_decision`: the initial P
 /// of the default configuration, 0.3 h of GNSS, then the log on a straight course
 /// (predicted with the filter cadence, i.e. the filter's own recursion on that path).
 pub fn paper_prior(t_decision: f64) -> StateMatrix {
-    let mut cfg = PredictorConfig { cadence: advisor::Cadence::Filter, ..PredictorConfig::default() };
+    let mut cfg = PredictorConfig {
+        cadence: advisor::Cadence::Filter,
+        yaw_rms_rad: paper_yaw_rms(),
+        ..PredictorConfig::default()
+    };
     let p0 = *Estimator::new(EstimatorConfig::default()).expect("default config").covariance();
     cfg.horizon_s = 1080.0;
     let gnss = predict(&cfg, &p0, paper_nav(0.0), Aiding::Gnss, WindowState::Closed, &Candidate::STRAIGHT)
