@@ -87,6 +87,12 @@ fn lockstep_daemons_write_the_same_bytes_as_sinsctl_run() {
     assert_eq!(s.imu_samples, 240_001, "every IMU row replayed");
     assert_eq!(s.recorded.drops, 0, "lockstep loses nothing");
     assert_eq!(s.recorded.samples, 240_001, "every sample joined");
+    assert_same_outputs(&batch, &sys);
+}
+
+/// `nav.csv` and `estimates.csv` of the two runs are equal byte for byte (else the
+/// first differing line is shown).
+fn assert_same_outputs(batch: &Path, sys: &Path) {
     for f in ["nav.csv", "estimates.csv"] {
         let a = std::fs::read(batch.join(f)).expect("batch file");
         let b = std::fs::read(sys.join(f)).expect("daemon file");
@@ -105,6 +111,50 @@ fn lockstep_daemons_write_the_same_bytes_as_sinsctl_run() {
             );
         }
     }
+}
+
+/// `[initial] align = "quay"` in the daemons (issue 6): the integrator aligns on
+/// the moored ship's samples (nav.toml's heading 90° wrong), publishes them as
+/// `Aligning`, and starts the navigation at the aligned sample; the estimator starts
+/// its filter from the aligned attitude's σ. Expected: the same bytes as the
+/// in-process `sinsctl run`, whose alignment prepass sees the same messages
+/// (`pipeline::convert`), and the first row at the aligned time — 420 s after the
+/// start (120 s coarse + 300 s minimum fine with the σ criteria met,
+/// docs/alignment.md; the in-process test `alignment_run.rs` finds the same).
+#[test]
+fn lockstep_daemons_align_at_the_quay_like_sinsctl_run() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/moored.toml"))
+            .expect("scenarios/moored.toml");
+    let mut s = Scenario::from_toml_str(&text).expect("scenario");
+    s.duration_s = 600.0;
+    let rec = tmp.path().join("rec");
+    simulate(&s, &rec).expect("simulate");
+    let given = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml");
+    let wrong: Vec<String> = given
+        .lines()
+        .map(|l| match l.strip_prefix("heading_deg = ").and_then(|v| v.trim().parse::<f64>().ok()) {
+            Some(k) => format!("heading_deg = {}", k + 90.0),
+            None => l.to_owned(),
+        })
+        .collect();
+    let text = wrong.join("\n").replace("[initial]\n", "[initial]\nalign = \"quay\"\n")
+        + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
+    assert!(text.contains("align = \"quay\""), "nav.toml has an [initial] table");
+    let nav_toml = tmp.path().join("nav.toml");
+    std::fs::write(&nav_toml, text).expect("write nav.toml");
+    let batch = tmp.path().join("batch");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    let sys = tmp.path().join("daemons");
+    let summary = run_daemons(&rec, &nav_toml, &sys, Timing::Lockstep, Speed::Max);
+    assert_eq!(summary.imu_samples, 60_001, "every IMU row replayed");
+    assert_eq!(summary.recorded.drops, 0, "lockstep loses nothing");
+    assert_same_outputs(&batch, &sys);
+    let nav = e2e_tests::Table::read(&sys.join("nav.csv")).expect("nav.csv");
+    let t = nav.column("t_s").expect("t_s");
+    let t0 = s.start_time_s;
+    assert!((t[0] - t0 - 420.0).abs() < 1.0, "navigation starts {} s after the start", t[0] - t0);
 }
 
 /// Real time (safe overflow, the integrator never waits, corrections applied

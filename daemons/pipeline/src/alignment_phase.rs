@@ -13,6 +13,7 @@ use alignment::{AlignError, AlignPhase, AlignStatus, Fix, QuayAlignment, QuayCon
 use integrator::ImuIncrement;
 use nalgebra::Vector3;
 use recording::{GnssRow, ImuRow};
+use shared_types::messages::{GnssFix, ImuSample};
 use shared_types::units::DEG;
 
 use crate::config::{AlignMode, InitialConfig, RunConfig};
@@ -129,6 +130,24 @@ impl AlignmentPhase {
     #[must_use]
     pub fn mode(&self) -> AlignMode {
         self.mode
+    }
+
+    /// The latest status (`None` before the second IMU sample).
+    #[must_use]
+    pub fn status(&self) -> Option<AlignStatus> {
+        self.last.map(|(_, s)| s)
+    }
+
+    /// Queue a GNSS fix message (the daemons' input; `sinsctl run` converts its rows
+    /// to messages first, `pipeline::convert`, so both paths align on the same bits).
+    pub fn push_gnss_fix(&mut self, fix: &GnssFix) {
+        self.push_gnss(&crate::convert::gnss_row(fix));
+    }
+
+    /// One IMU sample message: [`Self::on_imu`] on its row (times from the message's
+    /// nanoseconds, as the navigation nodes read them).
+    pub fn on_imu_sample(&mut self, s: &ImuSample) -> Result<Option<AlignedStart>, AlignPhaseError> {
+        self.on_imu(&crate::convert::imu_row(s))
     }
 
     /// Queue a GNSS row (used at sea at the next IMU row; ignored at the quay).

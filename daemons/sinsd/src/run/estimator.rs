@@ -10,30 +10,45 @@
 //! speed; the turn detector smooths over minutes. (Waiting for the epoch's own
 //! state instead delays each correction by up to a supervisor period, which at
 //! 30× replay is several epochs: the realtime test then failed by 70 σ.)
+//!
+//! With `[initial] align = "quay" | "sea"` the filter is created when the
+//! integrator's `AlignmentState` says aligned (it precedes the first epoch), with
+//! the aligned attitude's σ as its attitude prior — what `sinsctl run` does.
 
 use std::collections::VecDeque;
 use std::time::Duration;
 
 use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
-use shared_types::messages::{Correction, Estimates, FilterEpoch, Header, Health, ManeuverState};
+use shared_types::messages::{
+    AlignmentPhase, AlignmentState, Correction, Estimates, FilterEpoch, Header, Health, ManeuverState,
+};
 
 /// The daemon body.
 pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
+    let have_gnss = d.cfg.sensors.gnss;
     let mut node =
-        pipeline::EstimatorNode::new(&nav_cfg, d.cfg.sensors.gnss).map_err(|e| crate::BadConfig(e.into()))?;
+        Some(pipeline::EstimatorNode::new(&nav_cfg, have_gnss).map_err(|e| crate::BadConfig(e.into()))?);
     let state_file = d.state_file();
-    if let Some(f) = &state_file
+    let mut resumed = false;
+    if let (Some(f), Some(n)) = (&state_file, node.as_mut())
         && let Some(state) = crate::persist::load::<pipeline::persist::EstimatorState>(f)
     {
-        node.restore(&state).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
+        n.restore(&state).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
         tracing::info!(file = %f.display(), t_s = state.t_s, "resumed the estimate and covariance");
+        resumed = true;
+    }
+    // Aligning first (and not resuming): the filter waits for the aligned state.
+    let aligning = nav_cfg.initial.align != pipeline::config::AlignMode::Given && !resumed;
+    if aligning {
+        node = None;
     }
     let ports = d.ports();
     let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
     let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
     let epochs = Subscriber::<FilterEpoch>::create(&d.node, &ports)?;
     let maneuvers = Subscriber::<ManeuverState>::create(&d.node, &ports)?;
+    let alignment = Subscriber::<AlignmentState>::create(&d.node, &ports)?;
     if !d.handshake(&[&epochs, &maneuvers])? {
         return Ok(());
     }
@@ -46,17 +61,36 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         watchdog: WatchdogInputs::Only(0),
         ..LoopOptions::default()
     })?;
-    let inputs: [&dyn Input; 2] = [&epochs, &maneuvers];
+    let inputs: Vec<&dyn Input> =
+        if aligning { vec![&epochs, &maneuvers, &alignment] } else { vec![&epochs, &maneuvers] };
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
     let mut pending_epochs: VecDeque<FilterEpoch> = VecDeque::new();
     let mut pending_maneuvers: VecDeque<ManeuverState> = VecDeque::new();
     let mut error: Option<anyhow::Error> = None;
     let mut ended = false;
-    let mut step = |pending_epochs: &mut VecDeque<FilterEpoch>,
-                    pending_maneuvers: &mut VecDeque<ManeuverState>,
-                    reporter: &mut crate::daemon::Reporter|
+    let step = |node: &mut Option<pipeline::EstimatorNode>,
+                pending_epochs: &mut VecDeque<FilterEpoch>,
+                pending_maneuvers: &mut VecDeque<ManeuverState>,
+                reporter: &mut crate::daemon::Reporter|
      -> anyhow::Result<bool> {
         while let Some(req) = pending_epochs.front().copied() {
+            let Some(node) = node.as_mut() else {
+                // Cannot happen in order (the aligned state is published before the
+                // first epoch and drained first); reported, not silently absorbed.
+                if !req.header.has(Header::END_OF_STREAM) {
+                    pending_epochs.pop_front();
+                    tracing::warn!(t_s = req.t_s, "filter epoch before the alignment finished: skipped");
+                    continue;
+                }
+                let mut e = Estimates::default();
+                e.header.set(Header::END_OF_STREAM, true);
+                est_out.send(e)?;
+                let mut c = Correction::default();
+                c.header.set(Header::END_OF_STREAM, true);
+                corr_out.send(c)?;
+                pending_epochs.pop_front();
+                return Ok(true);
+            };
             if req.header.has(Header::END_OF_STREAM) {
                 let mut e = Estimates::default();
                 e.header.set(Header::END_OF_STREAM, true);
@@ -97,6 +131,30 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     ev.run(&inputs, Some(signals), systemd, |wake| {
         match wake {
             Wake::Input(_) => {
+                // The alignment first: its aligned state precedes the first epoch.
+                let aligned = alignment.drain(|a| {
+                    if node.is_none() && a.phase() == Ok(AlignmentPhase::Aligned) {
+                        let mut cfg = nav_cfg.clone();
+                        cfg.estimator.initial_attitude_sigma_deg = [
+                            a.sigma_level_n[0].to_degrees(),
+                            a.sigma_level_n[1].to_degrees(),
+                            a.sigma_heading.to_degrees(),
+                        ];
+                        match pipeline::EstimatorNode::new(&cfg, have_gnss) {
+                            Ok(n) => {
+                                tracing::info!(
+                                    sigma_heading_deg = a.sigma_heading.to_degrees(),
+                                    "aligned: the filter starts"
+                                );
+                                node = Some(n);
+                            }
+                            Err(e) => error = Some(anyhow::anyhow!("aligned start: {e}")),
+                        }
+                    }
+                });
+                if let Err(e) = aligned {
+                    error = Some(e.into());
+                }
                 let drained = maneuvers
                     .drain(|m| {
                         if !m.header.has(Header::END_OF_STREAM) {
@@ -108,11 +166,12 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     Ok(n) => reporter.health.inputs(n as u64),
                     Err(e) => error = Some(e.into()),
                 }
-                let stepped = step(&mut pending_epochs, &mut pending_maneuvers, reporter).and_then(|end| {
-                    est_out.flush()?;
-                    corr_out.flush()?;
-                    Ok(end)
-                });
+                let stepped = step(&mut node, &mut pending_epochs, &mut pending_maneuvers, reporter)
+                    .and_then(|end| {
+                        est_out.flush()?;
+                        corr_out.flush()?;
+                        Ok(end)
+                    });
                 match stepped {
                     Ok(true) => ended = true,
                     Ok(false) => {}

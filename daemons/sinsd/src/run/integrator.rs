@@ -8,13 +8,22 @@
 //! and log sample due at or before it (the next one has arrived, or the stream
 //! ended), and after a filter epoch it holds until that epoch's correction has
 //! arrived — the in-process order of `sinsctl run`, hence the same bits.
+//!
+//! With `[initial] align = "quay" | "sea"` (docs/alignment.md) the samples first go
+//! to the alignment (`pipeline::alignment_phase`, as in `sinsctl run`): the
+//! `NavState`s are published with mode `Aligning`, no valid bit and the alignment's
+//! σ, an `AlignmentState` at each phase change and once a second; when the σ
+//! criteria are met the navigation node starts at that sample from the aligned
+//! state (its `NavState` sequence continues the aligning ones).
 
 use std::collections::VecDeque;
 use std::time::Duration;
 
+use pipeline::alignment_phase::AlignmentPhase as Aligner;
 use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
 use shared_types::messages::{
-    Correction, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed, NavState,
+    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
+    NavMode, NavState,
 };
 
 /// What the integrator knows of a measurement stream.
@@ -33,8 +42,30 @@ impl Watermark {
     }
 }
 
+/// The alignment before the navigation (`[initial] align = "quay" | "sea"`).
+struct Aligning {
+    aligner: Aligner,
+    /// The run's configuration; the aligned state replaces its `[initial]`.
+    cfg: pipeline::RunConfig,
+    /// GNSS fixes not yet due (handed to the aligner at the first sample at or
+    /// after their time, as `sinsctl run` does; the rest go to the navigation).
+    gnss: VecDeque<GnssFix>,
+    /// Log samples received while aligning, handed to the navigation node at the
+    /// start (it counts those older than its first sample, as in `sinsctl run`).
+    log: Vec<LogSpeed>,
+    /// `NavState`s published while aligning (the navigation's sequences follow).
+    published: u64,
+    /// Phase and sensor time of the last `AlignmentState` sent.
+    reported: Option<(AlignmentPhase, i64)>,
+}
+
 struct Integrator<'a> {
     node: pipeline::IntegratorNode,
+    aligning: Option<Aligning>,
+    /// Added to the node's `NavState` sequences (the aligning samples came first).
+    sequence_offset: u64,
+    filter_on: bool,
+    have_gnss: bool,
     lockstep: bool,
     imu: VecDeque<ImuSample>,
     imu_ended: bool,
@@ -46,6 +77,7 @@ struct Integrator<'a> {
     rejected_imu: u64,
     nav_out: &'a Publisher<NavState>,
     epoch_out: &'a Publisher<FilterEpoch>,
+    align_out: &'a Publisher<AlignmentState>,
     state_file: Option<std::path::PathBuf>,
     last_saved_ns: Option<i64>,
 }
@@ -81,7 +113,8 @@ impl Integrator<'_> {
             }
             if self.in_sample {
                 match self.node.next_epoch() {
-                    Some(e) => {
+                    Some(mut e) => {
+                        e.nav_sequence = e.nav_sequence.wrapping_add(self.sequence_offset);
                         self.epoch_out.send_keep_sequence(e)?;
                         if self.lockstep {
                             self.waiting = Some(e);
@@ -102,8 +135,12 @@ impl Integrator<'_> {
                 return Ok(());
             }
             self.imu.pop_front();
+            if self.aligning.is_some() && !self.align(&s)? {
+                continue;
+            }
             match self.node.on_imu(&s) {
-                Ok(nav) => {
+                Ok(mut nav) => {
+                    nav.header.sequence = nav.header.sequence.wrapping_add(self.sequence_offset);
                     self.nav_out.send_keep_sequence(nav)?;
                     self.in_sample = true;
                     // Once a second of sensor time: the state a restart resumes from.
@@ -122,6 +159,104 @@ impl Integrator<'_> {
                 }
             }
         }
+    }
+
+    /// One sample to the alignment; `true` when aligned at it (the navigation
+    /// starts with this sample).
+    fn align(&mut self, s: &ImuSample) -> anyhow::Result<bool> {
+        let Some(a) = self.aligning.as_mut() else { return Ok(true) };
+        let t = s.header.sensor_time_ns;
+        // The fixes due at this sample (`sinsctl run`: t_fix ≤ t_imu + 1 ns).
+        while a.gnss.front().is_some_and(|g| g.header.sensor_time_ns <= t.saturating_add(1)) {
+            if let Some(g) = a.gnss.pop_front() {
+                a.aligner.push_gnss_fix(&g);
+            }
+        }
+        let start = match a.aligner.on_imu_sample(s) {
+            Ok(start) => start,
+            Err(e) => {
+                // As a refused navigation sample: lost and reported, the state kept.
+                self.rejected_imu += 1;
+                tracing::warn!(t_ns = t, "IMU sample refused by the alignment: {e}");
+                return Ok(false);
+            }
+        };
+        let Some(start) = start else {
+            let status = a.aligner.status();
+            let mut nav = NavState {
+                header: Header { sensor_time_ns: t, sequence: a.published, ..Header::default() },
+                ..NavState::default()
+            };
+            nav.set_mode(NavMode::Aligning);
+            let phase = match status.map(|st| st.phase) {
+                Some(alignment::AlignPhase::Aligning) => AlignmentPhase::Fine,
+                Some(alignment::AlignPhase::Aligned) => AlignmentPhase::Aligned,
+                _ => AlignmentPhase::Coarse,
+            };
+            let mut report = AlignmentState { header: nav.header, ..AlignmentState::default() };
+            report.set_phase(phase);
+            if let Some(st) = status.filter(|_| phase != AlignmentPhase::Coarse) {
+                nav.sigma_heading = st.sigma_heading;
+                nav.sigma_level_n = st.sigma_level;
+                report.sigma_heading = st.sigma_heading;
+                report.sigma_level_n = st.sigma_level;
+            }
+            self.nav_out.send_keep_sequence(nav)?;
+            a.published += 1;
+            // At each phase change and once a second of sensor time.
+            if a.reported.is_none_or(|(p, tr)| p != phase || t.saturating_sub(tr) >= 1_000_000_000) {
+                a.reported = Some((phase, t));
+                self.align_out.send(report)?;
+            }
+            return Ok(false);
+        };
+        // Aligned at this sample: the navigation starts here from the aligned state
+        // and, as in `sinsctl run`, the filter from the aligned attitude's σ.
+        let mut cfg = a.cfg.clone();
+        cfg.initial = start.initial;
+        cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
+        let initial_sigma = if self.filter_on {
+            Some(
+                pipeline::EstimatorNode::initial_sigma(&cfg)
+                    .map_err(|e| anyhow::anyhow!("aligned start: {e}"))?,
+            )
+        } else {
+            None
+        };
+        let mut node = pipeline::IntegratorNode::new(&cfg, self.filter_on, self.have_gnss, initial_sigma);
+        if self.filter_on {
+            if self.have_gnss {
+                for g in a.gnss.drain(..) {
+                    node.push_gnss(g);
+                }
+            }
+            for l in a.log.drain(..) {
+                node.push_log(l);
+            }
+        }
+        let i = &start.initial;
+        let mut report = AlignmentState {
+            header: Header { sensor_time_ns: t, ..Header::default() },
+            sigma_heading: start.status.sigma_heading,
+            sigma_level_n: start.status.sigma_level,
+            lat: i.lat_deg.to_radians(),
+            lon: i.lon_deg.to_radians(),
+            h: i.h_m,
+            v_n: [i.ve_mps, i.vn_mps, i.vu_mps],
+            heading: i.heading_deg.to_radians(),
+            pitch: i.pitch_deg.to_radians(),
+            roll: i.roll_deg.to_radians(),
+            ..AlignmentState::default()
+        };
+        report.set_phase(AlignmentPhase::Aligned);
+        self.align_out.send(report)?;
+        self.align_out.flush()?;
+        let ev = start.event(cfg.initial.align);
+        tracing::info!(t_s = ev.t_s, "aligned: {}", ev.detail);
+        self.sequence_offset = a.published;
+        self.node = node;
+        self.aligning = None;
+        Ok(true)
     }
 
     fn finish(&mut self) -> anyhow::Result<()> {
@@ -163,6 +298,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         )?
     };
     let epoch_out = Publisher::<FilterEpoch>::create(&d.node, &ports)?;
+    let align_out = Publisher::<AlignmentState>::create(&d.node, &ports)?;
     let imu_in = Subscriber::<ImuSample>::create(&d.node, &ports)?;
     let gnss_in = Subscriber::<GnssFix>::create(&d.node, &ports)?;
     let log_in = Subscriber::<LogSpeed>::create(&d.node, &ports)?;
@@ -183,6 +319,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     }
     let mut node = pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma);
     let state_file = d.state_file();
+    let mut resumed = false;
     if let Some(f) = &state_file
         && let Some(state) = crate::persist::load::<pipeline::persist::IntegratorState>(f)
     {
@@ -192,9 +329,27 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             "resuming from the saved solution: published as not valid (mode Aligning) until re-aligned"
         );
         node.resume_from(state);
+        resumed = true;
     }
+    // A restarted integrator resumes its saved solution instead of re-aligning.
+    let aligning = match Aligner::new(&nav_cfg).map_err(|e| crate::BadConfig(e.into()))? {
+        Some(aligner) if !resumed => Some(Aligning {
+            aligner,
+            cfg: nav_cfg,
+            gnss: VecDeque::new(),
+            log: Vec::new(),
+            published: 0,
+            reported: None,
+        }),
+        _ => None,
+    };
     let mut it = Integrator {
         node,
+        aligning,
+        sequence_offset: 0,
+        filter_on,
+        have_gnss: sensors.gnss,
+        align_out: &align_out,
         state_file,
         last_saved_ns: None,
         lockstep: d.lockstep(),
@@ -238,7 +393,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                             it.gnss.ended = true;
                         } else {
                             it.gnss.latest_ns = Some(g.header.sensor_time_ns);
-                            if filter_on && sensors.gnss && !it.node.push_gnss(g) {
+                            if let Some(a) = it.aligning.as_mut() {
+                                a.gnss.push_back(g);
+                            } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
                                 tracing::warn!(
                                     t_ns = g.header.sensor_time_ns,
                                     "GNSS fix out of order, skipped"
@@ -251,7 +408,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                             it.log.ended = true;
                         } else {
                             it.log.latest_ns = Some(l.header.sensor_time_ns);
-                            if filter_on && sensors.log && !it.node.push_log(l) {
+                            if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log) {
+                                a.log.push(l);
+                            } else if filter_on && sensors.log && !it.node.push_log(l) {
                                 tracing::warn!(
                                     t_ns = l.header.sensor_time_ns,
                                     "log sample out of order, skipped"
@@ -270,6 +429,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     it.run()?;
                     nav_out.flush()?;
                     epoch_out.flush()?;
+                    align_out.flush()?;
                     Ok(())
                 })();
                 if let Err(e) = r {

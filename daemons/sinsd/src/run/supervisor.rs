@@ -12,7 +12,7 @@
 use std::time::Duration;
 
 use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake};
-use shared_types::messages::{Header, ManeuverState, NavState};
+use shared_types::messages::{Header, ManeuverState, NavMode, NavState};
 
 /// The daemon body.
 pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
@@ -60,6 +60,12 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                         if let Err(e) = out.send(m) {
                             error = Some(e.into());
                         }
+                        return;
+                    }
+                    // Aligning, no attitude yet: nothing to detect (the navigation
+                    // starts after the alignment, as in `sinsctl run`; the recorder
+                    // writes no row for these samples).
+                    if nav.mode() == Ok(NavMode::Aligning) && !nav.attitude_rates[0].is_finite() {
                         return;
                     }
                     match node.on_nav(&nav) {

@@ -209,14 +209,19 @@ where
     I: Iterator<Item = Result<ImuRow, E>>,
     G: Iterator<Item = Result<GnssRow, E>>,
 {
+    // Rows go in as the messages an ingest daemon would publish
+    // (`pipeline::convert`), so the daemons' alignment sees the same bits.
+    let mut previous_t = None;
     for row in imu.by_ref() {
         let row = row?;
         if let Some(g) = gnss.as_mut() {
             while let Some(r) = g.next_if(|r| r.as_ref().map_or(true, |r| r.t_s <= row.t_s + 1e-9)) {
-                phase.push_gnss(&r?);
+                phase.push_gnss_fix(&::pipeline::convert::gnss_fix(&r?));
             }
         }
-        if let Some(start) = phase.on_imu(&row)? {
+        let sample = ::pipeline::convert::imu_sample(&row, previous_t);
+        previous_t = Some(row.t_s);
+        if let Some(start) = phase.on_imu_sample(&sample)? {
             return Ok(Some((start, row)));
         }
     }
