@@ -31,20 +31,23 @@ fn imu_line(row: usize) -> usize {
 }
 
 #[test]
-fn imu_gap_longer_than_max_dt_is_an_error_naming_the_time() {
+fn imu_gap_longer_than_the_bridge_limit_is_an_event_and_the_run_completes() {
+    // IMU faults no longer stop a run (docs/faults-imu.md).
     let (tmp, rec) = recording();
     // Remove rows 10001..=10050 (t = 100.01 … 100.50 s): the next row, t = 100.51 s,
-    // then closes an interval of 0.51 s, over the limit of 0.1 s set below.
+    // then closes an interval of 0.51 s, over the bridged limit of 0.25 s.
     delete_lines(&rec.join("imu.csv"), imu_line(10_001), 50).expect("delete");
-    let mut cfg = config(&rec);
-    cfg.imu.max_dt_s = Some(0.1);
     let out = tmp.path().join("out");
-    let err = run(&rec, cfg, &out).expect_err("a gap over max_dt_s must stop the run");
-    let msg = format!("{err:#}");
-    assert!(msg.contains("t = 100.51") && msg.contains("0.51") && msg.contains("0.1"), "{msg}");
-    // The navigation before the gap is kept (1 Hz rows at 0..=100 s).
+    let summary = run(&rec, config(&rec), &out).expect("a gap must not stop the run");
+    assert_eq!(summary.counters.imu_samples, 90_000 - 50);
+    let events = std::fs::read_to_string(out.join("events.csv")).expect("events.csv");
+    let gaps: Vec<&str> = events.lines().filter(|l| l.contains("imu_gap_too_long")).collect();
+    assert_eq!(gaps.len(), 1, "{events}");
+    assert!(gaps[0].starts_with("100.51") && gaps[0].contains("0.510 s"), "{}", gaps[0]);
+    // Every row written (1 Hz, 0..=900 s) and finite.
     let nav = Table::read(&out.join("nav.csv")).expect("nav.csv");
-    assert_eq!(nav.rows.len(), 101, "rows before the gap");
+    assert_eq!(nav.rows.len(), 901, "rows");
+    assert!(nav.rows.iter().flatten().all(|v| v.is_finite()));
 }
 
 #[test]
@@ -65,19 +68,20 @@ fn nan_in_imu_csv_is_rejected_by_the_reader_and_never_reaches_the_state() {
 }
 
 #[test]
-fn nan_handed_to_the_navigator_directly_is_refused_by_the_integrator() {
-    // Defence in depth, for callers that bypass the reader (daemons, replay tools):
-    // the integrator refuses a non-finite increment and keeps its state.
+fn nan_handed_to_the_navigator_directly_is_a_fault_event_and_never_reaches_the_state() {
+    // For callers that bypass the reader (daemons, replay tools): the integrator
+    // node holds its state over a non-finite increment, reports it and goes on.
     let (_tmp, rec) = recording();
     let r = Recording::open(&rec).expect("recording");
     let mut imu: Vec<ImuRow> = r.imu().expect("imu").take(1001).collect::<Result<_, _>>().expect("rows");
     imu[1000].dv_mps[0] = f64::NAN;
     let mut nav = Navigator::new(config(&rec), false, false).expect("navigator");
     let mut sink = MemorySink::default();
-    let err = navigate_rows(&mut nav, &imu, None, None, &mut sink).expect_err("NaN increment");
-    assert!(format!("{err:#}").contains("not finite"), "{err:#}");
+    navigate_rows(&mut nav, &imu, None, None, &mut sink).expect("a NaN must not stop the run");
+    assert!(sink.events.iter().any(|e| e.kind == "imu_sample_unusable" && e.detail.contains("NonFinite")));
     let s = nav.integrator().expect("started").solution();
     assert!(s.lat.is_finite() && s.lon.is_finite() && s.h.is_finite() && s.v_n.iter().all(|v| v.is_finite()));
+    assert!((s.t - 9.99).abs() < 1e-9, "the state stays at the last good sample");
     assert!(
         sink.nav.iter().all(|o: &NavOutput| o.row.lat_deg.is_finite())
             && sink.nav[0].mode == NavMode::FreeInertial

@@ -110,6 +110,14 @@ pub struct ImuConfig {
     pub mounting_roll_deg: f64,
     /// Largest accepted interval between IMU rows [s]; longer is a gap error.
     pub max_dt_s: Option<f64>,
+    /// Longest gap in the IMU stream bridged with the outputs kept valid [s]
+    /// (default 0.25; docs/faults-imu.md "Gaps").
+    pub max_bridged_gap_s: Option<f64>,
+    /// Gyro measuring range [deg/s]: a rate at or beyond it is a saturated sample
+    /// (default: none, only the sample's saturation flags count).
+    pub gyro_range_dps: Option<f64>,
+    /// Accelerometer measuring range [m/s²] (as `gyro_range_dps`).
+    pub accel_range_mps2: Option<f64>,
 }
 
 impl ImuConfig {
@@ -236,6 +244,114 @@ impl Default for FilterConfig {
     }
 }
 
+/// `[schedule] mode`: what decides between observation and autonomous mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ScheduleMode {
+    /// Observation mode whenever GNSS is usable (present and trusted by the
+    /// integrity monitor), autonomous (log) or free inertial otherwise, for the
+    /// whole run (issue 8: the operational default). `observation_until_s` is
+    /// not used.
+    #[default]
+    Automatic,
+    /// The paper's trial: observation mode while GNSS is usable and
+    /// `t < observation_until_s`, autonomous after it even with GNSS present
+    /// (method.md "Estimation schedule"). The paper reproduction says this explicitly.
+    Trial,
+}
+
+/// `[schedule]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScheduleSection {
+    /// `"automatic"` (default) or `"trial"`.
+    pub mode: ScheduleMode,
+    /// Trial mode only: end of the observation phase [s] (default 1080 = 0.3 h).
+    pub observation_until_s: f64,
+}
+
+impl Default for ScheduleSection {
+    fn default() -> Self {
+        Self {
+            mode: ScheduleMode::Automatic,
+            observation_until_s: supervisor::ScheduleConfig::default().observation_until_s,
+        }
+    }
+}
+
+impl ScheduleSection {
+    /// The supervisor's schedule: automatic mode is a trial without end.
+    #[must_use]
+    pub fn supervisor(&self) -> supervisor::ScheduleConfig {
+        match self.mode {
+            ScheduleMode::Automatic => supervisor::ScheduleConfig { observation_until_s: f64::INFINITY },
+            ScheduleMode::Trial => {
+                supervisor::ScheduleConfig { observation_until_s: self.observation_until_s }
+            }
+        }
+    }
+}
+
+/// `[integrity]` table: the GNSS and log integrity monitors (docs/faults.md).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegrityConfig {
+    /// Run the monitors (false: every measurement goes to the filter's χ² gate
+    /// only, and autonomous mode is log mode, as before issue 8).
+    pub enabled: bool,
+    /// A fix whose position or velocity NIS against the prediction exceeds this is
+    /// rejected at once (default 50: P(χ²₃ > 50) = 8e-11 for a consistent fix; a
+    /// 100 m jump with S ≈ (3 m)² gives NIS ≈ 1100).
+    pub gnss_jump_nis: f64,
+    /// This many consecutive jump (or stale) rejections make GNSS untrusted.
+    pub gnss_jump_count: u32,
+    /// Fixes in the windowed NIS test (6 dof each: position and velocity).
+    pub gnss_window_fixes: usize,
+    /// False-alarm probability of one windowed test (it runs at every fix; 1e-8 at
+    /// 1 Hz is at most one false alarm in 3 years).
+    pub gnss_window_alpha: f64,
+    /// Untrusted GNSS is trusted again after fixes passed every test for this long [s].
+    pub gnss_recover_s: f64,
+    /// A fix older than this at its epoch is stale [s].
+    pub gnss_max_age_s: f64,
+    /// This many identical log readings in a row are a frozen log (0: off).
+    pub log_stuck_samples: u32,
+    /// Samples in the log's windowed NIS test.
+    pub log_window_samples: usize,
+    /// False-alarm probability of one windowed log test.
+    pub log_window_alpha: f64,
+    /// CUSUM allowance κ on the normalized log innovation (half the smallest step
+    /// to detect, in units of √S).
+    pub log_cusum_k: f64,
+    /// CUSUM alarm threshold h (0: no CUSUM).
+    pub log_cusum_h: f64,
+    /// An isolated log is used again after its samples passed every test for this long [s].
+    pub log_recover_s: f64,
+    /// The log counts as lost after this long without a sample [s].
+    pub log_timeout_s: f64,
+}
+
+impl Default for IntegrityConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            gnss_jump_nis: 50.0,
+            gnss_jump_count: 3,
+            gnss_window_fixes: 30,
+            gnss_window_alpha: 1e-8,
+            gnss_recover_s: 120.0,
+            gnss_max_age_s: 2.0,
+            log_stuck_samples: 30,
+            log_window_samples: 60,
+            log_window_alpha: 1e-8,
+            log_cusum_k: 1.0,
+            log_cusum_h: 20.0,
+            log_recover_s: 120.0,
+            log_timeout_s: 5.0,
+        }
+    }
+}
+
 /// The whole `nav.toml`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -261,12 +377,15 @@ pub struct RunConfig {
     /// `[maneuver]`: the turn detector (`daemons/supervisor`).
     #[serde(default)]
     pub maneuver: supervisor::DetectorConfig,
-    /// `[schedule]`: observation period.
+    /// `[schedule]`: automatic modes or the paper's trial schedule.
     #[serde(default)]
-    pub schedule: supervisor::ScheduleConfig,
+    pub schedule: ScheduleSection,
     /// `[estimation]`: freezing policy.
     #[serde(default)]
     pub estimation: supervisor::EstimationConfig,
+    /// `[integrity]`: GNSS and log integrity monitors (docs/faults.md).
+    #[serde(default)]
+    pub integrity: IntegrityConfig,
 }
 
 impl RunConfig {
@@ -327,6 +446,17 @@ impl RunConfig {
         {
             return Err(bad("imu", "max_dt_s", m, "must be a positive number of seconds"));
         }
+        for (key, v) in [
+            ("max_bridged_gap_s", self.imu.max_bridged_gap_s),
+            ("gyro_range_dps", self.imu.gyro_range_dps),
+            ("accel_range_mps2", self.imu.accel_range_mps2),
+        ] {
+            if let Some(m) = v
+                && !(m > 0.0 && m.is_finite())
+            {
+                return Err(bad("imu", key, m, "must be a positive number"));
+            }
+        }
         if !(self.vertical.time_constant_s > 0.0 && self.vertical.time_constant_s.is_finite()) {
             return Err(bad(
                 "vertical",
@@ -363,9 +493,54 @@ impl RunConfig {
                 return Err(bad("filter", key, v, "must be a positive number"));
             }
         }
+        let g = &self.integrity;
+        for (key, v) in [
+            ("gnss_jump_nis", g.gnss_jump_nis),
+            ("gnss_recover_s", g.gnss_recover_s),
+            ("gnss_max_age_s", g.gnss_max_age_s),
+            ("log_recover_s", g.log_recover_s),
+            ("log_timeout_s", g.log_timeout_s),
+            ("log_cusum_k", g.log_cusum_k),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad("integrity", key, v, "must be a positive number"));
+            }
+        }
+        if !(g.log_cusum_h >= 0.0 && g.log_cusum_h.is_finite()) {
+            return Err(bad("integrity", "log_cusum_h", g.log_cusum_h, "must be ≥ 0 (0 = no CUSUM)"));
+        }
+        for (key, v) in [("gnss_window_alpha", g.gnss_window_alpha), ("log_window_alpha", g.log_window_alpha)]
+        {
+            if !(v > 0.0 && v < 0.5) {
+                return Err(bad("integrity", key, v, "must be a probability in (0, 0.5)"));
+            }
+        }
+        for (key, v) in
+            [("gnss_window_fixes", g.gnss_window_fixes), ("log_window_samples", g.log_window_samples)]
+        {
+            if !(10..=100_000).contains(&v) {
+                return Err(bad(
+                    "integrity",
+                    key,
+                    v as f64,
+                    "must be 10 to 100000 (the χ² quantile needs ≥ 10)",
+                ));
+            }
+        }
+        if g.gnss_jump_count == 0 {
+            return Err(bad("integrity", "gnss_jump_count", 0.0, "must be ≥ 1"));
+        }
+        if !(self.schedule.observation_until_s >= 0.0) {
+            return Err(bad(
+                "schedule",
+                "observation_until_s",
+                self.schedule.observation_until_s,
+                "must be ≥ 0 (or inf)",
+            ));
+        }
         let supervisor = supervisor::SupervisorConfig {
             maneuver: self.maneuver,
-            schedule: self.schedule,
+            schedule: self.schedule.supervisor(),
             estimation: self.estimation,
         };
         supervisor
@@ -412,6 +587,22 @@ mod tests {
         let text = MINIMAL.replace("roll_deg = 0\n", "");
         let e = RunConfig::from_toml_str(&text, "nav.toml").expect_err("missing key");
         assert!(e.to_string().contains("roll_deg"), "{e}");
+    }
+
+    #[test]
+    fn schedule_defaults_to_automatic_and_trial_is_explicit() {
+        let c = RunConfig::from_toml_str(MINIMAL, "nav.toml").expect("valid");
+        assert_eq!(c.schedule.mode, ScheduleMode::Automatic);
+        assert_eq!(c.schedule.supervisor().observation_until_s, f64::INFINITY);
+        assert_eq!(c.integrity, IntegrityConfig::default());
+        let c = RunConfig::from_toml_str(&format!("{MINIMAL}[schedule]\nmode = \"trial\"\n"), "nav.toml")
+            .expect("valid");
+        assert_eq!(c.schedule.mode, ScheduleMode::Trial);
+        assert_eq!(c.schedule.supervisor().observation_until_s, 1080.0);
+        let e =
+            RunConfig::from_toml_str(&format!("{MINIMAL}[integrity]\ngnss_window_fixes = 3\n"), "nav.toml")
+                .expect_err("too short");
+        assert!(e.to_string().contains("[integrity] gnss_window_fixes"), "{e}");
     }
 
     #[test]

@@ -12,6 +12,13 @@
 //!    `[filter] max_predict_interval_s`;
 //! 3. [`IntegratorNode::apply`] of each epoch's [`Correction`] (full-state feedback,
 //!    method.md "Kalman filter"), before the next sample.
+//!
+//! A sample that is not the next regular one (a gap, NaN, saturation, time going
+//! backwards, a restarted stream) is classified by [`crate::imu_faults`] and handled
+//! here without stopping the run (docs/faults-imu.md): short gaps are bridged by
+//! integrating the mean of the rates on both sides, unusable samples hold the state
+//! and publish it invalid (mode `Fault`), longer interruptions clear the validity
+//! bits for the rest of the run (mode `Aligning`, as a resumed solution).
 
 use std::collections::VecDeque;
 
@@ -24,7 +31,17 @@ use shared_types::units::{DEG, seconds_to_ns};
 
 use crate::config::{RunConfig, VerticalMode};
 use crate::convert::time_s;
+use crate::imu_faults::{ImuFaultConfig, ImuFaultCounters, ImuFaultKind, ImuMonitor, Verdict};
 use crate::interval_means::IntervalMeans;
+use crate::outputs::Event;
+
+/// Longest measurement queue [messages]: a GNSS or log stream on another time
+/// base than the IMU (after an IMU restart) would otherwise grow it without bound;
+/// the oldest are dropped and counted. 1 Hz for over an hour.
+pub const MAX_QUEUED_MEASUREMENTS: usize = 4096;
+
+/// Most sub-steps that bridge one gap (a gap of hours is dead-reckoned instead).
+const MAX_BRIDGE_STEPS: u64 = 10_000;
 
 /// Measurements older than the first IMU sample (unusable) and out of order.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -35,6 +52,9 @@ pub struct PairingCounters {
     pub out_of_order: u64,
     /// Epochs requested.
     pub epochs: u64,
+    /// Measurements discarded: queued when the IMU stream restarted, or the oldest
+    /// of a queue over [`MAX_QUEUED_MEASUREMENTS`].
+    pub discarded: u64,
 }
 
 /// The 1σ and aiding mode the integrator publishes with its state.
@@ -72,6 +92,18 @@ pub struct IntegratorNode {
     resumed: bool,
     /// Corrections received (applied or refused), for [`FilterEpoch::corrections_applied`].
     corrections: u64,
+    /// IMU fault classification, events and counters.
+    monitor: ImuMonitor,
+    /// Raw (uncompensated) mean rates `[w_ib_b, f_b]` of the last sample
+    /// integrated: one side of the mean that bridges a gap.
+    last_raw_rates: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// An interruption the solution cannot be trusted across (gap too long,
+    /// restart): published with the validity bits cleared and mode `Aligning`
+    /// from then on, as a resumed solution (docs/faults-imu.md).
+    interrupted: bool,
+    /// `Header::reset_counter` of the published states: +1 at each jump of the
+    /// state or of its time base (restart, dead-reckoned gap).
+    reset_counter: u32,
 }
 
 /// A measurement is used at the first IMU sample at or after its time; 1 ns of
@@ -127,6 +159,10 @@ impl IntegratorNode {
             resume: None,
             resumed: false,
             corrections: 0,
+            monitor: ImuMonitor::new(ImuFaultConfig::from(&cfg.imu)),
+            last_raw_rates: None,
+            interrupted: false,
+            reset_counter: 0,
         }
     }
 
@@ -188,6 +224,10 @@ impl IntegratorNode {
             return false;
         }
         self.last_gnss_ns = Some(t);
+        if self.gnss.len() >= MAX_QUEUED_MEASUREMENTS {
+            self.gnss.pop_front();
+            self.counters.discarded += 1;
+        }
         self.gnss.push_back(fix);
         true
     }
@@ -200,6 +240,10 @@ impl IntegratorNode {
             return false;
         }
         self.last_log_ns = Some(t);
+        if self.log.len() >= MAX_QUEUED_MEASUREMENTS {
+            self.log.pop_front();
+            self.counters.discarded += 1;
+        }
         self.log.push_back(log);
         true
     }
@@ -210,28 +254,233 @@ impl IntegratorNode {
         self.integ.as_ref().map(|i| i.solution().t)
     }
 
+    /// IMU fault counters so far.
+    #[must_use]
+    pub fn imu_faults(&self) -> ImuFaultCounters {
+        self.monitor.counters()
+    }
+
+    /// The IMU fault events since the last call (every fault is one; a run of
+    /// unusable samples is one at its start and one at its end). Undrained, the
+    /// oldest beyond [`crate::imu_faults::MAX_QUEUED_EVENTS`] are dropped (the
+    /// faults are logged, rate-limited, either way).
+    pub fn take_events(&mut self) -> Vec<Event> {
+        self.monitor.take_events()
+    }
+
+    /// Whether an interruption has invalidated the solution for the rest of the run.
+    #[must_use]
+    pub fn interrupted(&self) -> bool {
+        self.interrupted
+    }
+
     /// Integrate one IMU sample (the first one sets the start state and time) and
     /// return the navigation state at its time.
+    ///
+    /// Faults do not stop the run (module docs). `Err` only for a sample dropped
+    /// because its time is at or before the last one's: it has no state to give,
+    /// and the node's state is unchanged.
     pub fn on_imu(&mut self, s: &ImuSample) -> Result<NavState, StepError> {
         let t = time_s(&s.header);
-        match self.integ.as_mut() {
-            None => self.start(t),
-            Some(integ) => {
-                let imu = ImuIncrement {
+        let t_last = self.integ.as_ref().map(|i| i.solution().t);
+        let verdict = self.monitor.classify(s, t, t_last);
+        if !matches!(verdict, Verdict::Unusable(_) | Verdict::Behind) {
+            // Ends a run of unusable samples (its event before this sample's own).
+            self.monitor.usable_sample(t);
+        }
+        match verdict {
+            Verdict::First => self.start(t),
+            Verdict::Regular => {
+                let dt = t - t_last.unwrap_or(t);
+                self.step_raw(t, Vector3::from(s.delta_angle_b), Vector3::from(s.delta_velocity_b))?;
+                self.monitor.note_interval(dt);
+            }
+            Verdict::Bridge { missing, covers_gap, nominal_dt } => {
+                let gap = t - t_last.unwrap_or(t);
+                self.bridge(s, t, covers_gap, nominal_dt)?;
+                self.monitor.add_bridged_samples(missing);
+                self.monitor.report(
+                    ImuFaultKind::GapBridged,
                     t,
-                    dtheta_b: Vector3::from(s.delta_angle_b),
-                    dv_b: Vector3::from(s.delta_velocity_b),
-                };
-                let t_prev = integ.solution().t;
-                integ.step(&imu)?;
-                let dt = t - t_prev;
-                self.last_dt = dt;
-                if self.filter_on {
-                    self.means.add(dt, &integ.c_b_n(), &integ.f_n(), &integ.w_ib_b());
-                }
+                    format!(
+                        "{missing} samples missing over {gap:.4} s bridged by the {}; outputs valid",
+                        if covers_gap {
+                            "increment spanning the gap"
+                        } else {
+                            "mean of the rates either side"
+                        }
+                    ),
+                );
+            }
+            Verdict::TooLong { covers_gap, nominal_dt } => {
+                let gap = t - t_last.unwrap_or(t);
+                let how = self.long_gap(s, t, covers_gap, nominal_dt)?;
+                self.interrupted = true;
+                self.monitor.report(
+                    ImuFaultKind::GapTooLong,
+                    t,
+                    format!(
+                        "{gap:.3} s without IMU data (limit {:.3} s) {how}; outputs invalid until re-aligned",
+                        self.monitor.config().max_bridged_gap_s
+                    ),
+                );
+            }
+            Verdict::Unusable(why) => {
+                self.monitor.unusable_sample(t, why);
+                return Ok(self.fault_state(t));
+            }
+            Verdict::Behind => {
+                let t_prev = t_last.unwrap_or(t);
+                self.monitor.report(
+                    ImuFaultKind::TimeBackwards,
+                    t,
+                    format!("sample at {t:.6} s not after the last one at {t_prev:.6} s dropped"),
+                );
+                return Err(StepError::TimeNotIncreasing { t, t_prev });
+            }
+            Verdict::Restart { first_t } => {
+                let t_prev = t_last.unwrap_or(first_t);
+                self.restart(first_t);
+                self.step_raw(t, Vector3::from(s.delta_angle_b), Vector3::from(s.delta_velocity_b))?;
+                self.monitor.report(
+                    ImuFaultKind::StreamRestart,
+                    t,
+                    format!(
+                        "time base restarted at {first_t:.6} s (last {t_prev:.6} s): state held; \
+                         queued measurements discarded; outputs invalid until re-aligned"
+                    ),
+                );
             }
         }
         Ok(self.nav_state())
+    }
+
+    /// One integrator step with raw increments over `(solution().t, t]`.
+    fn step_raw(&mut self, t: f64, dtheta_b: Vector3<f64>, dv_b: Vector3<f64>) -> Result<(), StepError> {
+        let Some(integ) = self.integ.as_mut() else { return Ok(()) };
+        let t_prev = integ.solution().t;
+        integ.step(&ImuIncrement { t, dtheta_b, dv_b })?;
+        let dt = t - t_prev;
+        self.last_dt = dt;
+        self.last_raw_rates = Some((dtheta_b / dt, dv_b / dt));
+        if self.filter_on {
+            self.means.add(dt, &integ.c_b_n(), &integ.f_n(), &integ.w_ib_b());
+        }
+        Ok(())
+    }
+
+    /// Bridge a gap ending with sample `s` at `t`: with an increment that spans
+    /// the gap, its mean rate over the gap in steps of about the nominal interval;
+    /// otherwise the missing part `(t_last, t − nominal]` at the mean of the rates
+    /// of the samples either side (trapezoid rule: error T³/12·|ω̈| against
+    /// T²/2·|ω̇| for holding the last rate; imu_faults.rs
+    /// `DEFAULT_MAX_BRIDGED_GAP_S`), then the sample over its own interval.
+    fn bridge(&mut self, s: &ImuSample, t: f64, covers_gap: bool, nominal_dt: f64) -> Result<(), StepError> {
+        let Some(t0) = self.time() else { return Ok(()) };
+        let dtheta = Vector3::from(s.delta_angle_b);
+        let dv = Vector3::from(s.delta_velocity_b);
+        let max_step = self.integ.as_ref().map_or(1.0, Integrator::max_dt) * 0.5;
+        let steps = |span: f64| -> u64 {
+            let by_rate = (span / nominal_dt).round().max(1.0).min(MAX_BRIDGE_STEPS as f64);
+            by_rate.max((span / max_step).ceil()) as u64
+        };
+        if covers_gap {
+            let span = t - t0;
+            let n = steps(span);
+            for k in 1..=n {
+                let tk = if k == n { t } else { t0 + span * (k as f64) / (n as f64) };
+                self.step_raw(tk, dtheta / n as f64, dv / n as f64)?;
+            }
+            return Ok(());
+        }
+        let t_own = t - nominal_dt;
+        let (w_now, f_now) = (dtheta / nominal_dt, dv / nominal_dt);
+        let (w_before, f_before) = self.last_raw_rates.unwrap_or((w_now, f_now));
+        let (w_mean, f_mean) = (0.5 * (w_before + w_now), 0.5 * (f_before + f_now));
+        let span = t_own - t0;
+        let n = steps(span);
+        for k in 1..=n {
+            let tk = if k == n { t_own } else { t0 + span * (k as f64) / (n as f64) };
+            let h = tk - self.time().unwrap_or(t0);
+            self.step_raw(tk, w_mean * h, f_mean * h)?;
+        }
+        self.step_raw(t, dtheta, dv)
+    }
+
+    /// A gap longer than the bridged limit. Up to half the integrator's `max_dt`
+    /// it is bridged as a short one (the best estimate there is, and the state
+    /// stays continuous); longer, the attitude and velocity are held and the
+    /// position dead-reckoned with the last velocity (integrating rolling-ship
+    /// rates for minutes would turn the heading by whatever the last rate was),
+    /// and the time base moves to `t`. Returns how it was handled.
+    fn long_gap(
+        &mut self,
+        s: &ImuSample,
+        t: f64,
+        covers_gap: bool,
+        nominal_dt: f64,
+    ) -> Result<&'static str, StepError> {
+        let Some(integ) = self.integ.as_ref() else { return Ok("") };
+        let sol = *integ.solution();
+        let gap = t - sol.t;
+        if gap <= 0.5 * integ.max_dt() {
+            self.bridge(s, t, covers_gap, nominal_dt)?;
+            return Ok("bridged by the mean rates");
+        }
+        let r = shared_types::earth::radii(sol.lat);
+        let moved = integrator::NavSolution {
+            t,
+            lat: sol.lat + sol.v_n.y * gap / (r.meridian + sol.h),
+            lon: shared_types::conventions::wrap_pi(
+                sol.lon + sol.v_n.x * gap / ((r.prime_vertical + sol.h) * sol.lat.cos()),
+            ),
+            ..sol
+        };
+        self.rebase(moved);
+        Ok("dead-reckoned with the last velocity, attitude held")
+    }
+
+    /// The stream restarted on a new time base at `first_t`: the state is held
+    /// (how long the IMU was away is unknown), the queued measurements are
+    /// discarded (they belong to the old time base) and the rate is re-learnt.
+    fn restart(&mut self, first_t: f64) {
+        let Some(integ) = self.integ.as_ref() else { return };
+        let sol = integrator::NavSolution { t: first_t, ..*integ.solution() };
+        self.rebase(sol);
+        self.counters.discarded += (self.gnss.len() + self.log.len()) as u64;
+        self.gnss.clear();
+        self.log.clear();
+        self.last_gnss_ns = None;
+        self.last_log_ns = None;
+        self.t_start = first_t;
+        self.monitor.reset_rate();
+        self.interrupted = true;
+    }
+
+    /// Continue from `sol` (its time is the new time base): a fresh integrator
+    /// (coning history and vertical loop restart) with the same compensation.
+    fn rebase(&mut self, sol: integrator::NavSolution) {
+        let Some(old) = self.integ.as_ref() else { return };
+        let (drift, bias) = old.sensor_compensation();
+        let mut integ = Integrator::new(self.integ_cfg, sol);
+        integ.set_sensor_compensation(drift, bias);
+        integ.set_max_dt(old.max_dt());
+        self.integ = Some(integ);
+        self.last_epoch_t = sol.t;
+        self.means = IntervalMeans::default();
+        self.last_raw_rates = None;
+        self.reset_counter = self.reset_counter.wrapping_add(1);
+        self.interrupted = true;
+    }
+
+    /// The held state published at an unusable sample's time `t`: validity bits
+    /// cleared, mode `Fault` (NavMode: "outputs are stale").
+    fn fault_state(&mut self, t: f64) -> NavState {
+        let mut n = self.nav_state();
+        n.header.sensor_time_ns = seconds_to_ns(t);
+        n.header.flags = 0;
+        n.set_mode(NavMode::Fault);
+        n
     }
 
     fn start(&mut self, t: f64) {
@@ -309,7 +558,8 @@ impl IntegratorNode {
         };
         n.set_attitude_b_n(&q);
         n.set_mode(NavMode::Navigating);
-        if self.resumed {
+        n.header.reset_counter = self.reset_counter;
+        if self.resumed || self.interrupted {
             n.header.flags = 0;
             n.set_mode(NavMode::Aligning);
         }

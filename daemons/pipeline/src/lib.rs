@@ -23,13 +23,18 @@
 //! bit-identical results (docs/daemons.md).
 
 pub mod alignment_phase;
+pub mod chi2;
 pub mod config;
 pub mod convert;
 pub mod estimator_node;
+pub mod gnss_integrity;
 pub mod integrator_node;
+pub mod imu_faults;
 pub mod interval_means;
 pub mod join;
+pub mod log_integrity;
 pub mod memory_sink;
+pub mod mode_manager;
 pub mod navigator;
 pub mod output_clock;
 pub mod outputs;

@@ -91,7 +91,13 @@ impl Navigator {
     /// Process one IMU row and every filter epoch due at it.
     pub fn on_imu(&mut self, row: &ImuRow, sink: &mut impl NavSink) -> Result<(), NavError> {
         let sample = convert::imu_sample(row, self.previous_t);
-        let nav = self.integrator.on_imu(&sample).map_err(|source| NavError::Imu { t_s: row.t_s, source })?;
+        // IMU faults do not stop the run (integrator_node.rs, docs/faults-imu.md):
+        // they are events, and the one `Err` is a sample dropped for its time.
+        let result = self.integrator.on_imu(&sample);
+        for ev in self.integrator.take_events() {
+            sink.event(&ev).map_err(NavError::Output)?;
+        }
+        let Ok(nav) = result else { return Ok(()) };
         self.previous_t = Some(row.t_s);
         if self.started {
             self.imu_samples += 1;
@@ -177,6 +183,9 @@ impl Navigator {
             c.nis = ec.nis;
             c.filter_epochs = ec.epochs;
             c.gate_rejections = ec.gate_rejections;
+            c.gnss_integrity_rejections = ec.gnss_integrity_rejections;
+            c.gnss_untrusted = ec.gnss_untrusted;
+            c.log_isolations = ec.log_isolations;
         }
         c
     }
