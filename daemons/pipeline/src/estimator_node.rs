@@ -9,11 +9,16 @@ use nalgebra::Vector3;
 use shared_types::messages::{
     AidingMode, Correction, Estimates, FilterEpoch, Header, LogSpeed, ManeuverState,
 };
-use supervisor::{Mode as PlanMode, Plan, Schedule, ScheduleEvent, TurnEvent};
+use supervisor::{GnssStatus, Mode as PlanMode, Plan, Schedule, ScheduleEvent, TurnEvent};
 
 use crate::config::{FilterConfig, OneComponentLog, RunConfig};
 use crate::convert::time_s;
+use crate::gnss_integrity::{
+    GnssIntegrity, GnssRejection, GnssTrustChange, GnssVerdict, UntrustReason, gnss_measurements,
+};
 use crate::integrator_node::from_row_major;
+use crate::log_integrity::{LogChange, LogIntegrity};
+use crate::mode_manager::{Aiding, ModeManager};
 use crate::outputs::{Event, NavError, NisSum, kind_index, kind_name, measurement_dof};
 use crate::supervisor_node::turn_event;
 
@@ -43,12 +48,24 @@ pub struct EstimatorCounters {
     pub log_samples: u64,
     /// Turn events lost (a maneuver state skipped: `turns_detected` jumped).
     pub turn_events_lost: u64,
+    /// GNSS fixes the integrity monitor kept from the filter (stale, jump, untrusted).
+    pub gnss_integrity_rejections: u64,
+    /// Times GNSS was declared untrusted.
+    pub gnss_untrusted: u64,
+    /// Times the log was isolated.
+    pub log_isolations: u64,
 }
 
 /// The estimator node.
 #[derive(Debug)]
 pub struct EstimatorNode {
     fcfg: FilterConfig,
+    icfg: crate::config::IntegrityConfig,
+    gnss_integrity: GnssIntegrity,
+    log_integrity: LogIntegrity,
+    modes: ModeManager,
+    last_log_t: Option<f64>,
+    log_present: bool,
     h_ref: f64,
     have_gnss: bool,
     estimator: Estimator,
@@ -71,10 +88,16 @@ impl EstimatorNode {
         let est_cfg = cfg.estimator_config().map_err(|e| NavError::Config(format!("[estimator] {e}")))?;
         Ok(Self {
             fcfg: cfg.filter,
+            icfg: cfg.integrity,
+            gnss_integrity: GnssIntegrity::new(&cfg.integrity),
+            log_integrity: LogIntegrity::new(&cfg.integrity),
+            modes: ModeManager::default(),
+            last_log_t: None,
+            log_present: false,
             h_ref: cfg.vertical.h_ref_m,
             have_gnss,
             estimator: Estimator::new(est_cfg).map_err(|e| NavError::Config(format!("[estimator] {e}")))?,
-            schedule: Schedule::new(cfg.schedule, cfg.estimation)
+            schedule: Schedule::new(cfg.schedule.supervisor(), cfg.estimation)
                 .map_err(|e| NavError::Config(e.to_string()))?,
             plan: None,
             last_gnss_t: None,
@@ -102,6 +125,24 @@ impl EstimatorNode {
     #[must_use]
     pub fn counters(&self) -> EstimatorCounters {
         self.counters
+    }
+
+    /// The aiding in force (GNSS, log, free inertial), after the first epoch.
+    #[must_use]
+    pub fn aiding(&self) -> Option<Aiding> {
+        self.modes.current()
+    }
+
+    /// The GNSS integrity monitor.
+    #[must_use]
+    pub fn gnss_integrity(&self) -> &GnssIntegrity {
+        &self.gnss_integrity
+    }
+
+    /// The log integrity monitor.
+    #[must_use]
+    pub fn log_integrity(&self) -> &LogIntegrity {
+        &self.log_integrity
     }
 
     /// `nav_sequence` of the last maneuver state seen.
@@ -285,6 +326,7 @@ impl EstimatorNode {
         }
         if log.is_some() {
             self.counters.log_samples += 1;
+            self.last_log_t = Some(t);
         }
         if req.dt_s > 0.0
             && let Err(e) = self.estimator.predict(req.dt_s, &mean_snap)
@@ -292,11 +334,20 @@ impl EstimatorNode {
             events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
         }
         self.counters.epochs += 1;
+        let gnss_ok = match gnss {
+            Some(g) if self.icfg.enabled => self.check_gnss(t, g, &snap, &mut events),
+            _ => true,
+        };
         let gnss_available =
             self.have_gnss && self.last_gnss_t.is_some_and(|tg| t - tg <= fcfg.gnss_timeout_s);
+        let gnss_status = match (gnss_available, self.gnss_integrity.trusted()) {
+            (false, _) => GnssStatus::Lost,
+            (true, false) => GnssStatus::Untrusted,
+            (true, true) => GnssStatus::Usable,
+        };
         let plan = self
             .schedule
-            .update(t, gnss_available, &self.turn_events)
+            .update_with(t, gnss_status, &self.turn_events)
             .map_err(|e| NavError::Config(format!("schedule: {e}")))?;
         self.turn_events.clear();
         self.plan = Some(plan);
@@ -314,27 +365,31 @@ impl EstimatorNode {
             m.in_turn() || m.sideslip_rate.abs() > fcfg.sideslip_rate_threshold_dps.to_radians()
         });
         let log_meas = log.map(|l| log_measurement(l, &fcfg, turning));
+        let log_ok = match (log, log_meas) {
+            (Some(l), Some((m, scale))) if self.icfg.enabled => {
+                self.check_log(t, l, &m, scale, &snap, &mut events)
+            }
+            _ => true,
+        };
+        let log_present = self.last_log_t.is_some_and(|tl| t - tl <= self.icfg.log_timeout_s);
+        if log_present != self.log_present && self.last_log_t.is_some() {
+            events.push(Event {
+                t_s: t,
+                kind: if log_present { "log_regained" } else { "log_lost" },
+                detail: format!("last sample at {:.2} s", self.last_log_t.unwrap_or(f64::NAN)),
+            });
+        }
+        self.log_present = log_present;
+        let log_meas = log_meas.filter(|_| log_ok);
         let mut measurements: [Option<(Measurement, f64)>; 4] = [None, None, None, None];
         match plan.mode {
             PlanMode::Observation => {
-                if let Some(g) = gnss {
-                    // A fix older than the nav time by up to one IMU interval: move it
-                    // forward along its own velocity (at 10 m/s, 10 ms is 0.1 m).
-                    let lag = t - time_s(&g.header);
-                    let (mn, me) = estimator::nav::metres_per_radian(snap.lat, snap.h);
-                    let v = Vector3::from(g.v_n);
-                    let sigma = |s: f64| s.is_finite().then_some(s);
-                    measurements[0] = Some((
-                        Measurement::GnssPosition {
-                            lat: g.lat + v.y * lag / mn,
-                            lon: g.lon + v.x * lag / me,
-                            h: g.h + v.z * lag,
-                            sigma_m: sigma(g.sigma_pos_n[0]),
-                        },
-                        1.0,
-                    ));
-                    measurements[1] =
-                        Some((Measurement::GnssVelocity { v_n: v, sigma_mps: sigma(g.sigma_vel_n[0]) }, 1.0));
+                if let Some(g) = gnss.filter(|_| gnss_ok) {
+                    // A fix older than the nav time by up to one IMU interval: moved
+                    // forward along its own velocity (gnss_measurements).
+                    let (pos, vel) = gnss_measurements(g, time_s(&g.header), t, &snap);
+                    measurements[0] = Some((pos, 1.0));
+                    measurements[1] = Some((vel, 1.0));
                 }
                 // GNSS minus log is the current: learning it now hands the autonomous
                 // phase a known current instead of its prior σ.
@@ -384,9 +439,23 @@ impl EstimatorNode {
         let c = self.estimator.take_correction();
         let drift: [f64; 3] = (Vector3::from(req.gyro_drift_b) + c.gyro_drift_b).into();
         let bias: [f64; 3] = (Vector3::from(req.accel_bias_b) + c.accel_bias_b).into();
-        let aiding = match plan.mode {
-            PlanMode::Observation => AidingMode::Observation,
-            PlanMode::Autonomous => AidingMode::Autonomous,
+        let log_usable = log_present && self.log_integrity.trusted();
+        let why = format!(
+            "gnss={gnss_status:?} log={}",
+            match (log_present, self.log_integrity.trusted()) {
+                (false, _) => "lost",
+                (true, false) => "isolated",
+                (true, true) => "ok",
+            }
+        );
+        let (aiding, mode_event) = self.modes.update(t, plan.mode == PlanMode::Observation, log_usable, &why);
+        events.extend(mode_event);
+        // Without the filter's knowledge of the log (integrity off) the old rule:
+        // autonomous mode is log mode.
+        let aiding = if self.icfg.enabled || aiding != Aiding::FreeInertial {
+            aiding.aiding_mode()
+        } else {
+            AidingMode::Autonomous
         };
         let sg = self.estimator.sigma();
         let mut correction = Correction {
@@ -417,6 +486,94 @@ impl EstimatorNode {
         self.outstanding.push_back(correction);
         self.sequence += 1;
         Ok(EpochResult { correction, estimates, events })
+    }
+}
+
+impl EstimatorNode {
+    /// Run the GNSS monitor on a fix; events for rejections and trust changes.
+    /// Returns whether the fix may reach the filter.
+    fn check_gnss(
+        &mut self,
+        t: f64,
+        g: &shared_types::messages::GnssFix,
+        snap: &NavSnapshot,
+        events: &mut Vec<Event>,
+    ) -> bool {
+        let fix_t = time_s(&g.header);
+        let (pos, vel) = gnss_measurements(g, fix_t, t, snap);
+        let c = self.gnss_integrity.check(t, fix_t, &pos, &vel, &self.estimator, snap);
+        if let GnssVerdict::Reject(r) = c.verdict {
+            self.counters.gnss_integrity_rejections += 1;
+            match r {
+                GnssRejection::Stale { since_previous_s, age_s } => events.push(Event {
+                    t_s: t,
+                    kind: "gnss_stale",
+                    detail: format!(
+                        "fix_t_s={fix_t:.3} since_previous_s={since_previous_s:.3} age_s={age_s:.3}"
+                    ),
+                }),
+                GnssRejection::Jump { nis_pos, nis_vel } => events.push(Event {
+                    t_s: t,
+                    kind: "gnss_jump",
+                    detail: format!(
+                        "nis_pos={nis_pos:.1} nis_vel={nis_vel:.1} threshold={:.1}",
+                        self.icfg.gnss_jump_nis
+                    ),
+                }),
+                GnssRejection::Untrusted => {}
+            }
+        }
+        match c.change {
+            Some(GnssTrustChange::Untrusted(reason)) => {
+                self.counters.gnss_untrusted += 1;
+                let detail = match reason {
+                    UntrustReason::Window { nis_sum, threshold, fixes } => {
+                        format!("window nis_sum={nis_sum:.1} threshold={threshold:.1} fixes={fixes}")
+                    }
+                    UntrustReason::Jumps { count } => format!("jumps count={count}"),
+                    UntrustReason::Stale { count } => format!("stale count={count}"),
+                };
+                events.push(Event { t_s: t, kind: "gnss_untrusted", detail });
+            }
+            Some(GnssTrustChange::Trusted { consistent_s }) => events.push(Event {
+                t_s: t,
+                kind: "gnss_trusted",
+                detail: format!("consistent_s={consistent_s:.1}"),
+            }),
+            None => {}
+        }
+        c.verdict == GnssVerdict::Accept
+    }
+
+    /// Run the log monitor on a sample; events for isolation and restoration.
+    fn check_log(
+        &mut self,
+        t: f64,
+        l: &LogSpeed,
+        m: &Measurement,
+        scale: f64,
+        snap: &NavSnapshot,
+        events: &mut Vec<Event>,
+    ) -> bool {
+        let v_trans = l.v_trans.is_finite().then_some(l.v_trans);
+        let c = self.log_integrity.check(t, l.v_long, v_trans, m, scale, &self.estimator, snap);
+        match c.change {
+            Some(LogChange::Isolated(f)) => {
+                self.counters.log_isolations += 1;
+                events.push(Event {
+                    t_s: t,
+                    kind: "log_isolated",
+                    detail: format!("{f:?}").replace(',', ";"),
+                });
+            }
+            Some(LogChange::Restored { consistent_s }) => events.push(Event {
+                t_s: t,
+                kind: "log_restored",
+                detail: format!("consistent_s={consistent_s:.1}"),
+            }),
+            None => {}
+        }
+        c.accept
     }
 }
 

@@ -171,7 +171,22 @@ pub struct RunCounters {
     pub gate_rejections: u64,
     /// Turns detected.
     pub turns: u64,
+    /// GNSS fixes the integrity monitor kept from the filter (docs/faults.md).
+    pub gnss_integrity_rejections: u64,
+    /// Times GNSS was declared untrusted.
+    pub gnss_untrusted: u64,
+    /// Times the log was isolated.
+    pub log_isolations: u64,
 }
+
+/// Event kinds of a detected fault (docs/faults.md): none of them may appear in a
+/// clean run (a log that stops, `log_lost`, is one; GNSS that stops is not: that
+/// is the paper's own case at 0.3 h and is reported as a `mode_changed` with
+/// reason `GnssLost`). Recoveries (`gnss_trusted`, `log_restored`,
+/// `log_regained`) and mode changes (`aiding_changed`, `free_inertial`,
+/// `mode_changed`) are not in this list.
+pub const INTEGRITY_EVENT_KINDS: [&str; 5] =
+    ["gnss_stale", "gnss_jump", "gnss_untrusted", "log_isolated", "log_lost"];
 
 /// Name of a measurement kind in events and reports.
 #[must_use]

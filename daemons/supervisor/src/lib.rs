@@ -28,6 +28,6 @@ pub use detector_config::DetectorConfig;
 pub use error::{ConfigError, InputError};
 pub use heading_rate::heading_rate;
 pub use lag_cascade::{LagCascade, gain_at};
-pub use schedule::{Mask, Mode, ModeChangeReason, Plan, Schedule, ScheduleEvent};
+pub use schedule::{GnssStatus, Mask, Mode, ModeChangeReason, Plan, Schedule, ScheduleEvent};
 pub use schedule_config::{EstimationConfig, Policy, ScheduleConfig};
 pub use supervisor::Supervisor;

@@ -3,8 +3,9 @@
 //!
 //! # Rules
 //!
-//! * **Observation mode** while GNSS is present and `t < observation_until_s`
-//!   (default 0.3 h): every drift and bias is estimated, including the azimuth drift
+//! * **Observation mode** while GNSS is usable (present, and trusted by the
+//!   caller's integrity monitor) and `t < observation_until_s` (default 0.3 h, the
+//!   paper's trial; the navigator's automatic mode sets it to infinity): every drift and bias is estimated, including the azimuth drift
 //!   dw_zb — the only time it is (method.md: "estimate it in observation mode only").
 //! * **Autonomous mode** (log) otherwise. The drift/bias states are FROZEN (zero gain,
 //!   covariance still propagated — the estimator's job) except inside a window: from
@@ -98,6 +99,20 @@ pub enum ModeChangeReason {
     GnssLost,
     /// GNSS came back during the observation period.
     GnssRegained,
+    /// GNSS is present but the integrity monitor declared it untrusted (a jump, a
+    /// windowed innovation test, stale fixes).
+    GnssUntrusted,
+}
+
+/// What the caller knows about GNSS at a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GnssStatus {
+    /// Fixes are arriving and are trusted.
+    Usable,
+    /// No fix within the timeout.
+    Lost,
+    /// Fixes arrive but the integrity monitor does not trust them.
+    Untrusted,
 }
 
 /// What happened, for the log. Times in seconds.
@@ -207,6 +222,14 @@ impl Schedule {
     /// One step at time `t` (s, non-decreasing), with GNSS availability and the turn
     /// events the detector produced since the previous call (in order).
     pub fn update(&mut self, t: f64, gnss_available: bool, turns: &[TurnEvent]) -> Result<Plan, InputError> {
+        let gnss = if gnss_available { GnssStatus::Usable } else { GnssStatus::Lost };
+        self.update_with(t, gnss, turns)
+    }
+
+    /// [`Schedule::update`] with the reason GNSS is not usable, so that a mode
+    /// change says whether GNSS was lost or declared untrusted.
+    pub fn update_with(&mut self, t: f64, gnss: GnssStatus, turns: &[TurnEvent]) -> Result<Plan, InputError> {
+        let gnss_available = gnss == GnssStatus::Usable;
         if !t.is_finite() {
             return Err(InputError::NonFinite { what: "t", value: t, t });
         }
@@ -215,18 +238,14 @@ impl Schedule {
         {
             return Err(InputError::TimeNotIncreasing { t, previous: tp });
         }
-        let mode = if gnss_available && t < self.schedule.observation_until_s {
-            Mode::Observation
-        } else {
-            Mode::Autonomous
-        };
+        let observation_end = self.schedule.observation_until_s;
+        let mode = if gnss_available && t < observation_end { Mode::Observation } else { Mode::Autonomous };
         if let Some((_, prev)) = self.last
             && prev.mode != mode
         {
-            let reason = match (prev.mode, gnss_available) {
-                (Mode::Observation, _) if t >= self.schedule.observation_until_s => {
-                    ModeChangeReason::ObservationPeriodOver
-                }
+            let reason = match (prev.mode, gnss) {
+                (Mode::Observation, _) if t >= observation_end => ModeChangeReason::ObservationPeriodOver,
+                (Mode::Observation, GnssStatus::Untrusted) => ModeChangeReason::GnssUntrusted,
                 (Mode::Observation, _) => ModeChangeReason::GnssLost,
                 (Mode::Autonomous, _) => ModeChangeReason::GnssRegained,
             };
@@ -352,6 +371,27 @@ mod tests {
     }
     fn schedule(estimation: EstimationConfig) -> Schedule {
         Schedule::new(ScheduleConfig::default(), estimation).unwrap()
+    }
+
+    #[test]
+    fn without_end_of_observation_mode_follows_gnss_with_reasons() {
+        // The navigator's automatic mode: observation_until_s = ∞.
+        let cfg = ScheduleConfig { observation_until_s: f64::INFINITY };
+        let mut s = Schedule::new(cfg, EstimationConfig::default()).unwrap();
+        assert_eq!(s.update_with(0.0, GnssStatus::Usable, &[]).unwrap().mode, Mode::Observation);
+        // Past the trial's 1080 s GNSS still means observation mode.
+        assert_eq!(s.update_with(5000.0, GnssStatus::Usable, &[]).unwrap().mode, Mode::Observation);
+        assert_eq!(s.update_with(5001.0, GnssStatus::Untrusted, &[]).unwrap().mode, Mode::Autonomous);
+        assert_eq!(s.update_with(5100.0, GnssStatus::Usable, &[]).unwrap().mask, Mask::OBSERVATION);
+        assert_eq!(s.update_with(5200.0, GnssStatus::Lost, &[]).unwrap().mask, Mask::FROZEN);
+        let reasons: Vec<_> = s
+            .drain_events()
+            .filter_map(
+                |e| if let ScheduleEvent::ModeChanged { reason, .. } = e { Some(reason) } else { None },
+            )
+            .collect();
+        use ModeChangeReason::*;
+        assert_eq!(reasons, [GnssUntrusted, GnssRegained, GnssLost]);
     }
 
     #[test]

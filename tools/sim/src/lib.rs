@@ -13,6 +13,7 @@
 
 pub mod current;
 pub mod error;
+pub mod faults;
 pub mod imu_errors;
 pub mod motion;
 pub mod physics;
@@ -26,7 +27,8 @@ mod validate;
 
 pub use error::{ScenarioError, SimError, SinkError};
 pub use scenario::{
-    Current, Gnss, Harmonic, Heave, ImuErrors, Log, Motion, MountingAngles, Scenario, Start, Turn,
+    Current, Gnss, Harmonic, Heave, ImuErrors, Log, Motion, MountingAngles, NavSchedule, Scenario, Start,
+    Turn,
 };
 pub use simulate::{SimSummary, simulate};
 pub use sink::{CountingSink, RecordSink, VecSink};

@@ -49,6 +49,24 @@ pub struct Scenario {
     pub gnss: Gnss,
     /// Relative (water-speed) log.
     pub log: Log,
+    /// Injected sensor faults (`[faults]`, [`crate::faults`]). Default none.
+    pub faults: crate::faults::Faults,
+    /// The `[schedule] mode` that `sinsctl simulate` writes into `nav.toml`:
+    /// `"trial"` (default: every stored scenario is a trial of the paper's
+    /// schedule, GNSS for 0.3 h then the log) or `"automatic"` (observation mode
+    /// whenever GNSS is usable, issue 8).
+    pub nav_schedule: NavSchedule,
+}
+
+/// See [`Scenario::nav_schedule`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NavSchedule {
+    /// The paper's schedule (`[schedule] mode = "trial"`).
+    #[default]
+    Trial,
+    /// `[schedule] mode = "automatic"`.
+    Automatic,
 }
 
 /// Start position (geodetic WGS-84).
@@ -254,6 +272,8 @@ impl Default for Scenario {
             imu: ImuErrors::default(),
             gnss: Gnss::default(),
             log: Log::default(),
+            faults: crate::faults::Faults::default(),
+            nav_schedule: NavSchedule::Trial,
         }
     }
 }

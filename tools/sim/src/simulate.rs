@@ -77,6 +77,11 @@ struct Simulator {
     cuts: Vec<f64>,
     gnss_rng: Normal,
     log_rng: Normal,
+    faults: crate::faults::Faults,
+    /// The last GNSS row emitted (a `gnss_repeat` fault sends it again).
+    last_gnss: Option<GnssRow>,
+    /// The last log row emitted (a `log_stuck` fault sends its values again).
+    last_log: Option<LogRow>,
 }
 
 /// State of the truth at an epoch.
@@ -117,6 +122,9 @@ impl Simulator {
             cuts: Vec::with_capacity(16),
             gnss_rng: Normal::new(s.seed, Stream::Gnss),
             log_rng: Normal::new(s.seed, Stream::Log),
+            faults: s.faults.clone(),
+            last_gnss: None,
+            last_log: None,
         }
     }
 
@@ -270,10 +278,12 @@ impl Simulator {
                 let r = earth::radii(self.lat);
                 let h = e.vel.h;
                 let (sp, sv) = (self.gnss.sigma_pos_m, self.gnss.sigma_vel_mps);
-                let lat = self.lat + n[0][1] * sp / (r.meridian + h);
-                let lon = self.lon + n[0][0] * sp / ((r.prime_vertical + h) * self.lat.cos());
-                let v = e.vel.v_n + Vector3::from(n[1]) * sv;
-                let row = GnssRow {
+                // Injected faults (crate::faults): offsets of the reported fix.
+                let (dp, dv) = self.faults.gnss_offset(t_rel);
+                let lat = self.lat + (n[0][1] * sp + dp[1]) / (r.meridian + h);
+                let lon = self.lon + (n[0][0] * sp + dp[0]) / ((r.prime_vertical + h) * self.lat.cos());
+                let v = e.vel.v_n + Vector3::from(n[1]) * sv + Vector3::new(dv[0], dv[1], 0.0);
+                let fresh = GnssRow {
                     t_s,
                     lat_deg: lat / DEG,
                     lon_deg: wrap_pi(lon) / DEG,
@@ -282,6 +292,11 @@ impl Simulator {
                     sigma_pos_m: (sp > 0.0).then_some(sp),
                     sigma_vel_mps: (sv > 0.0).then_some(sv),
                 };
+                let row = match self.last_gnss {
+                    Some(prev) if self.faults.gnss_repeats(t_rel) => prev,
+                    _ => fresh,
+                };
+                self.last_gnss = Some(row);
                 sink.gnss(&row).map_err(wrap("gnss"))?;
                 sum.gnss_rows += 1;
             }
@@ -291,13 +306,21 @@ impl Simulator {
             // Velocity through the water in ship axes: x starboard, y bow.
             let w_o = e.att.c_o_n.transpose() * e.vel.water_n;
             let s = self.log.sigma_mps;
-            let row = LogRow {
+            let f = &self.faults;
+            let fresh = LogRow {
                 t_s,
-                v_long_mps: w_o.y + s * n_long,
-                v_trans_mps: self.log.two_component.then_some(w_o.x + s * n_trans),
+                v_long_mps: f.log_reading(t_rel, w_o.y, n_long, s),
+                v_trans_mps: self.log.two_component.then(|| f.log_reading(t_rel, w_o.x, n_trans, s)),
             };
-            sink.log(&row).map_err(wrap("log"))?;
-            sum.log_rows += 1;
+            let row = match self.last_log {
+                Some(prev) if f.log_frozen(t_rel) => LogRow { t_s, ..prev },
+                _ => fresh,
+            };
+            if !f.log_silent(t_rel) {
+                self.last_log = Some(row);
+                sink.log(&row).map_err(wrap("log"))?;
+                sum.log_rows += 1;
+            }
         }
         if k == self.periods {
             sum.final_truth = self.nav_row(t_s, &e);

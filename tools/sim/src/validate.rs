@@ -172,5 +172,6 @@ pub(crate) fn validate(s: &Scenario) -> R {
 
     divides_imu_rate("log.rate_hz", s.log.rate_hz, s.imu_rate_hz)?;
     non_negative("log.sigma_mps", s.log.sigma_mps)?;
+    s.faults.validate().map_err(|(key, reason)| ScenarioError::invalid(key, reason))?;
     Ok(())
 }

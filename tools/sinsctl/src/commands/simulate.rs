@@ -103,7 +103,9 @@ pub fn nav_toml_text(t: &NavRow, scenario: &Scenario) -> String {
          # Every key is documented in docs/nav-toml.md.\n\
          [initial]\nlat_deg = {}\nlon_deg = {}\nh_m = {}\nheading_deg = {}\npitch_deg = {}\nroll_deg = {}\n\
          ve_mps = {}\nvn_mps = {}\nvu_mps = {}\n\n\
-         [imu]\nmounting_yaw_deg = {}\nmounting_pitch_deg = {}\nmounting_roll_deg = {}\n",
+         [imu]\nmounting_yaw_deg = {}\nmounting_pitch_deg = {}\nmounting_roll_deg = {}\n\n\
+         # The scenario's schedule (scenario key nav_schedule; \"trial\" = the paper's).\n\
+         [schedule]\nmode = \"{}\"\n",
         t.lat_deg,
         t.lon_deg,
         t.h_m,
@@ -115,6 +117,10 @@ pub fn nav_toml_text(t: &NavRow, scenario: &Scenario) -> String {
         t.v_enu_mps[2],
         m.yaw_deg,
         m.pitch_deg,
-        m.roll_deg
+        m.roll_deg,
+        match scenario.nav_schedule {
+            sim::NavSchedule::Trial => "trial",
+            sim::NavSchedule::Automatic => "automatic",
+        }
     )
 }
