@@ -21,6 +21,10 @@
 //!                                # multicast = "239.192.0.1", interface = "10.0.0.2",
 //!                                # device = "/dev/ttyS0", baud = 4800, path = "x.nmea",
 //!                                # speed = 1.0 (file), latency_s = 0.05, stale_after_s = 0.5
+//!                                # or "imu-frame" (sinsd-imu; docs/imu-frame.md):
+//!                                # transport = "serial" | "udp" | "tcp", device, baud =
+//!                                # 460800, address, multicast, interface, latency_s = 0,
+//!                                # max_slew_ppm = 100
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -79,6 +83,9 @@ pub enum SourceConfig {
     },
     /// NMEA 0183 sentences from a transport (sinsd-gnss, sinsd-log).
     Nmea(NmeaSourceConfig),
+    /// Binary IMU frames from a transport (sinsd-imu; docs/imu-frame.md).
+    #[serde(rename = "imu-frame")]
+    ImuFrame(ImuFrameSourceConfig),
 }
 
 fn one() -> f64 {
@@ -179,6 +186,92 @@ impl NmeaSourceConfig {
     }
 }
 
+/// How an IMU frame source receives its bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrameTransport {
+    /// UDP datagrams of whole frames, unicast or multicast.
+    Udp,
+    /// TCP client of a server that streams frames.
+    Tcp,
+    /// A serial line.
+    Serial,
+}
+
+/// `[source] kind = "imu-frame"`: binary IMU frames (docs/imu-frame.md).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuFrameSourceConfig {
+    /// The transport.
+    pub transport: FrameTransport,
+    /// UDP: address to bind; TCP: the server.
+    #[serde(default)]
+    pub address: Option<String>,
+    /// UDP: multicast group to join.
+    #[serde(default)]
+    pub multicast: Option<std::net::Ipv4Addr>,
+    /// UDP multicast: the interface address to join on (default: any).
+    #[serde(default)]
+    pub interface: Option<std::net::Ipv4Addr>,
+    /// Serial: the device.
+    #[serde(default)]
+    pub device: Option<String>,
+    /// Serial: baud rate (default 460 800: a 76-byte frame at 100 Hz needs 76 000 Bd
+    /// of 8N1, 200 Hz 152 000; the margin covers bursts).
+    #[serde(default = "default_frame_baud")]
+    pub baud: u32,
+    /// Transport latency subtracted from the receipt time before the IMU-clock
+    /// offset is estimated [s].
+    #[serde(default)]
+    pub latency_s: f64,
+    /// Largest rate at which the IMU-clock offset follows the measured delay [ppm]
+    /// (default 100: covers a ±50 ppm crystal against the host clock).
+    #[serde(default = "default_slew")]
+    pub max_slew_ppm: f64,
+}
+
+fn default_frame_baud() -> u32 {
+    460_800
+}
+
+fn default_slew() -> f64 {
+    100.0
+}
+
+impl ImuFrameSourceConfig {
+    /// Check the keys the transport needs; the message names the key.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        match self.transport {
+            FrameTransport::Udp | FrameTransport::Tcp => match &self.address {
+                None => {
+                    return Err((
+                        "source.address",
+                        format!("is required for transport {:?}", self.transport),
+                    ));
+                }
+                Some(a) if a.parse::<std::net::SocketAddr>().is_err() => {
+                    return Err(("source.address", format!("{a:?} is not an IP address and port")));
+                }
+                Some(_) => {}
+            },
+            FrameTransport::Serial if self.device.is_none() => {
+                return Err(("source.device", "is required for transport Serial".into()));
+            }
+            FrameTransport::Serial => {}
+        }
+        if !(self.latency_s.is_finite() && (0.0..=10.0).contains(&self.latency_s)) {
+            return Err(("source.latency_s", format!("{} is not in [0, 10] s", self.latency_s)));
+        }
+        if !(self.max_slew_ppm.is_finite() && self.max_slew_ppm > 0.0 && self.max_slew_ppm <= 10_000.0) {
+            return Err(("source.max_slew_ppm", format!("{} is not in (0, 10000] ppm", self.max_slew_ppm)));
+        }
+        if self.baud == 0 {
+            return Err(("source.baud", "0 is not a baud rate".into()));
+        }
+        Ok(())
+    }
+}
+
 fn default_stall() -> f64 {
     1.0
 }
@@ -241,6 +334,11 @@ impl DaemonConfig {
             });
         }
         if let Some(SourceConfig::Nmea(n)) = &c.source
+            && let Err((key, message)) = n.check()
+        {
+            return Err(ConfigError::Invalid { file: path.to_path_buf(), key, message });
+        }
+        if let Some(SourceConfig::ImuFrame(n)) = &c.source
             && let Err((key, message)) = n.check()
         {
             return Err(ConfigError::Invalid { file: path.to_path_buf(), key, message });
@@ -328,6 +426,31 @@ mod tests {
         let e = parse("[source]\nkind = \"nmea\"\ntransport = \"udp\"\naddress = \"0.0.0.0:1\"\nbogus = 1\n")
             .expect_err("unknown key");
         assert!(e.to_string().contains("bogus"), "{e}");
+        Ok(())
+    }
+
+    #[test]
+    fn imu_frame_sources() -> Result<(), ConfigError> {
+        let c = parse("[source]\nkind = \"imu-frame\"\ntransport = \"serial\"\ndevice = \"/dev/ttyS1\"\n")?;
+        let Some(SourceConfig::ImuFrame(n)) = c.source else { panic!("not imu-frame") };
+        assert_eq!(
+            (n.transport, n.baud, n.latency_s, n.max_slew_ppm),
+            (FrameTransport::Serial, 460_800, 0.0, 100.0)
+        );
+        for (text, key) in [
+            ("transport = \"udp\"\n", "source.address"),
+            ("transport = \"tcp\"\naddress = \"imu:2000\"\n", "source.address"),
+            ("transport = \"serial\"\n", "source.device"),
+            ("transport = \"serial\"\ndevice = \"x\"\nmax_slew_ppm = 0\n", "source.max_slew_ppm"),
+            ("transport = \"serial\"\ndevice = \"x\"\nlatency_s = 11\n", "source.latency_s"),
+            ("transport = \"serial\"\ndevice = \"x\"\nbaud = 0\n", "source.baud"),
+        ] {
+            let e = parse(&format!("[source]\nkind = \"imu-frame\"\n{text}")).expect_err(text);
+            assert!(e.to_string().contains(key), "{text}: {e}");
+        }
+        let e =
+            parse("[source]\nkind = \"imu-frame\"\ntransport = \"file\"\npath = \"x\"\n").expect_err("file");
+        assert!(e.to_string().contains("file"), "{e}");
         Ok(())
     }
 }

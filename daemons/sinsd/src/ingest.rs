@@ -7,6 +7,7 @@
 //! injection service that `sinsctl replay` feeds ([`InjectSource`]), and NMEA 0183
 //! from UDP, TCP, serial or a logged file ([`nmea::NmeaSource`], docs/nmea.md).
 
+pub mod imu_frame;
 pub mod nmea;
 pub mod transport;
 
@@ -19,7 +20,7 @@ use runtime::{EventLoop, Flow, Input, LoopOptions, Message, Publisher, Subscribe
 use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 use shared_types::services::{INJECT_GNSS, INJECT_IMU, INJECT_LOG, Topic};
 
-use crate::config::{NmeaSourceConfig, NmeaTransport, SourceConfig};
+use crate::config::{FrameTransport, ImuFrameSourceConfig, NmeaSourceConfig, NmeaTransport, SourceConfig};
 use crate::daemon::{BadConfig, Daemon};
 
 /// What a source has now.
@@ -62,6 +63,13 @@ pub trait Stream: 'static {
     fn nmea(_transport: transport::Transport, _cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<Self::Msg>>> {
         None
     }
+    /// A binary IMU frame source of this stream (`None`: not the IMU stream).
+    fn frames(
+        _transport: transport::Transport,
+        _cfg: &ImuFrameSourceConfig,
+    ) -> Option<Box<dyn Source<Self::Msg>>> {
+        None
+    }
 }
 
 /// The IMU stream.
@@ -92,6 +100,9 @@ impl Stream for Imu {
     }
     fn finite(m: &ImuSample) -> bool {
         m.delta_angle_b.iter().chain(&m.delta_velocity_b).all(|v| v.is_finite())
+    }
+    fn frames(t: transport::Transport, cfg: &ImuFrameSourceConfig) -> Option<Box<dyn Source<ImuSample>>> {
+        Some(Box::new(imu_frame::FrameSource::new(t, cfg.latency_s, cfg.max_slew_ppm)))
     }
 }
 
@@ -391,6 +402,28 @@ where
             paced::<S>(d, source.as_mut(), &mut pump)?;
             source.report();
         }
+        SourceConfig::ImuFrame(cfg) => {
+            if d.lockstep() {
+                return Err(BadConfig(anyhow::anyhow!(
+                    "{}: an IMU frame source is live input: it needs timing = \"realtime\"",
+                    d.cfg.path.display()
+                ))
+                .into());
+            }
+            let t = open_frame_transport(cfg).map_err(BadConfig)?;
+            let what = format!("{:?}", cfg.transport).to_lowercase();
+            let Some(mut source) = S::frames(t, cfg) else {
+                return Err(BadConfig(anyhow::anyhow!(
+                    "{}: sinsd-{} reads no IMU frames (only sinsd-imu does)",
+                    d.cfg.path.display(),
+                    S::NAME
+                ))
+                .into());
+            };
+            d.ready(&format!("publishing {} from binary IMU frames over {what}", S::NAME));
+            paced::<S>(d, source.as_mut(), &mut pump)?;
+            source.report();
+        }
     }
     tracing::info!(
         published = out.sent(),
@@ -466,6 +499,20 @@ fn open_transport(d: &Daemon, cfg: &NmeaSourceConfig) -> anyhow::Result<transpor
             let p = d.cfg.resolve(cfg.path.as_deref().unwrap_or(Path::new("")));
             Transport::file(&p, cfg.speed)
         }
+    }
+}
+
+/// The transport of an IMU frame source.
+fn open_frame_transport(cfg: &ImuFrameSourceConfig) -> anyhow::Result<transport::Transport> {
+    use transport::Transport;
+    let addr = || -> anyhow::Result<std::net::SocketAddr> {
+        let a = cfg.address.as_deref().unwrap_or_default();
+        a.parse().with_context(|| format!("source.address {a:?} is not an IP address and port"))
+    };
+    match cfg.transport {
+        FrameTransport::Udp => Transport::udp(addr()?, cfg.multicast, cfg.interface),
+        FrameTransport::Tcp => Ok(Transport::tcp(addr()?)),
+        FrameTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud),
     }
 }
 

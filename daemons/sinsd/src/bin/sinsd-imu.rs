@@ -1,6 +1,6 @@
 //! `sinsd-imu`: the imu ingest daemon (docs/daemons.md): reads its [source] (a
-//! recording or the injection service of `sinsctl replay`), checks every sample
-//! and publishes it.
+//! recording, the injection service of `sinsctl replay`, or binary IMU frames over
+//! serial, UDP or TCP, docs/imu-frame.md), checks every sample and publishes it.
 
 fn main() -> std::process::ExitCode {
     sinsd::daemon::main("sinsd-imu", sinsd::ingest::run::<sinsd::ingest::Imu>)
