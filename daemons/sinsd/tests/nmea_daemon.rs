@@ -226,11 +226,12 @@ fn nmea_out_process_sends_heading_that_a_consumer_parses() {
     assert!(hdt.len() >= 20, "{} HDT\n{log}", hdt.len());
     assert!(hdt.iter().all(|h| (h - 271.23).abs() < 1e-9), "2 decimals of 271.234°: {hdt:?}");
     let ths: Vec<_> = heard.iter().filter(|s| matches!(s, nmea0183::Sentence::Ths(_))).collect();
-    // THS at 10 Hz against HDT at 50 Hz: about one in five; mode E (log-aided).
+    // THS at 10 Hz against HDT at 50 Hz: about one in five; mode A (log-aided: a
+    // reference, compose::ths_mode).
     assert!(!ths.is_empty() && ths.len() * 3 < hdt.len(), "{} THS, {} HDT", ths.len(), hdt.len());
     assert!(
         ths.iter().all(
-            |s| matches!(s, nmea0183::Sentence::Ths(t) if t.mode == nmea0183::sentence::Mode::Estimated)
+            |s| matches!(s, nmea0183::Sentence::Ths(t) if t.mode == nmea0183::sentence::Mode::Autonomous)
         )
     );
     assert_eq!(code, Some(0), "clean stop\n{log}");

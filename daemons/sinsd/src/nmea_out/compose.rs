@@ -1,10 +1,10 @@
 //! NavState → the sentences `sinsd-nmea-out` writes (docs/nmea.md, "Output").
 //!
 //! Validity follows the `NavState` bits and mode: a value not fit for use is a null
-//! field (and THS mode V, ROT status V), never a stale number. THS mode: `A` while
-//! navigating with GNSS aiding (observation mode), `E` (estimated, dead reckoning)
-//! while navigating on the log or free inertial, `V` while initialising, aligning,
-//! in fault, or without a valid heading. NavState carries no UTC, so the time
+//! field (and THS mode V, ROT status V), never a stale number. THS mode:
+//! [`ths_mode`] (`A` navigating with a reference — GNSS or the log —, `E` free
+//! inertial, `V` invalid); VTG mode: [`mode`] (`A` only with GNSS, the log-aided
+//! velocity over ground is dead reckoning). NavState carries no UTC, so the time
 //! fields of PASHR and GGA are null; GGA's altitude is the ellipsoidal height with
 //! geoid separation 0 (no geoid model in the INS).
 
@@ -56,7 +56,32 @@ fn valid(n: &NavState, bit: u32, v: f64) -> Option<f64> {
     (navigating(n) && n.header.has(bit) && v.is_finite()).then_some(v)
 }
 
-/// THS / VTG mode of a solution.
+/// The THS mode letter of a solution, the one place it is derived (issue 8,
+/// docs/faults-imu.md "Status for consumers"):
+///
+/// | NavState | THS |
+/// |---|---|
+/// | mode not `Navigating` (initialising, aligning, fault, or an interrupted IMU stream), or `HEADING_VALID` clear, or heading not finite | `V` invalid |
+/// | navigating, aiding `Observation` (GNSS used) or `Autonomous` (log used) | `A` autonomous, with a reference bounding the errors |
+/// | navigating, aiding `None` (free inertial: no reference, or every one rejected/isolated) or an unknown raw byte | `E` estimated (dead reckoning) |
+///
+/// The heading of a FOG INS is gyrocompassed, never "from" GNSS or the log; the
+/// reference bounds the Schuler and position errors that feed the heading, so
+/// without one the heading is an unaided estimate.
+#[must_use]
+pub fn ths_mode(n: &NavState) -> Mode {
+    if valid(n, NavState::HEADING_VALID, n.heading).is_none() {
+        return Mode::Invalid;
+    }
+    match n.aiding() {
+        Ok(AidingMode::Observation | AidingMode::Autonomous) => Mode::Autonomous,
+        Ok(AidingMode::None) | Err(_) => Mode::Estimated,
+    }
+}
+
+/// VTG mode of a solution: `A` only with GNSS aiding (the velocity over ground is
+/// then GNSS-bounded), `E` on the log (through-water speed plus an estimated
+/// current) or free inertial, `V` without a valid heading.
 #[must_use]
 pub fn mode(n: &NavState) -> Mode {
     if valid(n, NavState::HEADING_VALID, n.heading).is_none() {
@@ -73,7 +98,7 @@ pub fn compose(kind: Kind, n: &NavState) -> Sentence {
     let (pitch, roll) = (att_ok(n.pitch), att_ok(n.roll));
     match kind {
         Kind::Hdt => Sentence::Hdt(Hdt { heading_deg: heading }),
-        Kind::Ths => Sentence::Ths(Ths { heading_deg: heading, mode: mode(n) }),
+        Kind::Ths => Sentence::Ths(Ths { heading_deg: heading, mode: ths_mode(n) }),
         Kind::Rot => {
             // K̇ [rad/s] → [deg/min]; positive = starboard turn = ROT's sign.
             let rate = heading.and(Some(n.attitude_rates[0].to_degrees() * 60.0)).filter(|r| r.is_finite());
@@ -184,6 +209,26 @@ mod tests {
         assert_eq!(mode(&gnss), Mode::Autonomous);
         assert_eq!(mode(&nav(NavMode::Navigating, AidingMode::Autonomous, ALL)), Mode::Estimated);
         assert_eq!(mode(&nav(NavMode::Aligning, AidingMode::None, ALL)), Mode::Invalid);
+        // THS (ths_mode's table): A with either reference, E free inertial, V otherwise.
+        let ths = |m, a, f| ths_mode(&nav(m, a, f));
+        assert_eq!(ths(NavMode::Navigating, AidingMode::Observation, ALL), Mode::Autonomous);
+        assert_eq!(ths(NavMode::Navigating, AidingMode::Autonomous, ALL), Mode::Autonomous);
+        assert_eq!(ths(NavMode::Navigating, AidingMode::None, ALL), Mode::Estimated);
+        for m in [NavMode::Initialising, NavMode::Aligning, NavMode::Fault] {
+            assert_eq!(ths(m, AidingMode::Observation, ALL), Mode::Invalid, "{m:?}");
+        }
+        assert_eq!(
+            ths(NavMode::Navigating, AidingMode::Observation, ALL & !NavState::HEADING_VALID),
+            Mode::Invalid
+        );
+        let mut unknown = nav(NavMode::Navigating, AidingMode::None, ALL);
+        unknown.aiding = 7;
+        assert_eq!(ths_mode(&unknown), Mode::Estimated);
+        let Sentence::Ths(t) = compose(Kind::Ths, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL))
+        else {
+            panic!()
+        };
+        assert_eq!(t.mode, Mode::Autonomous);
         assert_eq!(
             mode(&nav(NavMode::Navigating, AidingMode::Observation, NavState::ATTITUDE_VALID)),
             Mode::Invalid
