@@ -7,8 +7,8 @@
 //! version, as do the payload type names (`sinsd.<Name>.v1`).
 
 use crate::messages::{
-    AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed, ManeuverState,
-    NavState,
+    Advice, AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed,
+    ManeuverState, NavState,
 };
 
 /// [`ImuSample`] publish-subscribe service.
@@ -31,6 +31,8 @@ pub const MANEUVER: &str = "sinsd/maneuver/v1";
 pub const HEALTH: &str = "sinsd/health/v1";
 /// [`AlignmentState`] publish-subscribe service (integrator → estimator, consumers).
 pub const ALIGNMENT: &str = "sinsd/alignment/v1";
+/// [`Advice`] publish-subscribe service (supervisor → displays, recorder).
+pub const ADVICE: &str = "sinsd/advice/v1";
 
 /// Event service notified after each [`IMU`] sample.
 pub const IMU_EVENT: &str = "sinsd/imu/v1/event";
@@ -52,6 +54,8 @@ pub const MANEUVER_EVENT: &str = "sinsd/maneuver/v1/event";
 pub const HEALTH_EVENT: &str = "sinsd/health/v1/event";
 /// Event service notified after each [`ALIGNMENT`] state.
 pub const ALIGNMENT_EVENT: &str = "sinsd/alignment/v1/event";
+/// Event service notified after each [`ADVICE`].
+pub const ADVICE_EVENT: &str = "sinsd/advice/v1/event";
 
 /// One topic: its services and its payload's identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,7 +86,7 @@ macro_rules! topic {
 }
 
 /// Every topic of the system (for `sinsctl status` and for tests).
-pub const TOPICS: [Topic; 10] = [
+pub const TOPICS: [Topic; 11] = [
     topic!(IMU, IMU_EVENT, ImuSample),
     topic!(GNSS, GNSS_EVENT, GnssFix),
     topic!(LOG, LOG_EVENT, LogSpeed),
@@ -93,6 +97,7 @@ pub const TOPICS: [Topic; 10] = [
     topic!(MANEUVER, MANEUVER_EVENT, ManeuverState),
     topic!(HEALTH, HEALTH_EVENT, Health),
     topic!(ALIGNMENT, ALIGNMENT_EVENT, AlignmentState),
+    topic!(ADVICE, ADVICE_EVENT, Advice),
 ];
 
 /// Raw sensor data injected by `sinsctl replay` (a recording played into the

@@ -25,6 +25,7 @@ pub mod config;
 pub mod error;
 pub mod motion;
 pub mod predict;
+pub mod prior;
 pub mod rank;
 pub mod timeline;
 
@@ -32,5 +33,6 @@ pub use config::from_run_config;
 pub use error::AdvisorError;
 pub use motion::{Candidate, NavPoint, PlannedMotion};
 pub use predict::{Cadence, LogModel, PredictorConfig, SigmaCurve, attitude_sigmas, predict};
+pub use prior::straight_course_prior;
 pub use rank::{Assessment, Ranking, rank, standard_candidates};
 pub use timeline::{Aiding, MaskTimeline, WindowState};

@@ -4,7 +4,7 @@ use core::fmt::Debug;
 
 use iceoryx2::prelude::ZeroCopySend;
 use shared_types::messages::{
-    AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
+    Advice, AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
     ManeuverState, NavState,
 };
 use shared_types::services::{self, Topic};
@@ -54,6 +54,7 @@ message!(Estimates, ESTIMATES, ESTIMATES_EVENT);
 message!(ManeuverState, MANEUVER, MANEUVER_EVENT);
 message!(Health, HEALTH, HEALTH_EVENT);
 message!(AlignmentState, ALIGNMENT, ALIGNMENT_EVENT);
+message!(Advice, ADVICE, ADVICE_EVENT);
 
 #[cfg(test)]
 mod tests {
@@ -74,6 +75,7 @@ mod tests {
             ManeuverState::TOPIC,
             Health::TOPIC,
             AlignmentState::TOPIC,
+            Advice::TOPIC,
         ];
         assert_eq!(impls.len(), services::TOPICS.len());
         for t in impls {

@@ -190,6 +190,24 @@ fn alignment_state_round_trips() -> TestResult {
 }
 
 #[test]
+fn advice_round_trips() -> TestResult {
+    let mut m = Advice {
+        header: header(22),
+        best_angle: 1.5708,
+        best_rate: 0.01745,
+        heading_sigma_rms_best: 1.3e-3,
+        heading_sigma_rms_straight: 3.0e-3,
+        drift_sigma_best: [4e-8, 4e-8],
+        best_delay_ns: 0,
+        horizon_ns: 21_600_000_000_000,
+        candidates: 11,
+        ..Advice::default()
+    };
+    m.header.set(Advice::WINDOW_OPEN, true);
+    round_trip("advice", services::ADVICE, Advice::TYPE_NAME, Advice::LAYOUT_HASH, m)
+}
+
+#[test]
 fn a_subscriber_expecting_another_layout_cannot_open() -> TestResult {
     let node = node("hash")?;
     let name = ServiceName::new(services::IMU)?;

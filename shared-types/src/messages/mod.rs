@@ -13,6 +13,7 @@
 //! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
 //! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |
 //! | [`AlignmentState`] | 136 | integrator → estimator, consumers | ≤ 1 Hz while aligning | alignment phase, attitude σ, the aligned start state |
+//! | [`Advice`] | 184 | supervisor → bridge displays, `sinsctl`, recorder | 1/min | best candidate turn, predicted σ reductions, last turn, window |
 //! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
 //!
 //! # Rules common to all messages
@@ -34,6 +35,7 @@
 //!   an unknown value would be undefined behaviour.
 //! * Changing a layout means a new type name (`.v2`) and a new `LAYOUT_HASH`.
 
+mod advice;
 mod aiding_mode;
 mod alignment_state;
 mod correction;
@@ -50,6 +52,7 @@ mod nav_state;
 mod raw_enum;
 mod text;
 
+pub use advice::Advice;
 pub use aiding_mode::AidingMode;
 pub use alignment_state::{AlignmentPhase, AlignmentState};
 pub use correction::Correction;

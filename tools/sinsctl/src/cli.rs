@@ -40,6 +40,45 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Which turn, when, buys how much accuracy (docs/advisor.md): predict the 1σ of
+    /// heading, drifts and biases after no turn and ±30/60/90/135/180° turns, rank
+    /// them by the RMS heading σ over the horizon, print a table.
+    Advise {
+        /// nav.toml of the run (filter, detector, window; `[initial]` position,
+        /// heading and speed unless overridden).
+        #[arg(long)]
+        config: PathBuf,
+        /// Decision time since the start [h].
+        #[arg(long, default_value_t = 2.0)]
+        time_h: f64,
+        /// GNSS for this long from the start, then the log [h].
+        #[arg(long, default_value_t = 0.3)]
+        gnss_h: f64,
+        /// Heading at the decision [deg] (default `[initial] heading_deg`).
+        #[arg(long)]
+        heading_deg: Option<f64>,
+        /// Speed through the water [m/s] (default the `[initial]` speed).
+        #[arg(long)]
+        speed_mps: Option<f64>,
+        /// Turn rate of the candidates [deg/s].
+        #[arg(long, default_value_t = 1.0)]
+        rate_dps: f64,
+        /// Delays of the candidate turns [min], comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "0")]
+        delay_min: Vec<f64>,
+        /// Prediction and scoring horizon [h].
+        #[arg(long, default_value_t = 6.0)]
+        horizon_h: f64,
+        /// RMS of the ship's yaw oscillation about its course [deg] (the paper's 1° yaw: 0.71).
+        #[arg(long, default_value_t = 0.0)]
+        yaw_rms_deg: f64,
+        /// Predict with GNSS over the horizon instead of the log.
+        #[arg(long)]
+        gnss: bool,
+        /// Write the predicted σ curves as PNG into this directory.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Compare a run with the simulator's truth: tables and plots in OUTDIR/report.
     Report {
         /// The run's output directory.
@@ -267,6 +306,34 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                 n(s.log),
                 out.display()
             );
+        }
+        Command::Advise {
+            config,
+            time_h,
+            gnss_h,
+            heading_deg,
+            speed_mps,
+            rate_dps,
+            delay_min,
+            horizon_h,
+            yaw_rms_deg,
+            gnss,
+            plot,
+        } => {
+            let args = commands::advise::AdviseArgs {
+                config,
+                time_h,
+                gnss_h,
+                heading_deg,
+                speed_mps,
+                rate_dps,
+                delays_min: delay_min,
+                horizon_h,
+                yaw_rms_deg,
+                gnss,
+                plot,
+            };
+            commands::advise::advise(&args, &mut std::io::stdout().lock())?;
         }
         Command::Report { out_dir, truth } => {
             commands::report::report(&out_dir, &truth)?;

@@ -1,6 +1,7 @@
 //! One module per `sinsctl` subcommand; each exposes a function the CLI and the
 //! tests call.
 
+pub mod advise;
 pub mod demo;
 pub mod import_nmea;
 pub mod monitor;
