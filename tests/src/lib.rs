@@ -10,6 +10,8 @@
 //!   and `sinsctl report` measure errors the same way;
 //! * [`sensor_truth_at`]: the true sensor errors at a time.
 
+pub mod voyage;
+
 use anyhow::Context;
 use recording::{NavRow, SensorTruthRow};
 use report::interp::bracket;
