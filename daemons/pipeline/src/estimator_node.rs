@@ -66,6 +66,7 @@ pub struct EstimatorNode {
     modes: ModeManager,
     last_log_t: Option<f64>,
     log_present: bool,
+    log_was_lost: bool,
     h_ref: f64,
     have_gnss: bool,
     estimator: Estimator,
@@ -79,6 +80,8 @@ pub struct EstimatorNode {
     /// Corrections sent that the integrator had not applied at the last snapshot
     /// (real time only; lockstep waits for each, so this stays empty).
     outstanding: std::collections::VecDeque<Correction>,
+    /// Restored from a state file (the schedule's origin stays at t = 0).
+    restored: bool,
 }
 
 impl EstimatorNode {
@@ -94,6 +97,7 @@ impl EstimatorNode {
             modes: ModeManager::default(),
             last_log_t: None,
             log_present: false,
+            log_was_lost: false,
             h_ref: cfg.vertical.h_ref_m,
             have_gnss,
             estimator: Estimator::new(est_cfg).map_err(|e| NavError::Config(format!("[estimator] {e}")))?,
@@ -106,6 +110,7 @@ impl EstimatorNode {
             counters: EstimatorCounters::default(),
             sequence: 0,
             outstanding: std::collections::VecDeque::new(),
+            restored: false,
         })
     }
 
@@ -182,6 +187,9 @@ impl EstimatorNode {
             .set_state(x, p)
             .map_err(|e| NavError::Config(format!("state file covariance: {e}")))?;
         self.last_gnss_t = s.last_gnss_t_s;
+        // The schedule starts afresh with its origin at t = 0: a restarted filter
+        // does not re-enter a trial's observation period.
+        self.restored = true;
         Ok(())
     }
 
@@ -333,6 +341,11 @@ impl EstimatorNode {
         {
             events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
         }
+        if self.counters.epochs == 0 && !self.restored {
+            // The navigation start: the first epoch's interval begins at the first
+            // IMU sample (FilterEpoch::dt_s).
+            self.schedule.set_origin(req.t_s - req.dt_s);
+        }
         self.counters.epochs += 1;
         let gnss_ok = match gnss {
             Some(g) if self.icfg.enabled => self.check_gnss(t, g, &snap, &mut events),
@@ -372,7 +385,9 @@ impl EstimatorNode {
             _ => true,
         };
         let log_present = self.last_log_t.is_some_and(|tl| t - tl <= self.icfg.log_timeout_s);
-        if log_present != self.log_present && self.last_log_t.is_some() {
+        // The first sample is not a regained log: only a loss and its end are events.
+        if log_present != self.log_present && (!log_present || self.log_was_lost) {
+            self.log_was_lost = !log_present;
             events.push(Event {
                 t_s: t,
                 kind: if log_present { "log_regained" } else { "log_lost" },
@@ -504,7 +519,11 @@ impl EstimatorNode {
         let c = self.gnss_integrity.check(t, fix_t, &pos, &vel, &self.estimator, snap);
         if let GnssVerdict::Reject(r) = c.verdict {
             self.counters.gnss_integrity_rejections += 1;
+            // While GNSS is untrusted every fix is rejected: the untrusted event said
+            // so once (counted, not logged per fix).
+            let report = self.gnss_integrity.trusted() || c.change.is_some();
             match r {
+                _ if !report => {}
                 GnssRejection::Stale { since_previous_s, age_s } => events.push(Event {
                     t_s: t,
                     kind: "gnss_stale",
