@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use imu_frame::{Frame, Status, encode};
 use shared_types::messages::ImuSample;
-use sinsd::ingest::imu_frame::{ACQUIRE_NS, ClockMap, FrameSource};
+use sinsd::ingest::imu_frame::{ClockMap, FrameSource};
 use sinsd::ingest::transport::Transport;
 use sinsd::ingest::{Poll, Source};
 
@@ -91,10 +91,12 @@ fn frames_over_a_pty_become_samples_with_faults_counted() {
     let offset = src.clock.offset().expect("offset acquired");
     for (s, f) in samples.iter().zip(&expected) {
         assert_eq!((s.delta_angle_b, s.delta_velocity_b), (f.delta_angle, f.delta_velocity));
-        // The slew is at most 100 ppm of 10 ms per sample, 1 us: after 1.5 s of
-        // samples the time is within 150 us of t_imu + final offset.
-        let t_expected = f.sensor_time_ns as i64 + offset;
-        assert!((s.header.sensor_time_ns - t_expected).abs() <= 150_000, "seq {}", f.sequence);
+    }
+    // The offset moves by at most 100 ppm of the interval per sample (1 us per 10 ms).
+    for (w, f) in samples.windows(2).zip(expected.windows(2)) {
+        let mapped = w[1].header.sensor_time_ns - w[0].header.sensor_time_ns;
+        let imu = (f[1].sensor_time_ns - f[0].sensor_time_ns) as i64;
+        assert!((mapped - imu).abs() * 10_000 <= imu + 10_000, "seq {}: {mapped} vs {imu}", f[1].sequence);
     }
     // The offset maps IMU time onto the receipt clock: IMU time t0 was sent at
     // `start`, so offset ≈ start − t0 plus the smallest transport delay (≥ 0, and
@@ -154,10 +156,11 @@ fn frames_over_udp_several_per_datagram() {
 }
 
 /// The map on synthetic arrivals: a true delay of 3 ms plus exponential queueing
-/// jitter (mean 2 ms, its minimum over a 1 s window is within ~20 us of 0), an IMU
-/// clock 30 ppm slow against the host. Expected: the offset starts within 0.1 ms of
-/// the true one, follows the 30 ppm drift (below the 100 ppm limit), and no interval
-/// moves by more than 100 ppm of 10 ms.
+/// jitter (mean 2 ms, its minimum over a 1 s window of 100 frames is ~20 us), an IMU
+/// clock 30 ppm slow against the host. Expected: the offset starts at the first
+/// frame's delay, converges at 100 ppm towards the minimum delay (error ≤ the first
+/// excess − 100 ppm · (t − 1 s), and ≥ −(30 ppm drift over two windows)), follows the 30 ppm drift
+/// (below the limit), and no interval moves by more than 100 ppm of 10 ms.
 #[test]
 fn the_clock_map_follows_drift_within_its_slew_limit() {
     let mut m = ClockMap::new(100.0);
@@ -172,6 +175,7 @@ fn the_clock_map_follows_drift_within_its_slew_limit() {
     let mut last: Option<(i64, i64)> = None;
     let mut worst_step = 0_i64;
     let mut err_end = 0_i64;
+    let mut first_excess = 0_i64;
     for k in 0..60_000_i64 {
         // 10 min at 100 Hz.
         let imu = k * 10_000_000;
@@ -185,11 +189,18 @@ fn the_clock_map_follows_drift_within_its_slew_limit() {
             worst_step = worst_step.max(((mapped - pm) - (imu - pi)).abs());
         }
         last = Some((imu, mapped));
-        if k == ACQUIRE_NS / 10_000_000 {
-            let e = mapped - (host_true + 3_000_000);
-            assert!(e.abs() < 100_000, "initial offset error {e} ns");
+        let e = mapped - (host_true + 3_000_000);
+        if k == 0 {
+            first_excess = e;
         }
-        err_end = mapped - (host_true + 3_000_000);
+        // Never ahead of the true delay by more than two windows of drift (the target is
+        // a window old and the truth moves on during the next one: 60 us) plus 10 us; never further behind than the first excess decayed at 100 ppm
+        // (floor: the window minimum's own excess, ~20 us, plus a window of drift).
+        assert!(e >= -70_000, "k {k}: error {e} ns");
+        // The slew starts when the first window closes, after 1 s.
+        let decayed = first_excess as f64 - 100e-6 * (imu - 1_000_000_000).max(0) as f64;
+        assert!(e as f64 <= decayed.max(60_000.0) + 1_000.0, "k {k}: error {e} ns");
+        err_end = e;
     }
     // The window minimum trails the drift by one window (30 us) plus its jitter floor.
     assert!(err_end.abs() < 100_000, "offset error after 10 min of 30 ppm drift: {err_end} ns");

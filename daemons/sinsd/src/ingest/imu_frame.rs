@@ -10,11 +10,16 @@
 //! `receipt − latency − t_imu` seen (the frame that waited least in buffers is the
 //! best estimate of the transport delay; the classic one-way minimum-delay
 //! estimator, e.g. Mills, "Computer Network Time Synchronization", ch. 3):
-//! [`ClockMap`] takes it over the first `ACQUIRE_NS` of frames before it publishes
-//! anything, then follows the minimum of each further window at a bounded slew
-//! (`max_slew_ppm`), so that the intervals between samples stay the IMU's to within
-//! that rate and a drifting IMU crystal is still followed. A jump larger than
-//! `RESEAT_NS` (an IMU restart, a clock step) re-seats the offset and is reported.
+//! [`ClockMap`] starts from the first frame's delay and follows the minimum of each
+//! window of `WINDOW_NS` at a bounded slew (`max_slew_ppm`), so that the intervals
+//! between samples stay the IMU's to within that rate and a drifting IMU crystal is
+//! still followed. Nothing is held back at the start: in real time the integrator
+//! pairs GNSS and log measurements with the IMU sample of their arrival, and a
+//! held-back second of samples would pair the first fixes wrongly, whereas the first
+//! frame's excess delay (µs on a serial line, ms on a loaded network) shifts the
+//! time base by that much only — 5 mm at 5 m/s per ms — and decays at the slew rate.
+//! A jump larger than `RESEAT_NS` (an IMU restart, a clock step) re-seats the offset
+//! and is reported.
 //!
 //! Faults are never silent: status bits (gyro/accel fault and saturation,
 //! temperature), unknown status bits, lost and repeated frames, counter restarts and
@@ -33,9 +38,7 @@ use super::{Poll, Source};
 
 /// Interval of the rate-limited warnings.
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
-/// Sensor time over which the first offset is taken (nothing is published before).
-pub const ACQUIRE_NS: i64 = 1_000_000_000;
-/// Window of each later minimum-delay estimate.
+/// Window of each minimum-delay estimate (sensor time).
 pub const WINDOW_NS: i64 = 1_000_000_000;
 /// An offset change larger than this is a clock step, not drift: re-seat at once.
 pub const RESEAT_NS: i64 = 100_000_000;
@@ -79,14 +82,14 @@ impl ClockMap {
         }
     }
 
-    /// The offset (`None` while acquiring).
+    /// The offset (`None` before the first frame).
     #[must_use]
     pub fn offset(&self) -> Option<i64> {
         self.offset
     }
 
     /// One frame: its IMU time and `receipt − latency` (both ns). Returns the new
-    /// offset if the acquisition ended or the offset was re-seated with this frame.
+    /// offset if it was set (first frame) or re-seated with this frame.
     pub fn observe(&mut self, imu_ns: i64, arrival_ns: i64) -> Option<i64> {
         let d = arrival_ns.saturating_sub(imu_ns);
         let start = *self.window_start.get_or_insert(imu_ns);
@@ -95,12 +98,9 @@ impl ClockMap {
         let interval = self.last_imu.map_or(0, |p| imu_ns.saturating_sub(p).max(0));
         self.last_imu = Some(imu_ns);
         let Some(offset) = self.offset else {
-            if elapsed >= ACQUIRE_NS || elapsed < 0 {
-                self.close_window(imu_ns);
-                self.offset = Some(self.target);
-                return self.offset;
-            }
-            return None;
+            self.offset = Some(d);
+            self.target = d;
+            return self.offset;
         };
         if elapsed >= WINDOW_NS || elapsed < 0 {
             self.close_window(imu_ns);
@@ -210,8 +210,6 @@ pub struct FrameSource {
     latency_ns: i64,
     limiter: Limiter,
     buf: Vec<u8>,
-    /// Frames waiting for the acquisition of the clock offset, with their arrival.
-    acquiring: Vec<(Frame, i64)>,
     ready: VecDeque<ImuSample>,
 }
 
@@ -228,7 +226,6 @@ impl FrameSource {
             latency_ns: (latency_s * 1e9).round() as i64,
             limiter: Limiter { last: [None; Warn::COUNT], suppressed: [0; Warn::COUNT] },
             buf: Vec::new(),
-            acquiring: Vec::new(),
             ready: VecDeque::new(),
         }
     }
@@ -306,32 +303,21 @@ impl FrameSource {
             self.warn(Warn::Status, format_args!("frame {}: sensor time beyond i64 ns, dropped", f.sequence));
             return;
         };
-        let was_acquiring = self.clock.offset().is_none();
-        let reseat = self.clock.observe(imu_ns, arrival);
-        match (was_acquiring, reseat) {
-            (true, None) => self.acquiring.push((f, arrival)),
-            (true, Some(offset)) => {
-                tracing::info!(
-                    offset_ns = offset,
-                    "IMU clock offset acquired (IMU time + offset = monotonic)"
-                );
-                self.acquiring.push((f, arrival));
-                for (g, _) in std::mem::take(&mut self.acquiring) {
-                    self.ready.push_back(sample(&g, offset));
-                }
+        let first = self.clock.offset().is_none();
+        match self.clock.observe(imu_ns, arrival) {
+            Some(offset) if first => {
+                tracing::info!(offset_ns = offset, "IMU clock offset set (IMU time + offset = monotonic)");
             }
-            (false, Some(offset)) => {
+            Some(offset) => {
                 self.warn(
                     Warn::Reseat,
                     format_args!("IMU clock offset re-seated to {offset} ns (clock step)"),
                 );
-                self.ready.push_back(sample(&f, offset));
             }
-            (false, None) => {
-                let offset = self.clock.offset().unwrap_or_default();
-                self.ready.push_back(sample(&f, offset));
-            }
+            None => {}
         }
+        let offset = self.clock.offset().unwrap_or_default();
+        self.ready.push_back(sample(&f, offset));
     }
 }
 
