@@ -6,7 +6,9 @@
 //!   rate (when the estimation window opens and closes);
 //! * [`predict`]: the filter's own `Estimator` propagated along the plan with
 //!   zero-innovation measurements — covariance only;
-//! * [`rank`]: the standard candidates and their ranking.
+//! * [`rank`]: the standard candidates and their ranking;
+//! * [`advice`]: the `sinsd.Advice.v1` message of a ranking;
+//! * [`prior`]: the covariance of a straight course from a configuration and a time.
 //!
 //! ```
 //! use advisor::{Aiding, Candidate, NavPoint, PredictorConfig, WindowState, predict};
@@ -21,6 +23,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod advice;
 pub mod config;
 pub mod error;
 pub mod motion;
@@ -29,6 +32,7 @@ pub mod prior;
 pub mod rank;
 pub mod timeline;
 
+pub use advice::{AdviceContext, advice_message};
 pub use config::from_run_config;
 pub use error::AdvisorError;
 pub use motion::{Candidate, NavPoint, PlannedMotion};
