@@ -72,3 +72,85 @@ fn run_aligns_at_the_quay_before_navigating() {
     let d0 = (k2[0] - k_true[0] + 540.0).rem_euclid(360.0) - 180.0;
     assert!((d0 - 90.0).abs() < 1.0, "given heading used: {d0}");
 }
+
+/// `align = "sea"` (issue 6, "the whole 0.3 h observation phase then proceeds as
+/// before"): the paper's motion at 10 m/s (yaw/pitch/roll 1°/2°/6°), no turn,
+/// GNSS throughout, the nav.toml heading 90° wrong, the paper's trial schedule.
+///
+/// Expected: aligned within 700 s (docs/alignment.md measured 577 s to stay under
+/// 0.1° from 90° off; the σ criteria and the 300 s minimum fine phase end it
+/// earlier); the observation period then lasts exactly 0.3 h = 1080 s from the
+/// navigation start (`Schedule::set_origin`; before, it counted from t = 0 and
+/// an alignment ate most of it); and the heading stays within 0.5° of the truth
+/// from the hand-over to the end — the sea alignment's σK is ≈ 0.15° (east-drift
+/// limit on a straight course, docs/alignment.md), so 0.5° ≈ 3σ. Measured (seed 1):
+/// aligned at 600 s with 0.325° error, worst 0.406° at 775 s (the filter re-learns
+/// the heading–east-drift correlation the hand-over does not pass), 0.16° from
+/// 1200 s on; observation over at 1680 s.
+#[test]
+fn run_aligns_at_sea_then_observes_for_0_3_h() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let rec = tmp.path().join("rec");
+    let mut sc = Scenario { duration_s: 2100.0, turns: vec![], ..Scenario::default() };
+    sc.gnss.available_until_s = None;
+    sinsctl::commands::simulate::simulate(&sc, &rec).expect("simulate");
+    let given = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml");
+    let truth = Table::read(&rec.join("truth.csv")).expect("truth");
+    let k_true = truth.column("heading_deg").expect("heading");
+    let t_truth = truth.column("t_s").expect("t");
+    let wrong: String = given
+        .lines()
+        .map(|l| {
+            if l.starts_with("heading_deg") {
+                format!("heading_deg = {}", k_true[0] + 90.0)
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let text = wrong.replace("[initial]\n", "[initial]\nalign = \"sea\"\n");
+    assert!(text.contains("align = \"sea\"") && text.contains("mode = \"trial\""), "{text}");
+    std::fs::write(rec.join("sea.toml"), &text).expect("write");
+    let out = tmp.path().join("out");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("sea.toml")), &out).expect("run");
+    let events = std::fs::read_to_string(out.join("events.csv")).expect("events");
+    let time_of = |l: &str| -> f64 { l.split(',').next().and_then(|t| t.parse().ok()).expect("time") };
+    let aligned = events.lines().find(|l| l.contains(",aligned,")).expect("an aligned event");
+    let t_a = time_of(aligned);
+    let t0 = t_truth[0];
+    assert!(t_a - t0 < 700.0, "aligned at {} s: {aligned}", t_a - t0);
+    let over = events
+        .lines()
+        .find(|l| l.contains("mode_changed") && l.contains("ObservationPeriodOver"))
+        .unwrap_or_else(|| panic!("no end of the observation period in\n{events}"));
+    // The first epoch at or after t_a + 1080 s (epochs every 1 s).
+    let t_over = time_of(over);
+    assert!(
+        (t_over - t_a - 1080.0).abs() <= 1.0 + 1e-6,
+        "observation over {} s after the start",
+        t_over - t_a
+    );
+    let nav = Table::read(&out.join("nav.csv")).expect("nav");
+    let (tn, kn) = (nav.column("t_s").expect("t"), nav.column("heading_deg").expect("heading"));
+    let (mut worst, mut t_worst) = (0f64, f64::NAN);
+    for (t, k) in tn.iter().zip(&kn) {
+        let i = t_truth.partition_point(|x| *x < t - 1e-6);
+        if i < t_truth.len() && (t_truth[i] - t).abs() < 1e-6 {
+            let e = ((k - k_true[i] + 540.0).rem_euclid(360.0) - 180.0).abs();
+            if e > worst {
+                (worst, t_worst) = (e, *t);
+            }
+            if ((t - t0) as i64) % 100 == 0 {
+                println!("t {:.0} s heading error {e:.3}°", t - t0);
+            }
+        }
+    }
+    println!(
+        "aligned at {:.0} s, observation over at {:.0} s; worst heading error {worst:.3}° at {:.0} s",
+        t_a - t0,
+        t_over - t0,
+        t_worst - t0
+    );
+    assert!(worst < 0.5, "heading error {worst}°");
+}

@@ -196,6 +196,8 @@ pub struct Schedule {
     window: Window,
     last: Option<(f64, Plan)>,
     events: Vec<ScheduleEvent>,
+    /// Time `observation_until_s` counts from ([`Schedule::set_origin`]).
+    origin: f64,
 }
 
 impl Schedule {
@@ -210,7 +212,17 @@ impl Schedule {
             window: Window::Closed,
             last: None,
             events: Vec::new(),
+            origin: 0.0,
         })
+    }
+
+    /// Where `observation_until_s` counts from: the navigation start (the
+    /// estimator sets it at its first epoch). Recording times have an arbitrary
+    /// origin (docs/formats.md) — a receiver's time of day, or the end of an
+    /// alignment — so "the first 0.3 h after start" (method.md) cannot be an
+    /// absolute time. Without a call the origin is t = 0.
+    pub fn set_origin(&mut self, t0: f64) {
+        self.origin = t0;
     }
 
     /// The resolved autonomous-mode policy.
@@ -238,7 +250,7 @@ impl Schedule {
         {
             return Err(InputError::TimeNotIncreasing { t, previous: tp });
         }
-        let observation_end = self.schedule.observation_until_s;
+        let observation_end = self.origin + self.schedule.observation_until_s;
         let mode = if gnss_available && t < observation_end { Mode::Observation } else { Mode::Autonomous };
         if let Some((_, prev)) = self.last
             && prev.mode != mode
@@ -473,6 +485,23 @@ mod tests {
             .collect();
         use ModeChangeReason::*;
         assert_eq!(reasons, [GnssRegained, GnssLost, GnssRegained, ObservationPeriodOver]);
+    }
+
+    /// Recording times have an arbitrary origin: with the navigation starting at
+    /// t0 = 43 200 s (a receiver's time of day, noon) the observation period is
+    /// still 1080 s long, [t0, t0 + 1080) — expected value from method.md's
+    /// "first 0.3 h after start".
+    #[test]
+    fn observation_period_counts_from_the_navigation_start() {
+        let mut s = schedule(EstimationConfig::default());
+        let t0 = 43_200.0;
+        s.set_origin(t0);
+        assert_eq!(s.update(t0 + 1.0, true, &[]).unwrap().mode, Mode::Observation);
+        assert_eq!(s.update(t0 + 1079.0, true, &[]).unwrap().mode, Mode::Observation);
+        assert_eq!(s.update(t0 + 1080.0, true, &[]).unwrap().mode, Mode::Autonomous);
+        // Without an origin, t = 0 is the start (noon is long past 0.3 h).
+        let mut s = schedule(EstimationConfig::default());
+        assert_eq!(s.update(t0 + 1.0, true, &[]).unwrap().mode, Mode::Autonomous);
     }
 
     #[test]

@@ -10,7 +10,8 @@ use crate::error::ConfigError;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScheduleConfig {
-    /// Observation mode (GNSS) is used while GNSS is present and t < this (s);
+    /// Observation mode (GNSS) is used while GNSS is present and until this long
+    /// after the navigation start (s, [`crate::Schedule::set_origin`]);
     /// autonomous mode (log) after it. Default 1080 s = 0.3 h (method.md
     /// "Estimation schedule": "first 0.3 h after start: observation mode").
     pub observation_until_s: f64,
