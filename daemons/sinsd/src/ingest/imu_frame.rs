@@ -102,7 +102,7 @@ impl ClockMap {
             self.target = d;
             return self.offset;
         };
-        if elapsed >= WINDOW_NS || elapsed < 0 {
+        if !(0..WINDOW_NS).contains(&elapsed) {
             self.close_window(imu_ns);
         }
         // A frame earlier than the offset allows by more than the step limit, or a
