@@ -83,10 +83,11 @@ fn run_aligns_at_the_quay_before_navigating() {
 /// navigation start (`Schedule::set_origin`; before, it counted from t = 0 and
 /// an alignment ate most of it); and the heading stays within 0.5° of the truth
 /// from the hand-over to the end — the sea alignment's σK is ≈ 0.15° (east-drift
-/// limit on a straight course, docs/alignment.md), so 0.5° ≈ 3σ. Measured (seed 1):
-/// aligned at 600 s with 0.325° error, worst 0.406° at 775 s (the filter re-learns
-/// the heading–east-drift correlation the hand-over does not pass), 0.16° from
-/// 1200 s on; observation over at 1680 s.
+/// limit on a straight course, docs/alignment.md), so 0.5° ≈ 3σ. Measured (seed 1),
+/// with the full hand-over (drift/bias and covariance): aligned at 600 s with
+/// 0.325° error, worst 0.376° at 604 s, 0.15° at 700 s and 0.11° from 900 s on;
+/// observation over at 1680 s. (With only the attitude σ handed over: worst 0.406°
+/// at 775 s, 0.16° from 1200 s.)
 #[test]
 fn run_aligns_at_sea_then_observes_for_0_3_h() {
     let tmp = tempfile::tempdir().expect("tmp");

@@ -5,11 +5,15 @@
 //! a run is unchanged.
 //!
 //! Hand-over: the aligned position, velocity and attitude become the `[initial]` of
-//! the navigation; the alignment filter's drift/bias estimates and covariance are
-//! not carried over (the navigation filter starts from its `[estimator]` priors) —
-//! docs/alignment.md, "Not done".
+//! the navigation, and the alignment filter's drift/bias estimates and its whole
+//! covariance become the navigation filter's start ([`AlignedStart::handover`],
+//! `EstimatorNode::take_over`): the same 17 states, so the heading–east-drift
+//! correlation of gyrocompassing is kept (without it the heading wandered by
+//! 0.08° after the hand-over at sea — docs/alignment.md).
 
-use alignment::{AlignError, AlignPhase, AlignStatus, Fix, QuayAlignment, QuayConfig, SeaAlignment};
+use alignment::{
+    AlignError, AlignPhase, AlignStatus, Fix, Handover, QuayAlignment, QuayConfig, SeaAlignment,
+};
 use integrator::ImuIncrement;
 use nalgebra::Vector3;
 use recording::{GnssRow, ImuRow};
@@ -57,6 +61,8 @@ pub struct AlignedStart {
     pub initial: InitialConfig,
     /// The final alignment status.
     pub status: AlignStatus,
+    /// The alignment filter's sensor-error estimates and covariance.
+    pub handover: Handover,
 }
 
 impl AlignedStart {
@@ -220,7 +226,7 @@ impl AlignmentPhase {
             vu_mps: sol.v_n.z,
             align: AlignMode::Given,
         };
-        Ok(Some(AlignedStart { t_s: t, initial, status: st }))
+        Ok(Some(AlignedStart { t_s: t, initial, status: st, handover: f.handover() }))
     }
 
     /// The error for data that ended before the alignment finished.

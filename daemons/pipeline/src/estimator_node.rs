@@ -193,6 +193,30 @@ impl EstimatorNode {
         Ok(())
     }
 
+    /// Start from an alignment's filter (docs/alignment.md, hand-over): its total
+    /// gyro drift and accelerometer bias (IMU axes, rad/s and m/s²) and its
+    /// covariance (17×17, `estimator::state` order, column-major). The navigation
+    /// errors are zero: the navigation starts from the aligned solution, which has
+    /// the alignment's feedback applied. The integrator takes the compensation from
+    /// the first correction (totals), one epoch later.
+    pub fn take_over(&mut self, drift_b: [f64; 3], bias_b: [f64; 3], p: &[f64]) -> Result<(), NavError> {
+        let n = estimator::state::N;
+        if p.len() != n * n {
+            return Err(NavError::Config(format!(
+                "hand-over covariance has {} entries, not {}",
+                p.len(),
+                n * n
+            )));
+        }
+        let mut x = estimator::state::StateVector::zeros();
+        for i in 0..3 {
+            x[DRIFT.at(i)] = drift_b[i];
+            x[BIAS.at(i)] = bias_b[i];
+        }
+        let p = estimator::state::StateMatrix::from_column_slice(p);
+        self.estimator.set_state(x, p).map_err(|e| NavError::Config(format!("hand-over covariance: {e}")))
+    }
+
     /// The filter's initial 1σ as the integrator publishes it (heading, level E/N,
     /// position E/N/U), from the same configuration.
     pub fn initial_sigma(cfg: &RunConfig) -> Result<[f64; 6], NavError> {

@@ -214,6 +214,12 @@ impl Navigator {
         self.estimator.as_ref().and_then(EstimatorNode::plan)
     }
 
+    /// Start the filter from an alignment's estimates and covariance
+    /// ([`EstimatorNode::take_over`]); nothing without a filter.
+    pub fn take_over(&mut self, drift_b: [f64; 3], bias_b: [f64; 3], p: &[f64]) -> Result<(), NavError> {
+        self.estimator.as_mut().map_or(Ok(()), |e| e.take_over(drift_b, bias_b, p))
+    }
+
     /// The estimator, if the filter runs.
     #[must_use]
     pub fn estimator(&self) -> Option<&estimator::Estimator> {

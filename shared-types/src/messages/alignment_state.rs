@@ -4,6 +4,7 @@
 #[cfg(feature = "ipc")]
 use iceoryx2::prelude::ZeroCopySend;
 
+use super::estimates::N_STATES;
 use super::header::Header;
 use super::layout::message_layout;
 use super::raw_enum::{InvalidEnum, decode, raw_enum};
@@ -57,6 +58,18 @@ pub struct AlignmentState {
     /// Aligned ship roll, starboard down positive. `[rad]` `[@frame ship o vs ENU]`
     /// `[@invalid NaN = not aligned yet]`
     pub roll: f64,
+    /// The alignment filter's total gyro drift, IMU axes (the navigation filter
+    /// starts from it). `[rad/s]` `[@frame IMU axes b]` `[@invalid NaN = not aligned yet]`
+    pub gyro_drift_b: [f64; 3],
+    /// The alignment filter's total accelerometer bias, IMU axes. `[m/s²]`
+    /// `[@frame IMU axes b]` `[@invalid NaN = not aligned yet]`
+    pub accel_bias_b: [f64; 3],
+    /// The alignment filter's covariance, the navigation filter's start: 17×17,
+    /// column-major, in the filter's own state order (`estimator::state`: φ_E,
+    /// φ_N, φ_U, δv_ENU, δr_ENU in metres, drift xyz, bias xyz, current E/N — not
+    /// the order of [`super::Estimates`]). `[per state]`
+    /// `[@invalid NaN = not aligned yet]`
+    pub covariance: [f64; N_STATES * N_STATES],
     /// Raw [`AlignmentPhase`]; read it with [`AlignmentState::phase`].
     /// `[enum AlignmentPhase]` `[@invalid any other value]`
     pub phase: u8,
@@ -64,7 +77,7 @@ pub struct AlignmentState {
     pub _pad: [u8; 7],
 }
 
-message_layout!(AlignmentState, size = 136, align = 8, chain = Header, {
+message_layout!(AlignmentState, size = 2496, align = 8, chain = Header, {
     header: Header = "Header" @ 0,
     sigma_heading: f64 = "f64" @ 32,
     sigma_level_n: [f64; 2] = "f64[2]" @ 40,
@@ -75,8 +88,11 @@ message_layout!(AlignmentState, size = 136, align = 8, chain = Header, {
     heading: f64 = "f64" @ 104,
     pitch: f64 = "f64" @ 112,
     roll: f64 = "f64" @ 120,
-    phase: u8 = "u8" @ 128,
-    _pad: [u8; 7] = "u8[7]" @ 129,
+    gyro_drift_b: [f64; 3] = "f64[3]" @ 128,
+    accel_bias_b: [f64; 3] = "f64[3]" @ 152,
+    covariance: [f64; N_STATES * N_STATES] = "f64[289]" @ 176,
+    phase: u8 = "u8" @ 2488,
+    _pad: [u8; 7] = "u8[7]" @ 2489,
 });
 
 impl AlignmentState {
@@ -108,6 +124,9 @@ impl Default for AlignmentState {
             heading: f64::NAN,
             pitch: f64::NAN,
             roll: f64::NAN,
+            gyro_drift_b: [f64::NAN; 3],
+            accel_bias_b: [f64::NAN; 3],
+            covariance: [f64::NAN; N_STATES * N_STATES],
             phase: AlignmentPhase::Coarse.as_raw(),
             _pad: [0; 7],
         }

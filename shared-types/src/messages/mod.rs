@@ -12,7 +12,7 @@
 //! | [`Correction`] | 216 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias, 1σ, aiding |
 //! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
 //! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |
-//! | [`AlignmentState`] | 136 | integrator → estimator, consumers | ≤ 1 Hz while aligning | alignment phase, attitude σ, the aligned start state |
+//! | [`AlignmentState`] | 2496 | integrator → estimator, consumers | ≤ 1 Hz while aligning | alignment phase, attitude σ; once aligned the start state, drift/bias and covariance |
 //! | [`Advice`] | 184 | supervisor → bridge displays, `sinsctl`, recorder | 1/min | best candidate turn, predicted σ reductions, last turn, window |
 //! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
 //!

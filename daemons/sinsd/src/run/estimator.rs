@@ -140,7 +140,10 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                             a.sigma_level_n[1].to_degrees(),
                             a.sigma_heading.to_degrees(),
                         ];
-                        match pipeline::EstimatorNode::new(&cfg, have_gnss) {
+                        let started = pipeline::EstimatorNode::new(&cfg, have_gnss).and_then(|mut n| {
+                            n.take_over(a.gyro_drift_b, a.accel_bias_b, &a.covariance).map(|()| n)
+                        });
+                        match started {
                             Ok(n) => {
                                 tracing::info!(
                                     sigma_heading_deg = a.sigma_heading.to_degrees(),

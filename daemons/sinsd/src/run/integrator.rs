@@ -246,8 +246,11 @@ impl Integrator<'_> {
             heading: i.heading_deg.to_radians(),
             pitch: i.pitch_deg.to_radians(),
             roll: i.roll_deg.to_radians(),
+            gyro_drift_b: start.handover.gyro_drift_b.into(),
+            accel_bias_b: start.handover.accel_bias_b.into(),
             ..AlignmentState::default()
         };
+        report.covariance.copy_from_slice(start.handover.covariance.as_slice());
         report.set_phase(AlignmentPhase::Aligned);
         self.align_out.send(report)?;
         self.align_out.flush()?;

@@ -175,12 +175,16 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
         // GNSS and wanders by up to 1.6° for minutes — measured, moored case).
         cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
         first_row = Some(Ok(row));
-        aligned = Some(start.event(mode));
+        aligned = Some((start.event(mode), start.handover));
     }
     let mut nav = Navigator::new(cfg, gnss.is_some(), log.is_some())?;
+    if let Some((_, h)) = &aligned {
+        // The alignment filter's sensor errors and covariance (docs/alignment.md).
+        nav.take_over(h.gyro_drift_b.into(), h.accel_bias_b.into(), h.covariance.as_slice())?;
+    }
     let with_filter = nav_has_filter(&nav, gnss.is_some() || log.is_some());
     let mut outputs = FileOutputs::create(out, with_filter)?;
-    if let Some(ev) = &aligned {
+    if let Some((ev, _)) = &aligned {
         outputs.event(ev)?;
     }
     let result = navigate(&mut nav, first_row.into_iter().chain(imu), gnss, log, &mut outputs);
