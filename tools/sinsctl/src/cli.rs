@@ -78,6 +78,10 @@ pub enum Command {
         /// Write the predicted σ curves as PNG into this directory.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Start from a system's state files instead of config + time: the
+        /// estimator's and the integrator's `state_file` (in that order).
+        #[arg(long, num_args = 2, value_names = ["ESTIMATOR_STATE", "INTEGRATOR_STATE"])]
+        state: Option<Vec<PathBuf>>,
     },
     /// Compare a run with the simulator's truth: tables and plots in OUTDIR/report.
     Report {
@@ -319,7 +323,12 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             yaw_rms_deg,
             gnss,
             plot,
+            state,
         } => {
+            let state = match state.as_deref() {
+                Some([e, i]) => Some((e.clone(), i.clone())),
+                _ => None,
+            };
             let args = commands::advise::AdviseArgs {
                 config,
                 time_h,
@@ -332,6 +341,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                 yaw_rms_deg,
                 gnss,
                 plot,
+                state,
             };
             commands::advise::advise(&args, &mut std::io::stdout().lock())?;
         }

@@ -3,7 +3,9 @@
 //! would hold after GNSS for `--gnss-h` and the log since on a straight course
 //! (`advisor::straight_course_prior`), then every candidate predicted over the
 //! horizon and ranked by the RMS heading σ. Prints a table; `--plot DIR` writes the
-//! predicted σ curves (the paper's Figs. 4–5 for the chosen candidates).
+//! predicted σ curves (the paper's Figs. 4–5 for the chosen candidates). With
+//! `--state EST INTEG` the covariance and the decision point come from a running
+//! (or stopped) system's state files instead.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -44,6 +46,42 @@ pub struct AdviseArgs {
     pub gnss: bool,
     /// Write the σ curves as PNG into this directory.
     pub plot: Option<PathBuf>,
+    /// A running system's state instead of config + time: the estimator's and the
+    /// integrator's `state_file`s (docs/daemons.md, "Restart").
+    pub state: Option<(PathBuf, PathBuf)>,
+}
+
+/// The decision point and covariance from the daemons' state files: P from the
+/// estimator's (column-major 17 × 17), position, velocity and attitude from the
+/// integrator's (heading from `C_o^n = C_b^n (C_b^o)ᵀ`, conventions.rs), the time
+/// from the estimator's. The schedule is not persisted: a restarted system starts
+/// with the window closed (pipeline `EstimatorNode::restore`), so is the prediction.
+fn from_state(
+    cfg: &RunConfig,
+    est: &Path,
+    integ: &Path,
+) -> anyhow::Result<(NavPoint, estimator::state::StateMatrix)> {
+    let e: pipeline::persist::EstimatorState = sinsd::persist::load(est)
+        .with_context(|| format!("{}: no readable estimator state", est.display()))?;
+    let i: pipeline::persist::IntegratorState = sinsd::persist::load(integ)
+        .with_context(|| format!("{}: no readable integrator state", integ.display()))?;
+    let n = estimator::state::N;
+    anyhow::ensure!(e.p.len() == n * n, "{}: {} covariance entries, not {}", est.display(), e.p.len(), n * n);
+    let p = estimator::state::StateMatrix::from_column_slice(&e.p);
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        i.q_b_n[0], i.q_b_n[1], i.q_b_n[2], i.q_b_n[3],
+    ));
+    let c_o_n = q.to_rotation_matrix().into_inner() * cfg.imu.mounting().c_b_o.transpose();
+    let att = shared_types::conventions::Attitude::from_c_o_n(&c_o_n);
+    let nav = NavPoint {
+        t_s: e.t_s,
+        lat: i.lat,
+        lon: i.lon,
+        h: i.h,
+        speed_mps: i.v_n[0].hypot(i.v_n[1]),
+        heading: att.heading,
+    };
+    Ok((nav, p))
 }
 
 /// Run the advisor and print the table to `out`; returns the ranking.
@@ -73,7 +111,13 @@ pub fn advise(a: &AdviseArgs, out: &mut impl Write) -> anyhow::Result<Ranking> {
         ..advisor::from_run_config(&cfg, false)?
     };
     let start = std::time::Instant::now();
-    let p0 = straight_course_prior(&pc, nav, a.gnss_h * HOUR).context("covariance at the decision time")?;
+    let (nav, p0) = match &a.state {
+        Some((est, integ)) => from_state(&cfg, est, integ)?,
+        None => (
+            nav,
+            straight_course_prior(&pc, nav, a.gnss_h * HOUR).context("covariance at the decision time")?,
+        ),
+    };
     let prior_s = start.elapsed().as_secs_f64();
     let delays: Vec<f64> = a.delays_min.iter().map(|m| m * 60.0).collect();
     let cands = standard_candidates(a.rate_dps, &delays);
