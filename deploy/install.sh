@@ -20,6 +20,9 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 deploy=$repo/deploy
 daemons=(imu gnss log integrator estimator supervisor)
+# Installed but not part of sinsd.target: enabled by hand where a consumer wants
+# NMEA (deploy/optional/, docs/nmea.md).
+optional=(nmea-out)
 
 build=1
 dry_run=0
@@ -82,23 +85,28 @@ for d in "${daemons[@]}"; do
     units+=("sinsd-$d.service")
 done
 units+=(sinsd.target)
+optional_units=()
+for d in "${optional[@]}"; do
+    optional_units+=("sinsd-$d.service")
+done
 
 if ((uninstall)); then
     if systemd_running; then
         run systemctl disable --now sinsd.target || true
+        run systemctl disable --now "${optional_units[@]}" || true
         run systemctl stop "${units[@]}" || true
     fi
-    for u in "${units[@]}"; do
+    for u in "${units[@]}" "${optional_units[@]}"; do
         run rm -f "$unit_dir/$u"
     done
-    for d in "${daemons[@]}"; do
+    for d in "${daemons[@]}" "${optional[@]}"; do
         run rm -f "$bin_dir/sinsd-$d"
     done
     run rm -f "$bin_dir/sinsctl" "$tmpfiles_conf" "$sysusers_conf"
     run rm -rf "$doc_dir"
     if systemd_running; then
         run systemctl daemon-reload
-        run systemctl reset-failed "${units[@]}" || true
+        run systemctl reset-failed "${units[@]}" "${optional_units[@]}" || true
     fi
     if ((dry_run)); then
         echo "Dry run: nothing was changed."
@@ -119,7 +127,7 @@ if ((build)); then
     fi
 fi
 if ((!dry_run)); then
-    for b in "${daemons[@]/#/sinsd-}" sinsctl; do
+    for b in "${daemons[@]/#/sinsd-}" "${optional[@]/#/sinsd-}" sinsctl; do
         if [[ ! -x $release_dir/$b ]]; then
             echo "install.sh: $release_dir/$b is missing: cargo build --release -p sinsd -p sinsctl" >&2
             exit 1
@@ -146,7 +154,7 @@ if [[ -z $destdir ]]; then
 fi
 
 run install -d -m 0755 "$bin_dir"
-for b in "${daemons[@]/#/sinsd-}" sinsctl; do
+for b in "${daemons[@]/#/sinsd-}" "${optional[@]/#/sinsd-}" sinsctl; do
     run install -m 0755 "$release_dir/$b" "$bin_dir/$b"
 done
 
@@ -171,6 +179,9 @@ run install -d -m 0755 "$unit_dir"
 for u in "${units[@]}"; do
     run install -m 0644 "$deploy/systemd/$u" "$unit_dir/$u"
 done
+for u in "${optional_units[@]}"; do
+    run install -m 0644 "$deploy/optional/$u" "$unit_dir/$u"
+done
 run install -D -m 0644 "$deploy/README.md" "$doc_dir/README.md"
 
 if systemd_running; then
@@ -182,6 +193,8 @@ elif [[ -n $destdir ]]; then
     echo "Staged into $destdir (no user created, systemd not touched)."
 elif systemd_running; then
     echo "Installed. Start: systemctl start sinsd.target; at boot: systemctl enable sinsd.target"
+    echo "NMEA output for radar/ECDIS/autopilot (optional): edit $etc_dir/nmea-out.toml, then"
+    echo "  systemctl enable --now sinsd-nmea-out"
     echo "(a running system picks up new binaries with: systemctl restart sinsd.target)"
 else
     echo "Installed; systemd is not running here, so nothing was reloaded or started."
