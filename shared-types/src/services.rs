@@ -7,8 +7,8 @@
 //! version, as do the payload type names (`sinsd.<Name>.v1`).
 
 use crate::messages::{
-    Advice, AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Health, ImuSample, LogSpeed,
-    ManeuverState, NavState,
+    Advice, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, GnssFix, Health, ImuSample,
+    LogSpeed, ManeuverState, NavState,
 };
 
 /// [`ImuSample`] publish-subscribe service.
@@ -29,6 +29,10 @@ pub const ESTIMATES: &str = "sinsd/estimates/v1";
 pub const MANEUVER: &str = "sinsd/maneuver/v1";
 /// [`Health`] publish-subscribe service (all daemons publish on it).
 pub const HEALTH: &str = "sinsd/health/v1";
+/// [`Covariance`] publish-subscribe service (estimator → supervisor's advisor).
+pub const COVARIANCE: &str = "sinsd/covariance/v1";
+/// Event service notified after each [`COVARIANCE`].
+pub const COVARIANCE_EVENT: &str = "sinsd/covariance/v1/event";
 /// [`AlignmentState`] publish-subscribe service (integrator → estimator, consumers).
 pub const ALIGNMENT: &str = "sinsd/alignment/v1";
 /// [`Advice`] publish-subscribe service (supervisor → displays, recorder).
@@ -86,7 +90,7 @@ macro_rules! topic {
 }
 
 /// Every topic of the system (for `sinsctl status` and for tests).
-pub const TOPICS: [Topic; 11] = [
+pub const TOPICS: [Topic; 12] = [
     topic!(IMU, IMU_EVENT, ImuSample),
     topic!(GNSS, GNSS_EVENT, GnssFix),
     topic!(LOG, LOG_EVENT, LogSpeed),
@@ -97,6 +101,7 @@ pub const TOPICS: [Topic; 11] = [
     topic!(MANEUVER, MANEUVER_EVENT, ManeuverState),
     topic!(HEALTH, HEALTH_EVENT, Health),
     topic!(ALIGNMENT, ALIGNMENT_EVENT, AlignmentState),
+    topic!(COVARIANCE, COVARIANCE_EVENT, Covariance),
     topic!(ADVICE, ADVICE_EVENT, Advice),
 ];
 

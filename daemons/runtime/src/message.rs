@@ -4,8 +4,8 @@ use core::fmt::Debug;
 
 use iceoryx2::prelude::ZeroCopySend;
 use shared_types::messages::{
-    Advice, AlignmentState, Correction, Estimates, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
-    ManeuverState, NavState,
+    Advice, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, GnssFix, Header, Health,
+    ImuSample, LogSpeed, ManeuverState, NavState,
 };
 use shared_types::services::{self, Topic};
 
@@ -54,6 +54,7 @@ message!(Estimates, ESTIMATES, ESTIMATES_EVENT);
 message!(ManeuverState, MANEUVER, MANEUVER_EVENT);
 message!(Health, HEALTH, HEALTH_EVENT);
 message!(AlignmentState, ALIGNMENT, ALIGNMENT_EVENT);
+message!(Covariance, COVARIANCE, COVARIANCE_EVENT);
 message!(Advice, ADVICE, ADVICE_EVENT);
 
 #[cfg(test)]
@@ -75,6 +76,7 @@ mod tests {
             ManeuverState::TOPIC,
             Health::TOPIC,
             AlignmentState::TOPIC,
+            Covariance::TOPIC,
             Advice::TOPIC,
         ];
         assert_eq!(impls.len(), services::TOPICS.len());

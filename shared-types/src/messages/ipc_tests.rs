@@ -224,3 +224,14 @@ fn a_subscriber_expecting_another_layout_cannot_open() -> TestResult {
     node.service_builder(&name).publish_subscribe::<ImuSample>().open_with_attributes(&right)?;
     Ok(())
 }
+
+#[test]
+fn covariance_round_trips() -> TestResult {
+    let mut m = Covariance { header: header(23), window_end_ns: 7_200_000_000_000, ..Covariance::default() };
+    for (i, v) in m.p.iter_mut().enumerate() {
+        *v = i as f64 * 1e-6;
+    }
+    m.set_aiding(AidingMode::Autonomous);
+    m.header.set(Covariance::WINDOW_OPEN, true);
+    round_trip("cov", services::COVARIANCE, Covariance::TYPE_NAME, Covariance::LAYOUT_HASH, m)
+}

@@ -14,6 +14,7 @@
 //! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |
 //! | [`AlignmentState`] | 2496 | integrator → estimator, consumers | ≤ 1 Hz while aligning | alignment phase, attitude σ; once aligned the start state, drift/bias and covariance |
 //! | [`Advice`] | 184 | supervisor → bridge displays, `sinsctl`, recorder | 1/min | best candidate turn, predicted σ reductions, last turn, window |
+//! | [`Covariance`] | 2360 | estimator → supervisor (advisor) | 1 per minute of sensor time | the filter's 17×17 covariance, window, aiding |
 //! | [`Health`] | 184 | every daemon → supervisor, `sinsctl status` | 1 Hz | name, rates, drops, gate rejections, last error, uptime |
 //!
 //! # Rules common to all messages
@@ -39,6 +40,7 @@ mod advice;
 mod aiding_mode;
 mod alignment_state;
 mod correction;
+mod covariance;
 mod estimates;
 mod filter_epoch;
 mod gnss_fix;
@@ -56,6 +58,7 @@ pub use advice::Advice;
 pub use aiding_mode::AidingMode;
 pub use alignment_state::{AlignmentPhase, AlignmentState};
 pub use correction::Correction;
+pub use covariance::Covariance;
 pub use estimates::{Estimates, N_STATES};
 pub use filter_epoch::FilterEpoch;
 pub use gnss_fix::{FixQuality, GnssFix};

@@ -38,6 +38,7 @@ fn all() -> Vec<Row> {
         row!(ManeuverState),
         row!(Health),
         row!(AlignmentState),
+        row!(Covariance),
         row!(Advice),
     ]
 }
