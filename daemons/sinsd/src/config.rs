@@ -307,6 +307,9 @@ pub struct DaemonConfig {
     /// `sinsd-nmea-out`: the sentences, rates and outputs.
     #[serde(default)]
     pub output: Option<crate::nmea_out::OutputConfig>,
+    /// `sinsd-supervisor`: the maneuver advisor (docs/advisor.md).
+    #[serde(default)]
+    pub advisor: crate::run::advisor::AdvisorConfig,
     /// Where the file was read from (paths in it are relative to its directory).
     #[serde(skip)]
     pub path: PathBuf,

@@ -20,8 +20,14 @@ use std::time::Duration;
 
 use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
 use shared_types::messages::{
-    AlignmentPhase, AlignmentState, Correction, Estimates, FilterEpoch, Header, Health, ManeuverState,
+    AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, Health,
+    ManeuverState,
 };
+
+/// Sensor time between two `Covariance` messages for the supervisor's maneuver
+/// advisor (docs/advisor.md): its advice looks hours ahead, a minute-old
+/// covariance is current enough, and 2.3 KB a minute costs nothing.
+pub const COVARIANCE_PERIOD_S: f64 = 60.0;
 
 /// The daemon body.
 pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
@@ -45,6 +51,8 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     }
     let ports = d.ports();
     let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
+    let cov_out = Publisher::<Covariance>::create(&d.node, &ports)?;
+    let last_covariance_t = std::cell::Cell::new(f64::NEG_INFINITY);
     let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
     let epochs = Subscriber::<FilterEpoch>::create(&d.node, &ports)?;
     let maneuvers = Subscriber::<ManeuverState>::create(&d.node, &ports)?;
@@ -120,6 +128,11 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             // must already have the estimates of this epoch (docs/daemons.md).
             est_out.send_keep_sequence(r.estimates)?;
             corr_out.send_keep_sequence(r.correction)?;
+            if req.t_s - last_covariance_t.get() >= COVARIANCE_PERIOD_S {
+                last_covariance_t.set(req.t_s);
+                cov_out.send(covariance_message(node, &r.estimates))?;
+                cov_out.flush()?;
+            }
             if let Some(f) = &state_file {
                 crate::persist::save(f, &node.save(req.t_s))?;
             }
@@ -196,4 +209,21 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
     })?;
     error.map_or(Ok(()), Err)
+}
+
+/// The advisor's view of the filter after an epoch: covariance, window, aiding.
+fn covariance_message(node: &pipeline::EstimatorNode, estimates: &Estimates) -> Covariance {
+    let mut m = Covariance {
+        header: Header { sensor_time_ns: estimates.header.sensor_time_ns, ..Header::default() },
+        ..Covariance::default()
+    };
+    m.p.copy_from_slice(node.estimator().covariance().as_slice());
+    m.aiding = estimates.mode;
+    if let Some(plan) = node.plan() {
+        m.header.set(Covariance::WINDOW_OPEN, plan.window_open);
+        if let Some(end) = plan.window_end_s {
+            m.window_end_ns = shared_types::units::seconds_to_ns(end);
+        }
+    }
+    m
 }

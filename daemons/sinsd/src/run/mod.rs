@@ -2,6 +2,7 @@
 //! `src/bin/` are one line; `sinsctl daemon NAME` runs the same bodies when the
 //! binaries are not installed beside it).
 
+pub mod advisor;
 pub mod estimator;
 pub mod integrator;
 pub mod supervisor;

@@ -11,8 +11,8 @@
 
 use std::time::Duration;
 
-use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake};
-use shared_types::messages::{Header, ManeuverState, NavMode, NavState};
+use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs};
+use shared_types::messages::{Advice, Covariance, Header, ManeuverState, NavMode, NavState};
 
 /// The daemon body.
 pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
@@ -29,6 +29,15 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     } else {
         Subscriber::<NavState>::create_sparse(&d.node, &ports)?
     };
+    let covariance_in = Subscriber::<Covariance>::create(&d.node, &ports)?;
+    let advice_out = Publisher::<Advice>::create(&d.node, &ports)?;
+    let mut advisor = if d.cfg.advisor.enabled {
+        Some(super::advisor::Advisor::start(&d.cfg.advisor, &nav_cfg).map_err(crate::BadConfig)?)
+    } else {
+        None
+    };
+    let mut last_nav: Option<NavState> = None;
+    let mut last_man: Option<ManeuverState> = None;
     if !d.handshake(&[&input])? {
         return Ok(());
     }
@@ -38,9 +47,12 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         tick: Some(d.tick_period()),
         spin: d.spin(),
         stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
+        // The navigation stream is the one that must flow (covariances come once
+        // a minute of sensor time).
+        watchdog: WatchdogInputs::Only(0),
         ..LoopOptions::default()
     })?;
-    let inputs: [&dyn Input; 1] = [&input];
+    let inputs: [&dyn Input; 2] = [&input, &covariance_in];
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
     let mut error = None;
     let mut ended = false;
@@ -70,6 +82,8 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     }
                     match node.on_nav(&nav) {
                         Ok((m, event)) => {
+                            last_nav = Some(nav);
+                            last_man = Some(m);
                             if let Some(ev) = event {
                                 tracing::info!(?ev, "turn event");
                             }
@@ -84,9 +98,21 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     Ok(n) => reporter.health.inputs(n as u64),
                     Err(e) => error = Some(e.into()),
                 }
+                if let Some(a) = advisor.as_mut() {
+                    let drained = covariance_in.drain(|c| {
+                        if !c.header.has(Header::END_OF_STREAM) {
+                            a.on_covariance(&c);
+                        }
+                    });
+                    if let Err(e) = drained {
+                        error = Some(e.into());
+                    }
+                    a.maybe_request(last_nav.as_ref(), last_man.as_ref());
+                }
                 reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, false);
             }
-            Wake::Stalled(_) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
+            Wake::Stalled(0) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
+            Wake::Stalled(_) => {}
             Wake::Tick => {
                 reporter.health.outputs(out.sent() - out_counted);
                 out_counted = out.sent();
@@ -96,6 +122,17 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             }
             Wake::Reload => {
                 tracing::info!("SIGHUP: the detector keeps its configuration (restart to change it)")
+            }
+        }
+        if let Some(a) = advisor.as_mut() {
+            let mut done = a.results();
+            if ended && lockstep {
+                done.extend(a.finish(Duration::from_secs(30)));
+            }
+            for advice in done {
+                if let Err(e) = advice_out.send(advice).and_then(|_| advice_out.flush()) {
+                    error = Some(e.into());
+                }
             }
         }
         if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
