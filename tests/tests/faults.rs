@@ -112,7 +112,9 @@ fn gnss_jump_of_100_m_is_gated_and_the_position_stays_good() {
     let events = std::fs::read_to_string(out.join("events.csv")).expect("events.csv");
     let rejected: Vec<&str> = events
         .lines()
-        .filter(|l| l.contains("gate_rejected") && l.contains("gnss_position"))
+        // The integrity monitor (docs/faults.md) rejects the jump before the filter's
+        // gate sees it: either event is the rejection.
+        .filter(|l| (l.contains("gate_rejected") && l.contains("gnss_position")) || l.contains(",gnss_jump,"))
         .filter(|l| {
             l.split(',')
                 .next()
