@@ -136,11 +136,17 @@ fn last_row(path: &Path) -> Vec<f64> {
 fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let rec = tmp.path().join("rec");
-    let sc = Scenario {
+    let mut sc = Scenario {
         duration_s: 1200.0,
         turns: vec![Turn { start_s: 600.0, ..Turn::default() }],
         ..Scenario::default()
     };
+    // No heave: NMEA has no vertical velocity and the import writes v_U = 0, which
+    // is the truth only without heave. With the default 0.5 m / 8 s heave (v_U up
+    // to 0.4 m/s) the GNSS velocity integrity test distrusts the imported fixes at
+    // 16 s — a real limitation of NMEA input on a heaving ship, recorded in
+    // docs/nmea.md ("Vertical velocity"); this test checks the round trip itself.
+    sc.motion.heave.amplitude_m = 0.0;
     simulate(&sc, &rec).expect("simulate");
     let gnss: Vec<GnssRow> = rows(GnssReader::open(rec.join("gnss.csv")).expect("gnss.csv"));
     let log: Vec<LogRow> = rows(LogReader::open(rec.join("log.csv")).expect("log.csv"));
