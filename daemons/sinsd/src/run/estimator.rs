@@ -18,7 +18,9 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
+use runtime::{
+    Delivery, EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs,
+};
 use shared_types::messages::{
     AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, Health,
     ManeuverState,
@@ -51,7 +53,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     }
     let ports = d.ports();
     let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
-    let cov_out = Publisher::<Covariance>::create(&d.node, &ports)?;
+    // Advisory: safe overflow in both timing modes, as the supervisor's subscriber.
+    let cov_out =
+        Publisher::<Covariance>::create(&d.node, &PortConfig { delivery: Delivery::SafeOverflow, ..ports })?;
     let last_covariance_t = std::cell::Cell::new(f64::NEG_INFINITY);
     let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
     let epochs = Subscriber::<FilterEpoch>::create(&d.node, &ports)?;

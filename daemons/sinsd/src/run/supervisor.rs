@@ -11,7 +11,9 @@
 
 use std::time::Duration;
 
-use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs};
+use runtime::{
+    Delivery, EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs,
+};
 use shared_types::messages::{Advice, Covariance, Header, ManeuverState, NavMode, NavState};
 
 /// The daemon body.
@@ -29,8 +31,20 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     } else {
         Subscriber::<NavState>::create_sparse(&d.node, &ports)?
     };
-    let covariance_in = Subscriber::<Covariance>::create(&d.node, &ports)?;
-    let advice_out = Publisher::<Advice>::create(&d.node, &ports)?;
+    // The covariance subscriber exists only with the advisor: one that is never
+    // drained would, in lockstep (back-pressure), block the estimator after 256
+    // covariances.
+    let advisor_ports = if d.cfg.advisor.enabled {
+        // Advisory topics never hold the replay back: safe overflow in both
+        // timing modes (the estimator's covariance publisher agrees).
+        let advisory = PortConfig { delivery: Delivery::SafeOverflow, ..ports };
+        Some((
+            Subscriber::<Covariance>::create(&d.node, &advisory)?,
+            Publisher::<Advice>::create(&d.node, &advisory)?,
+        ))
+    } else {
+        None
+    };
     let mut advisor = if d.cfg.advisor.enabled {
         Some(super::advisor::Advisor::start(&d.cfg.advisor, &nav_cfg).map_err(crate::BadConfig)?)
     } else {
@@ -52,7 +66,10 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         watchdog: WatchdogInputs::Only(0),
         ..LoopOptions::default()
     })?;
-    let inputs: [&dyn Input; 2] = [&input, &covariance_in];
+    let inputs: Vec<&dyn Input> = match &advisor_ports {
+        Some((covariance_in, _)) => vec![&input, covariance_in],
+        None => vec![&input],
+    };
     let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
     let mut error = None;
     let mut ended = false;
@@ -98,7 +115,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     Ok(n) => reporter.health.inputs(n as u64),
                     Err(e) => error = Some(e.into()),
                 }
-                if let Some(a) = advisor.as_mut() {
+                if let (Some(a), Some((covariance_in, _))) = (advisor.as_mut(), &advisor_ports) {
                     let drained = covariance_in.drain(|c| {
                         if !c.header.has(Header::END_OF_STREAM) {
                             a.on_covariance(&c);
@@ -124,7 +141,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                 tracing::info!("SIGHUP: the detector keeps its configuration (restart to change it)")
             }
         }
-        if let Some(a) = advisor.as_mut() {
+        if let (Some(a), Some((_, advice_out))) = (advisor.as_mut(), &advisor_ports) {
             let mut done = a.results();
             if ended && lockstep {
                 done.extend(a.finish(Duration::from_secs(30)));
