@@ -86,23 +86,6 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                 reporter: &mut crate::daemon::Reporter|
      -> anyhow::Result<bool> {
         while let Some(req) = pending_epochs.front().copied() {
-            let Some(node) = node.as_mut() else {
-                // Cannot happen in order (the aligned state is published before the
-                // first epoch and drained first); reported, not silently absorbed.
-                if !req.header.has(Header::END_OF_STREAM) {
-                    pending_epochs.pop_front();
-                    tracing::warn!(t_s = req.t_s, "filter epoch before the alignment finished: skipped");
-                    continue;
-                }
-                let mut e = Estimates::default();
-                e.header.set(Header::END_OF_STREAM, true);
-                est_out.send(e)?;
-                let mut c = Correction::default();
-                c.header.set(Header::END_OF_STREAM, true);
-                corr_out.send(c)?;
-                pending_epochs.pop_front();
-                return Ok(true);
-            };
             if req.header.has(Header::END_OF_STREAM) {
                 let mut e = Estimates::default();
                 e.header.set(Header::END_OF_STREAM, true);
@@ -113,6 +96,13 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                 pending_epochs.pop_front();
                 return Ok(true);
             }
+            let Some(node) = node.as_mut() else {
+                // Cannot happen in order (the aligned state is published before the
+                // first epoch and drained first); reported, not silently absorbed.
+                pending_epochs.pop_front();
+                tracing::warn!(t_s = req.t_s, "filter epoch before the alignment finished: skipped");
+                continue;
+            };
             while let Some(m) = pending_maneuvers.front().copied() {
                 if m.nav_sequence > req.nav_sequence {
                     break;
