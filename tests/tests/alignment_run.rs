@@ -15,6 +15,23 @@ fn scenario() -> Scenario {
     s
 }
 
+/// `nav.toml` text with its `[initial] heading_deg` replaced.
+fn with_heading(nav_toml: &str, heading_deg: f64) -> String {
+    nav_toml
+        .lines()
+        .map(
+            |l| {
+                if l.starts_with("heading_deg") {
+                    format!("heading_deg = {heading_deg}")
+                } else {
+                    l.to_owned()
+                }
+            },
+        )
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Expected: the alignment finishes at 420 s (120 s coarse + 300 s minimum fine,
 /// the σ criteria met: docs/alignment.md) whatever the nav.toml heading, and the
 /// navigated heading then stays within 0.5° of the truth (the quay alignment's
@@ -30,17 +47,7 @@ fn run_aligns_at_the_quay_before_navigating() {
     let truth = Table::read(&rec.join("truth.csv")).expect("truth");
     let k_true = truth.column("heading_deg").expect("heading");
     let t_truth = truth.column("t_s").expect("t");
-    let wrong: String = given
-        .lines()
-        .map(|l| {
-            if l.starts_with("heading_deg") {
-                format!("heading_deg = {}", k_true[0] + 90.0)
-            } else {
-                l.to_owned()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
+    let wrong = with_heading(&given, k_true[0] + 90.0);
     let aligned = wrong.replace("[initial]\n", "[initial]\nalign = \"quay\"\n");
     std::fs::write(rec.join("aligned.toml"), &aligned).expect("write");
     let out = tmp.path().join("out");
@@ -99,17 +106,7 @@ fn run_aligns_at_sea_then_observes_for_0_3_h() {
     let truth = Table::read(&rec.join("truth.csv")).expect("truth");
     let k_true = truth.column("heading_deg").expect("heading");
     let t_truth = truth.column("t_s").expect("t");
-    let wrong: String = given
-        .lines()
-        .map(|l| {
-            if l.starts_with("heading_deg") {
-                format!("heading_deg = {}", k_true[0] + 90.0)
-            } else {
-                l.to_owned()
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
+    let wrong = with_heading(&given, k_true[0] + 90.0);
     let text = wrong.replace("[initial]\n", "[initial]\nalign = \"sea\"\n");
     assert!(text.contains("align = \"sea\"") && text.contains("mode = \"trial\""), "{text}");
     std::fs::write(rec.join("sea.toml"), &text).expect("write");
