@@ -75,6 +75,8 @@ struct Integrator<'a> {
     in_sample: bool,
     done: bool,
     rejected_imu: u64,
+    /// The `IMU sample refused` warning, once per `LOG_INTERVAL_S` of sensor time.
+    refused_log: RefusedLog,
     nav_out: &'a Publisher<NavState>,
     epoch_out: &'a Publisher<FilterEpoch>,
     align_out: &'a Publisher<AlignmentState>,
@@ -138,7 +140,14 @@ impl Integrator<'_> {
             if self.aligning.is_some() && !self.align(&s)? {
                 continue;
             }
-            match self.node.on_imu(&s) {
+            let result = self.node.on_imu(&s);
+            // The node's IMU fault events (gaps bridged, long gaps, unusable
+            // samples, restarts: docs/faults-imu.md), logged as the estimator logs
+            // its mode and integrity events; one per fault, not per sample.
+            for ev in self.node.take_events() {
+                tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
+            }
+            match result {
                 Ok(mut nav) => {
                     nav.header.sequence = nav.header.sequence.wrapping_add(self.sequence_offset);
                     self.nav_out.send_keep_sequence(nav)?;
@@ -155,7 +164,14 @@ impl Integrator<'_> {
                 Err(e) => {
                     // The state is kept; the sample is lost (and reported).
                     self.rejected_imu += 1;
-                    tracing::warn!(t_ns = t, "IMU sample refused: {e}");
+                    if let Some(suppressed) = self.refused_log.admit(t) {
+                        tracing::warn!(
+                            t_ns = t,
+                            refused = self.rejected_imu,
+                            suppressed,
+                            "IMU sample refused: {e}"
+                        );
+                    }
                 }
             }
         }
@@ -275,6 +291,30 @@ impl Integrator<'_> {
     }
 }
 
+/// Rate limit of the `IMU sample refused` warning: one line per
+/// `pipeline::imu_faults::LOG_INTERVAL_S` of sensor time, with the number not
+/// logged since (a stream of duplicates would otherwise log one line per sample).
+#[derive(Debug, Default)]
+struct RefusedLog {
+    last_ns: Option<i64>,
+    suppressed: u64,
+}
+
+impl RefusedLog {
+    /// `Some(suppressed since the last line)` when a line may be logged at `t_ns`.
+    fn admit(&mut self, t_ns: i64) -> Option<u64> {
+        let interval_ns = shared_types::units::seconds_to_ns(pipeline::imu_faults::LOG_INTERVAL_S);
+        // A time before the last line's (a restarted stream) re-opens the window.
+        if self.last_ns.is_none_or(|l| t_ns.saturating_sub(l) >= interval_ns || t_ns < l) {
+            self.last_ns = Some(t_ns);
+            Some(std::mem::take(&mut self.suppressed))
+        } else {
+            self.suppressed = self.suppressed.saturating_add(1);
+            None
+        }
+    }
+}
+
 /// Real time: `NavState`s per notification of the sparse event service (the
 /// supervisor's wake-ups: 10 Hz at 100 Hz).
 pub const NAV_SPARSE_EVERY: u32 = 10;
@@ -364,6 +404,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         in_sample: false,
         done: false,
         rejected_imu: 0,
+        refused_log: RefusedLog::default(),
         nav_out: &nav_out,
         epoch_out: &epoch_out,
     };
@@ -382,52 +423,63 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let mut error: Option<anyhow::Error> = None;
     ev.run(&inputs, Some(signals), systemd, |wake| {
         match wake {
-            Wake::Input(_) => {
+            Wake::Input(woken) => {
+                let drain = |i: usize| lockstep || i == woken;
                 let r = (|| -> anyhow::Result<()> {
                     // Corrections first (they unblock a held epoch), then the
                     // measurements (they move the watermarks), then the IMU.
                     let mut corrections = Vec::new();
-                    corr_in.drain(|c| corrections.push(c))?;
+                    if drain(1) {
+                        corr_in.drain(|c| corrections.push(c))?;
+                    }
                     for c in &corrections {
                         it.on_correction(c)?;
                     }
-                    gnss_in.drain(|g| {
-                        if g.header.has(Header::END_OF_STREAM) {
-                            it.gnss.ended = true;
-                        } else {
-                            it.gnss.latest_ns = Some(g.header.sensor_time_ns);
-                            if let Some(a) = it.aligning.as_mut() {
-                                a.gnss.push_back(g);
-                            } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
-                                tracing::warn!(
-                                    t_ns = g.header.sensor_time_ns,
-                                    "GNSS fix out of order, skipped"
-                                );
+                    if drain(2) {
+                        gnss_in.drain(|g| {
+                            if g.header.has(Header::END_OF_STREAM) {
+                                it.gnss.ended = true;
+                            } else {
+                                it.gnss.latest_ns = Some(g.header.sensor_time_ns);
+                                if let Some(a) = it.aligning.as_mut() {
+                                    a.gnss.push_back(g);
+                                } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
+                                    tracing::warn!(
+                                        t_ns = g.header.sensor_time_ns,
+                                        "GNSS fix out of order, skipped"
+                                    );
+                                }
                             }
-                        }
-                    })?;
-                    log_in.drain(|l| {
-                        if l.header.has(Header::END_OF_STREAM) {
-                            it.log.ended = true;
-                        } else {
-                            it.log.latest_ns = Some(l.header.sensor_time_ns);
-                            if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log) {
-                                a.log.push(l);
-                            } else if filter_on && sensors.log && !it.node.push_log(l) {
-                                tracing::warn!(
-                                    t_ns = l.header.sensor_time_ns,
-                                    "log sample out of order, skipped"
-                                );
+                        })?;
+                    }
+                    if drain(3) {
+                        log_in.drain(|l| {
+                            if l.header.has(Header::END_OF_STREAM) {
+                                it.log.ended = true;
+                            } else {
+                                it.log.latest_ns = Some(l.header.sensor_time_ns);
+                                if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log) {
+                                    a.log.push(l);
+                                } else if filter_on && sensors.log && !it.node.push_log(l) {
+                                    tracing::warn!(
+                                        t_ns = l.header.sensor_time_ns,
+                                        "log sample out of order, skipped"
+                                    );
+                                }
                             }
-                        }
-                    })?;
-                    let n = imu_in.drain(|s| {
-                        if s.header.has(Header::END_OF_STREAM) {
-                            it.imu_ended = true;
-                        } else {
-                            it.imu.push_back(s);
-                        }
-                    })?;
+                        })?;
+                    }
+                    let n = if drain(0) {
+                        imu_in.drain(|s| {
+                            if s.header.has(Header::END_OF_STREAM) {
+                                it.imu_ended = true;
+                            } else {
+                                it.imu.push_back(s);
+                            }
+                        })?
+                    } else {
+                        0
+                    };
                     reporter.health.inputs(n as u64);
                     it.run()?;
                     nav_out.flush()?;
