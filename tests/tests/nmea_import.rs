@@ -136,17 +136,16 @@ fn last_row(path: &Path) -> Vec<f64> {
 fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
     let tmp = tempfile::tempdir().expect("tempdir");
     let rec = tmp.path().join("rec");
-    let mut sc = Scenario {
+    let sc = Scenario {
         duration_s: 1200.0,
         turns: vec![Turn { start_s: 600.0, ..Turn::default() }],
         ..Scenario::default()
     };
-    // No heave: NMEA has no vertical velocity and the import writes v_U = 0, which
-    // is the truth only without heave. With the default 0.5 m / 8 s heave (v_U up
-    // to 0.4 m/s) the GNSS velocity integrity test distrusts the imported fixes at
-    // 16 s — a real limitation of NMEA input on a heaving ship, recorded in
-    // docs/nmea.md ("Vertical velocity"); this test checks the round trip itself.
-    sc.motion.heave.amplitude_m = 0.0;
+    // The default 0.5 m / 8 s heave (v_U up to 0.4 m/s): NMEA has no vertical
+    // velocity, the import leaves `vu_mps` blank, and the filter's GNSS velocity
+    // update is horizontal only (docs/nmea.md "Vertical velocity"). With v_U = 0
+    // taken as a measurement the integrity monitor distrusted these fixes at 16 s.
+    assert!(sc.motion.heave.amplitude_m > 0.4, "the test needs a heaving ship");
     simulate(&sc, &rec).expect("simulate");
     let gnss: Vec<GnssRow> = rows(GnssReader::open(rec.join("gnss.csv")).expect("gnss.csv"));
     let log: Vec<LogRow> = rows(LogReader::open(rec.join("log.csv")).expect("log.csv"));
@@ -167,8 +166,8 @@ fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
 
     // Rows back within the written decimals (sentence/mod.rs `Decimals::default`):
     // 1e-5' of arc = 1.9 cm → 0.5e-5/60 deg; height 0.005 m; speed 0.005 kn =
-    // 2.6 mm/s plus course 0.005° × speed; σ 0.0005 m. v_U is 0 by decision (NMEA
-    // has none; docs/decisions.md), whatever the simulated heave velocity was.
+    // 2.6 mm/s plus course 0.005° × speed; σ 0.0005 m. v_U is "not given" (NaN:
+    // NMEA has none), whatever the simulated heave velocity was.
     let back: Vec<GnssRow> = rows(GnssReader::open(imported.join("gnss.csv")).expect("gnss.csv"));
     for (a, b) in gnss.iter().zip(&back) {
         assert!((a.t_s - b.t_s).abs() < 1e-9, "{} vs {}", a.t_s, b.t_s);
@@ -188,7 +187,7 @@ fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
                 b.v_enu_mps
             );
         }
-        assert_eq!(b.v_enu_mps[2], 0.0);
+        assert!(b.v_enu_mps[2].is_nan(), "v_U {}", b.v_enu_mps[2]);
         match (a.sigma_pos_m, b.sigma_pos_m) {
             (Some(x), Some(y)) => assert!((x - y).abs() <= 0.0005 + 1e-12, "σ {x} vs {y}"),
             (x, y) => assert_eq!(x, y, "σ absent in both"),
@@ -208,13 +207,21 @@ fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
     }
     run_with_config_file(&rec, None, &tmp.path().join("out_csv")).expect("run csv");
     run_with_config_file(&imported, None, &tmp.path().join("out_nmea")).expect("run nmea");
+    // No integrity event on the NMEA run: the horizontal-only update keeps the
+    // heaving fixes consistent (with v_U = 0 they were distrusted at 16 s).
+    let events = std::fs::read_to_string(tmp.path().join("out_nmea/events.csv")).expect("events.csv");
+    let gnss_events: Vec<&str> =
+        events.lines().filter(|l| l.split(',').nth(1).is_some_and(|k| k.starts_with("gnss_"))).collect();
+    assert!(gnss_events.is_empty(), "GNSS integrity events on the NMEA run: {gnss_events:?}");
     let (a, b) =
         (last_row(&tmp.path().join("out_csv/nav.csv")), last_row(&tmp.path().join("out_nmea/nav.csv")));
     let d_heading = (a[7] - b[7] + 540.0).rem_euclid(360.0) - 180.0;
     let d_north_m = (a[1] - b[1]).to_radians() * 6.371e6;
     let d_east_m = (a[2] - b[2]).to_radians() * 6.371e6 * a[1].to_radians().cos();
     eprintln!("final heading diff {d_heading:e} deg, position diff {d_north_m:.3} m N {d_east_m:.3} m E");
-    // Tolerances: see the measured values in docs/nmea.md ("import-nmea").
-    assert!(d_heading.abs() < 0.01, "heading {} vs {}", a[7], b[7]);
-    assert!(d_north_m.hypot(d_east_m) < 5.0, "position {d_north_m} m N, {d_east_m} m E");
+    // Measured (docs/nmea.md "Vertical velocity"): 6.8e-5° and 1.2 cm, from the
+    // rounding of the sentences (1.9 cm, 2.6 mm/s) and the missing v_U. The bounds
+    // are 15× and 20× that; with v_U = 0 taken as measured it was 0.017° / 21 m.
+    assert!(d_heading.abs() < 1e-3, "heading {} vs {}", a[7], b[7]);
+    assert!(d_north_m.hypot(d_east_m) < 0.25, "position {d_north_m} m N, {d_east_m} m E");
 }

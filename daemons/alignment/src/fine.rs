@@ -275,8 +275,11 @@ impl FineAlignment {
         if !(fix.lat.is_finite()
             && fix.lon.is_finite()
             && fix.h.is_finite()
-            && fix.v_n.iter().all(|x| x.is_finite()))
+            && fix.v_n.x.is_finite()
+            && fix.v_n.y.is_finite()
+            && !fix.v_n.z.is_infinite())
         {
+            // A NaN v_U is "not given" (NMEA): the velocity update is then horizontal.
             return Err(AlignError::NonFinite { field: "GNSS fix", t });
         }
         self.epoch(t, fix)?;

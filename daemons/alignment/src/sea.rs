@@ -77,15 +77,27 @@ impl MovingBaseCoarse {
     }
 
     /// A GNSS fix valid at the time of the last increment (or at `t0` first).
+    ///
+    /// A NaN vertical velocity (not given: NMEA has none) is taken as 0. The
+    /// vertical of `V_n0` is dominated by the gravity integral (g·t ≈ 3000 m/s
+    /// after 300 s), against which a ship's heave velocity (±0.4 m/s for 0.5 m
+    /// at 8 s) is a 1e-4 error, and it averages out over the fit.
     pub fn gnss(&mut self, fix: &Fix) -> Result<(), AlignError> {
         let t = self.body.t;
         if !(fix.lat.is_finite()
             && fix.lon.is_finite()
             && fix.h.is_finite()
-            && fix.v_n.iter().all(|x| x.is_finite()))
+            && fix.v_n.x.is_finite()
+            && fix.v_n.y.is_finite()
+            && !fix.v_n.z.is_infinite())
         {
             return Err(AlignError::NonFinite { field: "GNSS fix", t });
         }
+        let mut fix = *fix;
+        if fix.v_n.z.is_nan() {
+            fix.v_n.z = 0.0;
+        }
+        let fix = &fix;
         let Some((t_prev, prev)) = self.last else {
             // The frames b0, n0 are fixed at the first fix: increments before it are
             // dropped (V_b0 and V_n0 must start at the same instant, or one second of

@@ -313,6 +313,14 @@ impl Estimator {
                 measurement::gnss_position(nav, x, (lat, lon, h), sigma_m, noise)
                     .map(|l| self.apply(&scale3(l), mask, g.gnss_position))
             }
+            Measurement::GnssVelocity { v_n, sigma_mps } if v_n.z.is_nan() => {
+                measurement::gnss_velocity_horizontal(nav, x, (v_n.x, v_n.y), sigma_mps, noise).map(
+                    |mut l| {
+                        l.R *= r_scale;
+                        self.apply(&l, mask, g.gnss_velocity_horizontal)
+                    },
+                )
+            }
             Measurement::GnssVelocity { v_n, sigma_mps } => {
                 measurement::gnss_velocity(nav, x, &v_n, sigma_mps, noise)
                     .map(|l| self.apply(&scale3(l), mask, g.gnss_velocity))

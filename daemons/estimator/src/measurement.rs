@@ -29,9 +29,11 @@ pub enum Measurement {
         sigma_m: Option<f64>,
     },
     /// GNSS velocity over ground, ENU; `sigma_mps` overrides the horizontal σ (the
-    /// vertical keeps the configured ratio).
+    /// vertical keeps the configured ratio). A NaN vertical component means the
+    /// receiver did not give one (NMEA has none): the update is then horizontal
+    /// only ([`gnss_velocity_horizontal`]), never v_U = 0.
     GnssVelocity {
-        /// Velocity ENU \[m/s\].
+        /// Velocity ENU \[m/s\]; `z` NaN = vertical unknown.
         v_n: Vector3<f64>,
         /// Per-fix horizontal 1σ \[m/s\].
         sigma_mps: Option<f64>,
@@ -71,6 +73,18 @@ pub enum MeasurementKind {
 }
 
 impl Measurement {
+    /// Its number of scalar components (degrees of freedom of its NIS).
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        match self {
+            Self::GnssPosition { .. } => 3,
+            Self::GnssVelocity { v_n, .. } if v_n.z.is_nan() => 2,
+            Self::GnssVelocity { .. } => 3,
+            Self::LogTwoComponent { .. } => 2,
+            Self::LogOneComponent { .. } | Self::Height { .. } => 1,
+        }
+    }
+
     /// Its kind.
     #[must_use]
     pub fn kind(&self) -> MeasurementKind {
@@ -156,6 +170,28 @@ pub fn gnss_velocity(
     let mut hm = SMatrix::<f64, 3, N>::zeros();
     hm.fixed_view_mut::<3, 3>(0, VEL.idx).copy_from(&Matrix3::identity());
     let r = Matrix3::from_diagonal(&Vector3::new(sh * sh, sh * sh, sv * sv));
+    Ok(Linearized { nu, H: hm, R: r })
+}
+
+/// GNSS velocity without its vertical component (the receiver gave none):
+/// `ν = (v' − δv̂)_EN − v_gnss,EN`, `H` the E and N rows of `[0 I 0 0 0 0]`.
+/// Taking v_U = 0 instead would be a false measurement on a heaving ship
+/// (0.5 m heave at 8 s is ±0.4 m/s, 8σ of the default vertical σ).
+pub fn gnss_velocity_horizontal(
+    nav: &NavSnapshot,
+    x: &StateVector,
+    v_en: (f64, f64),
+    sigma_mps: Option<f64>,
+    noise: &MeasurementNoise,
+) -> Result<Linearized<2>, InvalidMeasurement> {
+    finite(&[v_en.0, v_en.1])?;
+    let sh = sigma_or(sigma_mps, noise.gnss_velocity_horizontal_mps)?;
+    let p = corrected(nav, x);
+    let nu = SVector::<f64, 2>::new(p.v_n.x - v_en.0, p.v_n.y - v_en.1);
+    let mut hm = SMatrix::<f64, 2, N>::zeros();
+    hm[(0, VEL.at(0))] = 1.0;
+    hm[(1, VEL.at(1))] = 1.0;
+    let r = SMatrix::<f64, 2, 2>::from_diagonal(&SVector::<f64, 2>::new(sh * sh, sh * sh));
     Ok(Linearized { nu, H: hm, R: r })
 }
 

@@ -130,9 +130,10 @@ impl GnssEpoch {
         self.altitude_m.is_some() && self.geoid_separation_m.is_none()
     }
 
-    /// Velocity over ground `[v_E, v_N, v_U]` [m/s] from speed and course. `v_U` is 0:
-    /// NMEA carries no vertical velocity and a ship's is zero on average (decided,
-    /// docs/decisions.md). A course that is null at zero speed (receivers blank it
+    /// Velocity over ground `[v_E, v_N, v_U]` [m/s] from speed and course. `v_U` is
+    /// NaN, "not given": NMEA carries no vertical velocity, and the filter then makes a
+    /// horizontal-only velocity update (docs/nmea.md "Vertical velocity"; taking 0
+    /// was a false measurement on a heaving ship). A course that is null at zero speed (receivers blank it
     /// below a threshold) gives zero velocity; null at non-zero speed gives none.
     #[must_use]
     pub fn velocity_enu_mps(&self) -> Option<[f64; 3]> {
@@ -140,9 +141,9 @@ impl GnssEpoch {
         match self.cog_deg {
             Some(c) => {
                 let (sin, cos) = (c * DEG).sin_cos();
-                Some([s * sin, s * cos, 0.0])
+                Some([s * sin, s * cos, f64::NAN])
             }
-            None if s == 0.0 => Some([0.0; 3]),
+            None if s == 0.0 => Some([0.0, 0.0, f64::NAN]),
             None => None,
         }
     }

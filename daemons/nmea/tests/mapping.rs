@@ -91,7 +91,7 @@ fn epoch_values_and_sigma() {
     );
     assert!((fix.h - 30.0).abs() < 1e-12);
     // 10 kn on course 090: v_E = 10 × 1852/3600 m/s, v_N = 0 (to rounding of cos 90°), v_U = 0.
-    assert!((fix.v_n[0] - 10.0 * KNOT_MPS).abs() < 1e-12 && fix.v_n[1].abs() < 1e-12 && fix.v_n[2] == 0.0);
+    assert!((fix.v_n[0] - 10.0 * KNOT_MPS).abs() < 1e-12 && fix.v_n[1].abs() < 1e-12 && fix.v_n[2].is_nan());
     assert_eq!(fix.sigma_pos_n, [1.3, 1.1, 2.1], "GST σ_lon → E, σ_lat → N, σ_alt → U");
     assert_eq!(
         (fix.fix_quality(), fix.satellites, fix.header.sensor_time_ns),

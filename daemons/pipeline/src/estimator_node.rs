@@ -19,7 +19,7 @@ use crate::gnss_integrity::{
 use crate::integrator_node::from_row_major;
 use crate::log_integrity::{LogChange, LogIntegrity};
 use crate::mode_manager::{Aiding, ModeManager};
-use crate::outputs::{Event, NavError, NisSum, kind_index, kind_name, measurement_dof};
+use crate::outputs::{Event, NavError, NisSum, kind_index, kind_name};
 use crate::supervisor_node::turn_event;
 
 /// What one epoch produced.
@@ -451,7 +451,7 @@ impl EstimatorNode {
                 let n = &mut self.counters.nis[kind_index(m.kind())];
                 n.sum += nis;
                 n.count += 1;
-                n.dof = measurement_dof(m.kind());
+                n.dof_sum += m.dof() as u64;
             }
             match outcome {
                 UpdateOutcome::Accepted { .. } => {}

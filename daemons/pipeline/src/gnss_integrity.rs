@@ -11,8 +11,10 @@
 //!    velocity against the predicted state exceeds `gnss_jump_nis` (default 50:
 //!    P(χ²₃ > 50) = 8e-11 for a consistent fix). Rejected at once; this many
 //!    consecutive rejections (`gnss_jump_count`) make GNSS untrusted.
-//! 3. **Windowed innovation test**: Σ NIS (position + velocity, 6 dof a fix) over
-//!    the last `gnss_window_fixes` fixes against χ²_{6W}(1 − `gnss_window_alpha`)
+//! 3. **Windowed innovation test**: Σ NIS (position + velocity, 6 dof a fix, 5
+//!    when the receiver gives no vertical velocity) over the last
+//!    `gnss_window_fixes` fixes against χ²_k(1 − `gnss_window_alpha`), k the
+//!    window's degrees of freedom
 //!    (Bar-Shalom, Li & Kirubarajan §5.4.2, the time-average NIS test). A slow
 //!    spoofing ramp that each fix passes at the single-epoch gate builds up here.
 //!    Failing it makes GNSS untrusted.
@@ -118,8 +120,13 @@ pub struct GnssCheck {
 pub struct GnssIntegrity {
     cfg: IntegrityConfig,
     threshold: f64,
-    window: VecDeque<f64>,
+    /// Σ NIS of each fix in the window and its degrees of freedom.
+    window: VecDeque<(f64, u32)>,
     window_sum: f64,
+    window_dof: u32,
+    /// χ²_k threshold for the last k seen (k changes only when fixes with and
+    /// without a vertical velocity mix).
+    threshold_for: (u32, f64),
     last_fix_t: Option<f64>,
     trusted: bool,
     /// Start of the current consistent stretch while untrusted (fix time).
@@ -139,6 +146,8 @@ impl GnssIntegrity {
             threshold: chi2_upper_quantile(6.0 * w as f64, cfg.gnss_window_alpha),
             window: VecDeque::with_capacity(w),
             window_sum: 0.0,
+            window_dof: 0,
+            threshold_for: (0, f64::NAN),
             last_fix_t: None,
             trusted: true,
             consistent_since: None,
@@ -154,7 +163,8 @@ impl GnssIntegrity {
         self.trusted
     }
 
-    /// The windowed test's threshold on Σ NIS.
+    /// The windowed test's threshold on Σ NIS for a full window of fixes with a
+    /// vertical velocity (6 dof each).
     #[must_use]
     pub fn window_threshold(&self) -> f64 {
         self.threshold
@@ -213,23 +223,23 @@ impl GnssIntegrity {
         self.jump_run = 0;
         let w = self.cfg.gnss_window_fixes.max(1);
         if self.window.len() == w
-            && let Some(old) = self.window.pop_front()
+            && let Some((old, old_dof)) = self.window.pop_front()
         {
             self.window_sum -= old;
+            self.window_dof -= old_dof;
         }
-        self.window.push_back(nis[0] + nis[1]);
+        let dof = (pos.dof() + vel.dof()) as u32;
+        self.window.push_back((nis[0] + nis[1], dof));
+        self.window_dof += dof;
         // Re-summed once per window length: the running difference would drift.
         if self.window.len() == w {
-            self.window_sum = self.window.iter().sum();
+            self.window_sum = self.window.iter().map(|(n, _)| n).sum();
         } else {
             self.window_sum += nis[0] + nis[1];
         }
-        // The threshold of a partly filled window (after start or a detection).
-        let threshold = if self.window.len() == w {
-            self.threshold
-        } else {
-            chi2_upper_quantile(6.0 * self.window.len() as f64, self.cfg.gnss_window_alpha)
-        };
+        // The threshold of the window's dof (a partly filled window after start or
+        // a detection, or fixes without a vertical velocity).
+        let threshold = self.window_threshold_for(self.window_dof);
         let window_fails = self.window_sum > threshold;
         if self.trusted {
             if window_fails {
@@ -275,6 +285,17 @@ impl GnssIntegrity {
     fn clear_window(&mut self) {
         self.window.clear();
         self.window_sum = 0.0;
+        self.window_dof = 0;
+    }
+
+    fn window_threshold_for(&mut self, dof: u32) -> f64 {
+        if dof as usize == 6 * self.cfg.gnss_window_fixes.max(1) {
+            return self.threshold;
+        }
+        if self.threshold_for.0 != dof {
+            self.threshold_for = (dof, chi2_upper_quantile(f64::from(dof), self.cfg.gnss_window_alpha));
+        }
+        self.threshold_for.1
     }
 }
 
@@ -290,6 +311,10 @@ pub fn nis_of(m: &estimator::Measurement, est: &Estimator, snap: &NavSnapshot) -
     match *m {
         estimator::Measurement::GnssPosition { lat, lon, h, sigma_m } => {
             measurement::gnss_position(snap, x, (lat, lon, h), sigma_m, noise)
+                .map_or(f64::NAN, |l| nis(&l, p))
+        }
+        estimator::Measurement::GnssVelocity { v_n, sigma_mps } if v_n.z.is_nan() => {
+            measurement::gnss_velocity_horizontal(snap, x, (v_n.x, v_n.y), sigma_mps, noise)
                 .map_or(f64::NAN, |l| nis(&l, p))
         }
         estimator::Measurement::GnssVelocity { v_n, sigma_mps } => {
@@ -331,7 +356,9 @@ pub fn first_component<const M: usize>(lin: &Linearized<M>, p: &StateMatrix) -> 
 
 /// The GNSS measurements of a fix as the filter takes them: the position moved
 /// forward to the epoch time `t` along the fix's velocity (at 10 m/s, 10 ms of
-/// lag is 0.1 m), the per-fix σ when finite.
+/// lag is 0.1 m), the per-fix σ when finite. A NaN vertical velocity (not given)
+/// stays NaN in the velocity measurement (a horizontal-only update) and moves the
+/// height by nothing.
 #[must_use]
 pub fn gnss_measurements(
     g: &GnssFix,
@@ -347,9 +374,64 @@ pub fn gnss_measurements(
         estimator::Measurement::GnssPosition {
             lat: g.lat + v.y * lag / mn,
             lon: g.lon + v.x * lag / me,
-            h: g.h + v.z * lag,
+            h: g.h + if v.z.is_nan() { 0.0 } else { v.z * lag },
             sigma_m: sigma(g.sigma_pos_n[0]),
         },
         estimator::Measurement::GnssVelocity { v_n: v, sigma_mps: sigma(g.sigma_vel_n[0]) },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use estimator::{EstimatorConfig, Measurement};
+    use nalgebra::Matrix3;
+
+    fn snapshot() -> NavSnapshot {
+        NavSnapshot {
+            t: 0.0,
+            lat: 0.9,
+            lon: 0.3,
+            h: 0.0,
+            v_n: Vector3::new(3.0, 4.0, 0.0),
+            c_b_n: Matrix3::identity(),
+            f_n: Vector3::new(0.0, 0.0, shared_types::earth::gravity(0.9, 0.0)),
+            w_ib_b: Vector3::zeros(),
+        }
+    }
+
+    /// Feeds fixes on the predicted position whose velocity is off by a constant
+    /// giving a per-fix NIS of 20 (under the jump threshold 50) until the window
+    /// test fires; returns (fixes, threshold) of the detection.
+    fn detection(vu: f64) -> (usize, f64) {
+        let snap = snapshot();
+        let mut est = Estimator::new(EstimatorConfig::default()).expect("valid");
+        est.predict(10.0, &snap).expect("valid");
+        let pos = Measurement::GnssPosition { lat: snap.lat, lon: snap.lon, h: snap.h, sigma_m: None };
+        let vel = |d: f64| Measurement::GnssVelocity { v_n: Vector3::new(3.0 + d, 4.0, vu), sigma_mps: None };
+        let d = (20.0 / nis_of(&vel(1.0), &est, &snap)).sqrt();
+        assert!((nis_of(&vel(d), &est, &snap) - 20.0).abs() < 1e-9);
+        let mut m = GnssIntegrity::new(&IntegrityConfig::default());
+        for k in 0..30 {
+            let c = m.check(k as f64, k as f64, &pos, &vel(d), &est, &snap);
+            if let Some(GnssTrustChange::Untrusted(UntrustReason::Window { threshold, fixes, .. })) = c.change
+            {
+                return (fixes, threshold);
+            }
+        }
+        panic!("no detection");
+    }
+
+    #[test]
+    fn the_window_counts_five_dof_for_a_fix_without_vertical_velocity() {
+        // Expected thresholds: χ²_k(1 − 1e-8) of the window's dof, k = 5 per fix
+        // without v_U (3 position + 2 velocity), 6 with it (chi2.rs).
+        let alpha = IntegrityConfig::default().gnss_window_alpha;
+        let (n5, t5) = detection(f64::NAN);
+        assert_eq!(t5, chi2_upper_quantile(5.0 * n5 as f64, alpha));
+        let (n6, t6) = detection(0.0);
+        assert_eq!(t6, chi2_upper_quantile(6.0 * n6 as f64, alpha));
+        // The same NIS per fix against a lower threshold: detected no later.
+        assert!(n5 <= n6, "{n5} vs {n6}");
+    }
 }

@@ -122,15 +122,16 @@ pub enum NavError {
 
 /// Sum of the normalized innovations squared (NIS, with the prior covariance) of
 /// one measurement kind, accepted and rejected updates alike, for consistency
-/// checks: over many updates `sum / count` should be close to `dof`.
+/// checks: over many updates `sum / dof_sum` should be close to 1 (a kind's
+/// updates need not all have the same dof: a GNSS velocity without v_U has 2).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct NisSum {
     /// Σ NIS.
     pub sum: f64,
     /// Number of updates.
     pub count: u64,
-    /// Degrees of freedom of one update.
-    pub dof: usize,
+    /// Degrees of freedom, summed over the updates.
+    pub dof_sum: u64,
 }
 
 impl NisSum {
@@ -197,15 +198,5 @@ pub fn kind_name(k: MeasurementKind) -> &'static str {
         MeasurementKind::LogOneComponent => "log_one_component",
         MeasurementKind::LogTwoComponent => "log_two_component",
         MeasurementKind::Height => "height",
-    }
-}
-
-/// Degrees of freedom of one update of kind `k` (for NIS consistency checks).
-#[must_use]
-pub fn measurement_dof(k: MeasurementKind) -> usize {
-    match k {
-        MeasurementKind::GnssPosition | MeasurementKind::GnssVelocity => 3,
-        MeasurementKind::LogTwoComponent => 2,
-        MeasurementKind::LogOneComponent | MeasurementKind::Height => 1,
     }
 }

@@ -115,7 +115,8 @@ impl Stream for Gnss {
         Ok(s.gnss.map(|g| Box::new(g.map(|r| Ok(pipeline::convert::gnss_fix(&r?)))) as Messages<GnssFix>))
     }
     fn finite(m: &GnssFix) -> bool {
-        [m.lat, m.lon, m.h].iter().chain(&m.v_n).all(|v| v.is_finite())
+        // A NaN v_U is "not given" (NMEA has none; docs/nmea.md "Vertical velocity").
+        [m.lat, m.lon, m.h, m.v_n[0], m.v_n[1]].iter().all(|v| v.is_finite()) && !m.v_n[2].is_infinite()
     }
     fn nmea(t: transport::Transport, cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<GnssFix>>> {
         Some(Box::new(nmea::NmeaSource::<GnssFix>::new(t, cfg.latency_s, cfg.stale_after_s)))

@@ -57,7 +57,9 @@ impl RowKind for GnssRow {
         req("h_m"),
         req("ve_mps"),
         req("vn_mps"),
-        req("vu_mps"),
+        // Optional: NMEA gives no vertical velocity; blank or absent = NaN, "not
+        // given", and the filter's velocity update is then horizontal only.
+        Column::optional("vu_mps"),
         Column::optional("sigma_pos_m"),
         Column::optional("sigma_vel_mps"),
     ];

@@ -22,7 +22,8 @@ pub struct GnssRow {
     pub lon_deg: f64,
     /// Ellipsoidal height \[m\].
     pub h_m: f64,
-    /// Velocity east, north, up \[m/s\].
+    /// Velocity east, north, up \[m/s\]; up is NaN when not given (`vu_mps`
+    /// blank or absent, as from NMEA).
     pub v_enu_mps: [f64; 3],
     /// Optional 1σ horizontal position accuracy \[m\].
     pub sigma_pos_m: Option<f64>,

@@ -418,3 +418,37 @@ fn open_names_a_missing_file() {
     assert!(matches!(e, BinaryError::Open { .. }));
     message_has(&e, &["/nonexistent/dir/log.sinsrec"]);
 }
+
+/// Format 1.1: GNSS flag bit 2 says `vu_mps` is not given; it must agree with
+/// the field being NaN, and an infinite `vu_mps` is refused.
+#[test]
+fn gnss_vu_absent_flag_must_agree_with_the_field() {
+    let hdr = header_of::<GnssRow>();
+    let h = hdr.len();
+    let rec = |t: f64, vu: f64, flags: u32| {
+        let mut r = f64s(&[t, 59.9, 30.3, 10.0, 1.0, 2.0, vu, f64::NAN, f64::NAN]);
+        r.extend_from_slice(&flags.to_le_bytes());
+        r.extend_from_slice(&[0; 4]);
+        r
+    };
+    let b = raw(&hdr, &[vec![rec(0.0, 0.25, 0), rec(1.0, f64::NAN, 4), rec(2.0, 0.1, 4)]]);
+    let (got, err) = read_all::<GnssRow>(&b);
+    assert_eq!(got.len(), 2);
+    assert_eq!(got[0].v_enu_mps[2], 0.25);
+    assert!(got[1].v_enu_mps[2].is_nan());
+    let at = (h + 4 + 2 * 80 + 72) as u64;
+    assert!(
+        matches!(err, Some(BinaryError::FlagMismatch { record: 2, field: "vu_mps", offset, .. }) if offset == at),
+        "{err:?}"
+    );
+    // NaN without the flag (a 1.0 writer never writes it): a flag mismatch too.
+    let (got, err) = read_all::<GnssRow>(&raw(&hdr, &[vec![rec(0.0, f64::NAN, 0)]]));
+    assert!(got.is_empty());
+    assert!(matches!(err, Some(BinaryError::FlagMismatch { record: 0, field: "vu_mps", .. })), "{err:?}");
+    let (_, err) = read_all::<GnssRow>(&raw(&hdr, &[vec![rec(0.0, f64::INFINITY, 0)]]));
+    let at = (h + 4 + 48) as u64;
+    assert!(
+        matches!(err, Some(BinaryError::NotFinite { record: 0, field: "vu_mps", offset, .. }) if offset == at),
+        "{err:?}"
+    );
+}

@@ -33,7 +33,8 @@ fn gnss_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<GnssRow> {
             lat_deg: any_finite(rng),
             lon_deg: any_finite(rng),
             h_m: any_finite(rng),
-            v_enu_mps: [any_finite(rng), any_finite(rng), any_finite(rng)],
+            // v_U "not given" (NaN, flag bit 2) in about half of the rows.
+            v_enu_mps: [any_finite(rng), any_finite(rng), maybe(rng).unwrap_or(f64::NAN)],
             sigma_pos_m: maybe(rng),
             sigma_vel_mps: maybe(rng),
         })
@@ -113,7 +114,7 @@ fn bytes_are_laid_out_as_documented() {
     let u32_at = |at: usize| u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
     let f64_at = |at: usize| f64::from_le_bytes(b[at..at + 8].try_into().expect("8 bytes"));
     assert_eq!(&b[..8], b"\x89SINSREC");
-    assert_eq!((u16_at(8), u16_at(10)), (1, 0));
+    assert_eq!((u16_at(8), u16_at(10)), (1, 1));
     // Fixed 32 bytes + TLVs (4+1, 4+3, 4+8) + CRC 4.
     let h = 32 + 5 + 7 + 12 + 4;
     assert_eq!(u32_at(12) as usize, h);

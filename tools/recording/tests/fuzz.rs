@@ -156,8 +156,9 @@ fn random_mutations_never_panic() {
             [r.dtheta_rad, r.dv_mps].concat()
         });
         check_reader!(GnssReader<&[u8]>, &data, |r: &recording::GnssRow| r.t_s, |r: &recording::GnssRow| {
-            let mut v = vec![r.lat_deg, r.lon_deg, r.h_m];
-            v.extend(r.v_enu_mps);
+            let mut v = vec![r.lat_deg, r.lon_deg, r.h_m, r.v_enu_mps[0], r.v_enu_mps[1]];
+            // v_U is optional: NaN = not given (blank); it must never be ±inf.
+            v.extend([r.v_enu_mps[2]].into_iter().filter(|x| !x.is_nan()));
             v.extend(r.sigma_pos_m);
             v.extend(r.sigma_vel_mps);
             v

@@ -259,3 +259,37 @@ fn files_on_disk_roundtrip_and_gnss_reader_sees_blank_sigmas() {
     assert!(matches!(log_missing, RecordingError::Open { .. }));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `vu_mps` is optional (NMEA gives no vertical velocity): blank or an absent
+/// column reads as NaN, and a NaN is written blank.
+#[test]
+fn gnss_vertical_velocity_may_be_blank_or_absent() {
+    let dir = tempfile_dir("vu");
+    let blank = dir.join("blank.csv");
+    std::fs::write(
+        &blank,
+        "t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps,vu_mps\n1,60,30,0,1.5,2.5,\n2,60,30,0,1.5,2.5,0.25\n",
+    )
+    .expect("write");
+    let rows: Vec<GnssRow> = GnssReader::open(&blank).expect("open").collect::<Result<_, _>>().expect("rows");
+    assert!(rows[0].v_enu_mps[2].is_nan());
+    assert_eq!(rows[0].v_enu_mps[..2], [1.5, 2.5]);
+    assert_eq!(rows[1].v_enu_mps[2], 0.25);
+    let absent = dir.join("absent.csv");
+    std::fs::write(&absent, "t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps\n1,60,30,0,1.5,2.5\n").expect("write");
+    let rows2: Vec<GnssRow> =
+        GnssReader::open(&absent).expect("open").collect::<Result<_, _>>().expect("rows");
+    assert!(rows2[0].v_enu_mps[2].is_nan());
+    let mut w = GnssWriter::from_writer("gnss.csv", Vec::new(), NONE).expect("header");
+    w.write(&rows[0]).expect("a NaN v_U is written blank");
+    let text = String::from_utf8(w.into_inner().expect("flush")).expect("utf8");
+    let line = text.lines().nth(1).expect("row");
+    assert_eq!(line, "1.0,60.0,30.0,0.0,1.5,2.5,,,");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn tempfile_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("recording-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}

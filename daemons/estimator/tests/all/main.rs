@@ -8,4 +8,5 @@ mod feedback;
 mod gate;
 mod gyrocompass;
 mod health;
+mod horizontal_velocity;
 mod jacobians;

@@ -26,8 +26,9 @@ pub const MAGIC: [u8; 8] = [0x89, b'S', b'I', b'N', b'S', b'R', b'E', b'C'];
 /// Major version written and read: a reader refuses any other major.
 pub const VERSION_MAJOR: u16 = 1;
 /// Minor version written. A reader accepts a newer minor of its major (a minor
-/// may only add optional header fields; record layouts are fixed by the major).
-pub const VERSION_MINOR: u16 = 0;
+/// may only add optional header fields and define reserved flag bits; record
+/// layouts are fixed by the major). 1.1: GNSS flag bit 2, `vu_mps` not given.
+pub const VERSION_MINOR: u16 = 1;
 /// Size of the fixed part of the header (before the optional fields).
 pub const FIXED_HEADER_BYTES: usize = 32;
 /// Largest header accepted (bounds the allocation a corrupt length can cause).

@@ -16,6 +16,10 @@ use crate::records::{GnssRow, ImuRow, LogRow};
 pub const GNSS_FLAG_SIGMA_POS: u32 = 1;
 /// GNSS `flags` bit: `sigma_vel_mps` is present (and not NaN).
 pub const GNSS_FLAG_SIGMA_VEL: u32 = 2;
+/// GNSS `flags` bit (format 1.1): `vu_mps` is not given (stored NaN), e.g. a fix
+/// imported from NMEA, which has no vertical velocity. An "absent" bit, not a
+/// "present" one, so that 1.0 files (bit clear, `vu_mps` finite) read unchanged.
+pub const GNSS_FLAG_VU_ABSENT: u32 = 4;
 
 /// Why a record field was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -160,16 +164,28 @@ impl BinaryKind for GnssRow {
         if !sv.is_nan() {
             flags |= GNSS_FLAG_SIGMA_VEL;
         }
+        if self.v_enu_mps[2].is_nan() {
+            flags |= GNSS_FLAG_VU_ABSENT;
+        }
         out[72..76].copy_from_slice(&flags.to_le_bytes());
         out[76..80].fill(0);
     }
     fn decode(rec: &[u8]) -> Result<Self, Fault> {
-        let v: [f64; 7] = required(rec, Self::COLUMNS)?;
+        let flags = u32_at(rec, 72);
         let names = Self::COLUMNS;
+        let head: [f64; 6] = required(rec, names)?;
+        let vu = f64_at(rec, 48);
+        let vu_absent = flags & GNSS_FLAG_VU_ABSENT != 0;
+        if vu_absent != vu.is_nan() {
+            return Err(Fault { field: names[6].name, at: 72, value: vu, kind: FaultKind::FlagMismatch });
+        }
+        if vu.is_infinite() {
+            return Err(Fault { field: names[6].name, at: 48, value: vu, kind: FaultKind::NotFinite });
+        }
+        let v = [head[0], head[1], head[2], head[3], head[4], head[5], vu];
         let sp = optional(rec, 56, names[7].name)?;
         let sv = optional(rec, 64, names[8].name)?;
-        // Bits 2..31 are reserved: a newer minor version may use them.
-        let flags = u32_at(rec, 72);
+        // Bits 3..31 are reserved: a newer minor version may use them.
         for (value, bit, i) in [(sp, GNSS_FLAG_SIGMA_POS, 7), (sv, GNSS_FLAG_SIGMA_VEL, 8)] {
             if value.is_some() != (flags & bit != 0) {
                 let field = names[i].name;
