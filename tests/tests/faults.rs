@@ -141,6 +141,7 @@ fn gnss_jump_of_100_m_is_gated_and_the_position_stays_good() {
                 level_sigma_deg: 0.0,
                 position_sigma_m: 0.0,
                 rates_dps: [0.0; 3],
+                valid_flags: 0,
             }
         })
         .filter(|o| o.row.t_s >= 600.0)

@@ -36,10 +36,15 @@ pub struct NavOutput {
     /// Heading, pitch and roll rates of the ship over the last IMU step
     /// [deg/s] (conventions.rs `Attitude::euler_rates`, eq. 1 for the heading).
     pub rates_dps: [f64; 3],
+    /// The validity bits of the `NavState` (`NavState::ATTITUDE_VALID` 1,
+    /// `HEADING_VALID` 2, `VELOCITY_VALID` 4, `POSITION_VALID` 8): 15 when all
+    /// outputs may be used, 0 after an interruption the state cannot be trusted
+    /// across (docs/faults-imu.md).
+    pub valid_flags: u32,
 }
 
 /// Extra `nav.csv` column names after the ten contract columns, in order.
-pub const NAV_EXTRA_COLUMNS: [&str; 9] = [
+pub const NAV_EXTRA_COLUMNS: [&str; 10] = [
     "mode",
     "turn",
     "smoothed_heading_rate_dps",
@@ -49,12 +54,13 @@ pub const NAV_EXTRA_COLUMNS: [&str; 9] = [
     "heading_rate_dps",
     "pitch_rate_dps",
     "roll_rate_dps",
+    "valid",
 ];
 
 impl NavOutput {
     /// The extra columns as numbers, in [`NAV_EXTRA_COLUMNS`] order.
     #[must_use]
-    pub fn extras(&self) -> [f64; 9] {
+    pub fn extras(&self) -> [f64; 10] {
         [
             f64::from(self.mode as u8),
             f64::from(u8::from(self.turn)),
@@ -65,6 +71,7 @@ impl NavOutput {
             self.rates_dps[0],
             self.rates_dps[1],
             self.rates_dps[2],
+            f64::from(self.valid_flags),
         ]
     }
 }
@@ -139,6 +146,13 @@ impl NisSum {
     #[must_use]
     pub fn mean(&self) -> f64 {
         if self.count == 0 { f64::NAN } else { self.sum / self.count as f64 }
+    }
+
+    /// Mean degrees of freedom of one update, NaN without updates (an integer
+    /// unless a kind's updates differ, e.g. GNSS velocity with and without v_U).
+    #[must_use]
+    pub fn mean_dof(&self) -> f64 {
+        if self.count == 0 { f64::NAN } else { self.dof_sum as f64 / self.count as f64 }
     }
 }
 

@@ -122,6 +122,9 @@ impl NavState {
     pub const VELOCITY_VALID: u32 = 1 << 2;
     /// `header.flags`: `lat`, `lon`, `h` are fit for use.
     pub const POSITION_VALID: u32 = 1 << 3;
+    /// All four validity bits.
+    pub const VALID_MASK: u32 =
+        Self::ATTITUDE_VALID | Self::HEADING_VALID | Self::VELOCITY_VALID | Self::POSITION_VALID;
 
     /// The integrator mode, or [`InvalidEnum`] if the raw byte is unknown.
     pub fn mode(&self) -> Result<NavMode, InvalidEnum> {

@@ -100,7 +100,7 @@ pub fn nis_stats(runs: &[&RunResult]) -> [Option<NisStat>; 5] {
             .iter()
             .map(|r| r.counters.nis[k])
             .filter(|n| n.count > 0)
-            .map(|n| (n.mean(), n.count, n.dof))
+            .map(|n| (n.mean(), n.count, n.mean_dof().round() as usize))
             .collect();
         if per_run.is_empty() {
             return None;
