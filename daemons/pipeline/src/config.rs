@@ -267,15 +267,14 @@ pub struct ScheduleSection {
     /// `"automatic"` (default) or `"trial"`.
     pub mode: ScheduleMode,
     /// Trial mode only: end of the observation phase [s] (default 1080 = 0.3 h).
-    pub observation_until_s: f64,
+    /// Setting it in automatic mode is an error: a key that would be silently
+    /// ignored is a misconfiguration (the navigator expects the GNSS phase to end).
+    pub observation_until_s: Option<f64>,
 }
 
 impl Default for ScheduleSection {
     fn default() -> Self {
-        Self {
-            mode: ScheduleMode::Automatic,
-            observation_until_s: supervisor::ScheduleConfig::default().observation_until_s,
-        }
+        Self { mode: ScheduleMode::Automatic, observation_until_s: None }
     }
 }
 
@@ -285,9 +284,11 @@ impl ScheduleSection {
     pub fn supervisor(&self) -> supervisor::ScheduleConfig {
         match self.mode {
             ScheduleMode::Automatic => supervisor::ScheduleConfig { observation_until_s: f64::INFINITY },
-            ScheduleMode::Trial => {
-                supervisor::ScheduleConfig { observation_until_s: self.observation_until_s }
-            }
+            ScheduleMode::Trial => supervisor::ScheduleConfig {
+                observation_until_s: self
+                    .observation_until_s
+                    .unwrap_or(supervisor::ScheduleConfig::default().observation_until_s),
+            },
         }
     }
 }
@@ -530,13 +531,19 @@ impl RunConfig {
         if g.gnss_jump_count == 0 {
             return Err(bad("integrity", "gnss_jump_count", 0.0, "must be ≥ 1"));
         }
-        if !(self.schedule.observation_until_s >= 0.0) {
-            return Err(bad(
-                "schedule",
-                "observation_until_s",
-                self.schedule.observation_until_s,
-                "must be ≥ 0 (or inf)",
-            ));
+        if let Some(until) = self.schedule.observation_until_s {
+            if !(until >= 0.0) {
+                return Err(bad("schedule", "observation_until_s", until, "must be ≥ 0 (or inf)"));
+            }
+            if self.schedule.mode == ScheduleMode::Automatic {
+                return Err(bad(
+                    "schedule",
+                    "observation_until_s",
+                    until,
+                    "applies to mode = \"trial\" only; in the default automatic mode GNSS is used \
+                     whenever it is usable (remove the key, or set mode = \"trial\")",
+                ));
+            }
         }
         let supervisor = supervisor::SupervisorConfig {
             maneuver: self.maneuver,
@@ -599,6 +606,19 @@ mod tests {
             .expect("valid");
         assert_eq!(c.schedule.mode, ScheduleMode::Trial);
         assert_eq!(c.schedule.supervisor().observation_until_s, 1080.0);
+        // A trial end in automatic mode would be silently ignored: an error naming the key.
+        let e = RunConfig::from_toml_str(
+            &format!("{MINIMAL}[schedule]\nobservation_until_s = 600\n"),
+            "nav.toml",
+        )
+        .expect_err("observation_until_s without trial");
+        assert!(e.to_string().contains("observation_until_s") && e.to_string().contains("trial"), "{e}");
+        let c = RunConfig::from_toml_str(
+            &format!("{MINIMAL}[schedule]\nmode = \"trial\"\nobservation_until_s = 600\n"),
+            "nav.toml",
+        )
+        .expect("valid");
+        assert_eq!(c.schedule.supervisor().observation_until_s, 600.0);
         let e =
             RunConfig::from_toml_str(&format!("{MINIMAL}[integrity]\ngnss_window_fixes = 3\n"), "nav.toml")
                 .expect_err("too short");
