@@ -217,3 +217,49 @@ fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
         "real time 30x vs batch over {compared} rows: heading {dh:.3} σ, level {dl:.3} σ, position {dp:.2e} m, velocity {dv:.2e} m/s"
     );
 }
+
+/// A `NaN` increment in `imu.csv` is an unusable sample (docs/formats.md,
+/// docs/faults-imu.md): both paths hold the state over it, publish it invalid and
+/// bridge the hole at the next sample, so the daemons still write the same bytes
+/// as `sinsctl run` (sinsd-imu passes the sample on instead of dropping it, which
+/// would make it a gap). The recording: 10 min of the paper's case with NaN rows
+/// at 100.00 s (on the 10 Hz output grid) and 200.03 s.
+#[test]
+fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let rec = tmp.path().join("rec");
+    simulate(&Scenario { duration_s: 600.0, ..Scenario::default() }, &rec).expect("simulate");
+    let imu = std::fs::read_to_string(rec.join("imu.csv")).expect("imu.csv");
+    let mut replaced = 0;
+    let lines: Vec<String> = imu
+        .lines()
+        .map(|l| {
+            let t = l.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            match t {
+                Some(t) if (t - 100.0).abs() < 1e-6 || (t - 200.03).abs() < 1e-6 => {
+                    replaced += 1;
+                    format!("{},NaN,NaN,NaN,NaN,NaN,NaN", l.split(',').next().unwrap_or_default())
+                }
+                _ => l.to_owned(),
+            }
+        })
+        .collect();
+    assert_eq!(replaced, 2);
+    std::fs::write(rec.join("imu.csv"), lines.join("\n") + "\n").expect("write");
+    let nav_toml = tmp.path().join("nav.toml");
+    let text = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml")
+        + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
+    std::fs::write(&nav_toml, text).expect("write nav.toml");
+    let batch = tmp.path().join("batch");
+    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    let events = std::fs::read_to_string(batch.join("events.csv")).expect("events.csv");
+    assert_eq!(events.matches(",imu_sample_unusable,").count(), 2, "{events}");
+    let sys = tmp.path().join("daemons");
+    let s = run_daemons(&rec, &nav_toml, &sys, Timing::Lockstep, Speed::Max);
+    assert_eq!(s.imu_samples, 60_001, "every IMU row replayed, the NaN ones too");
+    assert_same_outputs(&batch, &sys);
+    // The NaN sample on the output grid is a row marked invalid (valid = 0).
+    let nav = std::fs::read_to_string(batch.join("nav.csv")).expect("nav.csv");
+    let row = nav.lines().find(|l| l.starts_with("100.0,")).expect("row at 100 s");
+    assert!(row.ends_with(",0.0"), "{row}");
+}

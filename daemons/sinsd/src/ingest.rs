@@ -98,8 +98,12 @@ impl Stream for Imu {
             Ok(m)
         }))))
     }
-    fn finite(m: &ImuSample) -> bool {
-        m.delta_angle_b.iter().chain(&m.delta_velocity_b).all(|v| v.is_finite())
+    /// Every IMU sample passes: a NaN or infinite increment is an unusable sample
+    /// that the integrator node holds the state over, publishes as mode `Fault`
+    /// and reports (docs/faults-imu.md), exactly as `sinsctl run` does with a
+    /// `NaN` in `imu.csv`; dropping it here would make it a gap instead.
+    fn finite(_: &ImuSample) -> bool {
+        true
     }
     fn frames(t: transport::Transport, cfg: &ImuFrameSourceConfig) -> Option<Box<dyn Source<ImuSample>>> {
         Some(Box::new(imu_frame::FrameSource::new(t, cfg.latency_s, cfg.max_slew_ppm)))

@@ -30,14 +30,16 @@ const fn req(name: &'static str) -> Column {
 }
 
 impl RowKind for ImuRow {
+    // Increments: a literal NaN marks a sample the IMU or logger flagged
+    // unusable (the integrator holds the state and reports it; docs/faults-imu.md).
     const COLUMNS: &'static [Column] = &[
         req("t_s"),
-        req("dtheta_x_rad"),
-        req("dtheta_y_rad"),
-        req("dtheta_z_rad"),
-        req("dv_x_mps"),
-        req("dv_y_mps"),
-        req("dv_z_mps"),
+        Column::required_nan_fault("dtheta_x_rad"),
+        Column::required_nan_fault("dtheta_y_rad"),
+        Column::required_nan_fault("dtheta_z_rad"),
+        Column::required_nan_fault("dv_x_mps"),
+        Column::required_nan_fault("dv_y_mps"),
+        Column::required_nan_fault("dv_z_mps"),
     ];
     fn from_slots(s: &[f64]) -> Self {
         Self { t_s: s[0], dtheta_rad: [s[1], s[2], s[3]], dv_mps: [s[4], s[5], s[6]] }

@@ -19,19 +19,29 @@ pub struct Column {
     pub name: &'static str,
     /// Whether the header must have it and every row must fill it.
     pub required: bool,
+    /// A literal `NaN` (any case) is read as NaN: a sample the sensor or its
+    /// logger marked unusable (IMU increments; docs/formats.md). The reader's
+    /// consumer must treat it as a sensor fault; ±inf stays an error.
+    pub nan_is_fault: bool,
 }
 
 impl Column {
     /// A required column.
     #[must_use]
     pub const fn required(name: &'static str) -> Self {
-        Self { name, required: true }
+        Self { name, required: true, nan_is_fault: false }
+    }
+
+    /// A required column in which a literal `NaN` marks an unusable sample.
+    #[must_use]
+    pub const fn required_nan_fault(name: &'static str) -> Self {
+        Self { name, required: true, nan_is_fault: true }
     }
 
     /// An optional column (may be absent from the header, or blank on a row).
     #[must_use]
     pub const fn optional(name: &'static str) -> Self {
-        Self { name, required: false }
+        Self { name, required: false, nan_is_fault: false }
     }
 }
 
@@ -56,6 +66,8 @@ struct Layout {
     slot_of: Vec<usize>,
     /// Per header column: must the field be filled.
     required: Vec<bool>,
+    /// Per header column: a literal NaN is accepted ([`Column::nan_is_fault`]).
+    nan_ok: Vec<bool>,
     /// Header columns not parsed, in file order.
     ignored: Vec<String>,
     /// Slot holding `t_s`.
@@ -226,6 +238,7 @@ impl Layout {
             column: column.to_owned(),
         };
         let n = names.len();
+        let mut nan_ok = vec![false; n];
         let (slot_of, required, n_slots, time_slot) = match wanted {
             Wanted::Known(columns) => {
                 let mut slot_of = vec![IGNORED; n];
@@ -235,6 +248,7 @@ impl Layout {
                         Some(&i) => {
                             slot_of[i] = slot;
                             required[i] = c.required;
+                            nan_ok[i] = c.nan_is_fault;
                         }
                         None if c.required => return Err(missing(c.name)),
                         None => {}
@@ -256,7 +270,7 @@ impl Layout {
         };
         let ignored =
             names.iter().zip(&slot_of).filter(|&(_, &s)| s == IGNORED).map(|(n, _)| n.clone()).collect();
-        Ok(Self { names, slot_of, required, ignored, time_slot, n_slots })
+        Ok(Self { names, slot_of, required, nan_ok, ignored, time_slot, n_slots })
     }
 
     /// Splits one content line on commas and parses the wanted fields.
@@ -282,6 +296,9 @@ impl Layout {
                 Some(Field::Blank) => {}
                 Some(Field::NotANumber(t)) => {
                     return Err(Fault::NotANumber { column: col, text: error_text(t) });
+                }
+                Some(Field::NotFinite(t)) if self.nan_ok[col] && t.eq_ignore_ascii_case(b"nan") => {
+                    slots[slot] = f64::NAN;
                 }
                 Some(Field::NotFinite(t)) => {
                     return Err(Fault::NotFinite { column: col, text: error_text(t) });

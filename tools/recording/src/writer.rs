@@ -31,6 +31,8 @@ pub struct CsvWriter<W: Write = File> {
     prev_time: f64,
     /// Lines written so far (header and comments included).
     lines: u64,
+    /// Per column: a NaN is written as `NaN` ([`crate::Column::nan_is_fault`]).
+    nan_ok: Vec<bool>,
 }
 
 impl CsvWriter<File> {
@@ -68,6 +70,7 @@ impl<W: Write> CsvWriter<W> {
             time_col,
             prev_time: f64::NEG_INFINITY,
             lines: 0,
+            nan_ok: Vec::new(),
         };
         let header = w.columns.join(",");
         w.put(header.as_bytes())?;
@@ -140,6 +143,7 @@ impl<W: Write> CsvWriter<W> {
                 reason,
             };
             match v {
+                Some(v) if v.is_nan() && self.nan_ok.get(i).copied().unwrap_or(false) => {}
                 Some(v) if !v.is_finite() => return Err(bad(v, "not finite")),
                 None if Some(i) == self.time_col => return Err(bad(f64::NAN, "time must not be blank")),
                 Some(v) if Some(i) == self.time_col => {
@@ -158,7 +162,7 @@ impl<W: Write> CsvWriter<W> {
                 self.put(b",")?;
             }
             if let Some(v) = v {
-                let text = fmt.format_finite(v);
+                let text = if v.is_nan() { "NaN" } else { fmt.format_finite(v) };
                 self.out
                     .write_all(text.as_bytes())
                     .map_err(|source| RecordingError::Write { file: self.file.clone(), source })?;
@@ -264,7 +268,8 @@ impl<K: RowKind, W: Write> RowWriter<K, W> {
     ) -> Result<Self, RecordingError> {
         let mut columns: Vec<&str> = K::COLUMNS.iter().map(|c| c.name).collect();
         columns.extend(extra_columns.iter().map(AsRef::as_ref));
-        let csv = CsvWriter::from_writer(file, out, &columns)?;
+        let mut csv = CsvWriter::from_writer(file, out, &columns)?;
+        csv.nan_ok = K::COLUMNS.iter().map(|c| c.nan_is_fault).collect();
         let n = K::COLUMNS.len();
         Ok(Self {
             csv,

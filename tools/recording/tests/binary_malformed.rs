@@ -326,23 +326,27 @@ fn time_not_increasing() {
     );
 }
 
-/// NaN/inf in a required field (CRC valid: written so by a foreign writer).
+/// NaN/inf in a required field (CRC valid: written so by a foreign writer). A
+/// NaN increment is an unusable sample and is read (`Column::nan_is_fault`).
 #[test]
 fn nan_or_inf_in_a_required_field() {
     let hdr = header_of::<ImuRow>();
     let h = hdr.len();
+    let mut nan = imu_rec(2.0);
+    nan[40..48].copy_from_slice(&f64::NAN.to_le_bytes()); // dv_y_mps
     let mut bad = imu_rec(3.0);
-    bad[40..48].copy_from_slice(&f64::NAN.to_le_bytes()); // dv_y_mps
-    let b = raw(&hdr, &[vec![imu_rec(0.0), imu_rec(1.0), imu_rec(2.0), bad]]);
+    bad[40..48].copy_from_slice(&f64::INFINITY.to_le_bytes()); // dv_y_mps
+    let b = raw(&hdr, &[vec![imu_rec(0.0), imu_rec(1.0), nan, bad]]);
     let (got, err) = read_all::<ImuRow>(&b);
     assert_eq!(got.len(), 3);
+    assert!(got[2].dv_mps[1].is_nan());
     let e = err.expect("not finite");
     let at = (h + 4 + 3 * 56 + 40) as u64;
     assert!(
         matches!(e, BinaryError::NotFinite { record: 3, offset, field: "dv_y_mps", .. } if offset == at),
         "{e}"
     );
-    message_has(&e, &[FILE, "record 3", &format!("byte {at}"), "dv_y_mps", "NaN"]);
+    message_has(&e, &[FILE, "record 3", &format!("byte {at}"), "dv_y_mps", "inf"]);
 
     let mut bad = imu_rec(0.0);
     bad[..8].copy_from_slice(&f64::NEG_INFINITY.to_le_bytes());
@@ -393,8 +397,8 @@ fn gnss_flag_disagreeing_with_sigma() {
 fn writers_refuse_bad_rows() {
     let mut w = ImuBinWriter::from_writer(FILE, Vec::new(), &CreationInfo::default(), 4).expect("header");
     w.write(&ImuRow { t_s: 1.0, ..ImuRow::default() }).expect("first row");
-    let nan = ImuRow { t_s: 2.0, dv_mps: [0.0, f64::NAN, 0.0], ..ImuRow::default() };
-    let e = w.write(&nan).expect_err("NaN refused");
+    let inf = ImuRow { t_s: 2.0, dv_mps: [0.0, f64::INFINITY, 0.0], ..ImuRow::default() };
+    let e = w.write(&inf).expect_err("inf refused");
     assert!(matches!(e, BinaryError::BadValue { record: 1, field: "dv_y_mps", .. }), "{e}");
     let e = w.write(&ImuRow { t_s: 1.0, ..ImuRow::default() }).expect_err("equal time refused");
     assert!(matches!(e, BinaryError::BadValue { field: "t_s", .. }), "{e}");

@@ -153,7 +153,8 @@ fn random_mutations_never_panic() {
             mutate(&mut rng, &mut data);
         }
         check_reader!(ImuReader<&[u8]>, &data, |r: &recording::ImuRow| r.t_s, |r: &recording::ImuRow| {
-            [r.dtheta_rad, r.dv_mps].concat()
+            // A NaN increment is an unusable sample (Column::nan_is_fault); ±inf never.
+            [r.dtheta_rad, r.dv_mps].concat().into_iter().filter(|x| !x.is_nan()).collect::<Vec<_>>()
         });
         check_reader!(GnssReader<&[u8]>, &data, |r: &recording::GnssRow| r.t_s, |r: &recording::GnssRow| {
             let mut v = vec![r.lat_deg, r.lon_deg, r.h_m, r.v_enu_mps[0], r.v_enu_mps[1]];

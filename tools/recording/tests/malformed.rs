@@ -63,13 +63,16 @@ fn malformed_imu_cases() {
                 kind: |e| matches!(e, RecordingError::NotANumber { .. }),
             },
         ),
+        // A literal NaN in an increment is an unusable sample (Column::nan_is_fault):
+        // read, for the integrator to hold the state and report it.
+        case("NaN increment (an unusable sample)", with_header("0,0,NaN,0,0,0,0\n1,0,0,0,nan,0,0\n"), K(2)),
         case(
-            "NaN",
-            with_header("0,0,NaN,0,0,0,0\n"),
+            "NaN time",
+            with_header("NaN,0,0,0,0,0,0\n"),
             E {
                 rows: 0,
                 line: 2,
-                column: Some("dtheta_y_rad"),
+                column: Some("t_s"),
                 kind: |e| matches!(e, RecordingError::NotFinite { .. }),
             },
         ),

@@ -192,9 +192,10 @@ fn writers_refuse_what_readers_reject() {
     let mut w = ImuWriter::from_writer("imu.csv", Vec::new(), NONE).expect("header");
     let ok = ImuRow { t_s: 1.0, ..ImuRow::default() };
     w.write(&ok).expect("first row");
-    // NaN → refused, naming the column and the line it would have gone to.
-    let nan = ImuRow { t_s: 2.0, dv_mps: [0.0, f64::NAN, 0.0], ..ImuRow::default() };
-    let e = w.write(&nan).expect_err("NaN refused");
+    // inf → refused, naming the column and the line it would have gone to (a NaN
+    // increment is an unusable sample and is written `NaN`: imu_nan_*).
+    let inf = ImuRow { t_s: 2.0, dv_mps: [0.0, f64::INFINITY, 0.0], ..ImuRow::default() };
+    let e = w.write(&inf).expect_err("inf refused");
     assert!(matches!(e, RecordingError::BadValue { .. }));
     assert_eq!((e.line(), e.column()), (Some(3), Some("dv_y_mps")));
     // Equal time → refused.
@@ -292,4 +293,28 @@ fn tempfile_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("recording-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
+}
+
+/// A NaN increment (an unusable sample) is written as `NaN` and read back as NaN;
+/// a NaN time is still refused.
+#[test]
+fn imu_nan_increment_round_trips_as_an_unusable_sample() {
+    let mut w = ImuWriter::from_writer("imu.csv", Vec::new(), NONE).expect("header");
+    w.write(&ImuRow { t_s: 1.0, ..ImuRow::default() }).expect("row");
+    let nan = ImuRow { t_s: 2.0, dtheta_rad: [f64::NAN; 3], dv_mps: [0.5, f64::NAN, 0.0] };
+    w.write(&nan).expect("a NaN increment is written");
+    let e = w.write(&ImuRow { t_s: f64::NAN, ..ImuRow::default() }).expect_err("NaN time");
+    assert_eq!(e.column(), Some("t_s"));
+    let text = String::from_utf8(w.into_inner().expect("flush")).expect("utf8");
+    assert_eq!(text.lines().nth(2), Some("2.0,NaN,NaN,NaN,0.5,NaN,0.0"));
+    let back: Vec<ImuRow> = ImuReader::from_reader("imu.csv", text.as_bytes())
+        .expect("open")
+        .collect::<Result<_, _>>()
+        .expect("rows");
+    assert_eq!(back.len(), 2);
+    assert!(
+        back[1].dtheta_rad.iter().all(|v| v.is_nan())
+            && back[1].dv_mps[0] == 0.5
+            && back[1].dv_mps[1].is_nan()
+    );
 }

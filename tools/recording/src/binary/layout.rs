@@ -89,12 +89,13 @@ fn put(out: &mut [u8], at: usize, v: f64) {
     out[at..at + 8].copy_from_slice(&v.to_le_bytes());
 }
 
-/// Reads `N` consecutive f64 from the record start, all required finite.
+/// Reads `N` consecutive f64 from the record start, all required finite (a NaN
+/// is accepted where the column marks an unusable sample, `Column::nan_is_fault`).
 fn required<const N: usize>(rec: &[u8], names: &[crate::table::Column]) -> Result<[f64; N], Fault> {
     let mut v = [0.0; N];
     for (i, x) in v.iter_mut().enumerate() {
         *x = f64_at(rec, 8 * i);
-        if !x.is_finite() {
+        if !x.is_finite() && !(x.is_nan() && names[i].nan_is_fault) {
             return Err(Fault { field: names[i].name, at: 8 * i, value: *x, kind: FaultKind::NotFinite });
         }
     }
