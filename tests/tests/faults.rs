@@ -51,17 +51,27 @@ fn imu_gap_longer_than_the_bridge_limit_is_an_event_and_the_run_completes() {
 }
 
 #[test]
-fn nan_in_imu_csv_is_rejected_by_the_reader_and_never_reaches_the_state() {
+fn nan_in_imu_csv_is_an_unusable_sample_that_never_reaches_the_state() {
+    // docs/formats.md: a literal NaN increment marks a sample the IMU flagged bad;
+    // the run goes on through it (it used to stop at a parse error).
     let (tmp, rec) = recording();
     // Row 20000 (t = 200 s), column 2 = dtheta_y_rad.
     edit_line(&rec.join("imu.csv"), imu_line(20_000), |l| Some(replace_field(l, 2, "NaN"))).expect("edit");
     let out = tmp.path().join("out");
-    let err = run(&rec, config(&rec), &out).expect_err("NaN must stop the run");
-    let msg = format!("{err:#}");
-    assert!(msg.contains(&format!("imu.csv:{}", imu_line(20_000))) && msg.contains("dtheta_y_rad"), "{msg}");
+    run(&rec, config(&rec), &out).expect("a NaN sample must not stop the run");
+    let events = std::fs::read_to_string(out.join("events.csv")).expect("events.csv");
+    let unusable: Vec<&str> = events.lines().filter(|l| l.contains(",imu_sample_unusable,")).collect();
+    assert!(unusable.len() == 1 && unusable[0].starts_with("200,"), "{events}");
+    let nav = Table::read(&out.join("nav.csv")).expect("nav.csv");
+    assert_eq!(nav.rows.len(), 901, "every 1 Hz row written (0..=900 s)");
+    let (t, valid) = (nav.column("t_s").expect("t_s"), nav.column("valid").expect("valid"));
+    for (t, v) in t.iter().zip(&valid) {
+        // The held state at the NaN sample is published invalid; the next sample
+        // bridges the one-sample hole and the outputs are valid again.
+        assert_eq!(*v, if *t == 200.0 { 0.0 } else { 15.0 }, "valid at {t} s");
+    }
     for f in ["nav.csv", "estimates.csv"] {
         let t = Table::read(&out.join(f)).expect("output");
-        assert!(!t.rows.is_empty(), "{f} kept");
         // The status columns are NaN only in a free-inertial run; this one has a filter.
         assert!(t.rows.iter().flatten().all(|v| v.is_finite()), "{f} holds a non-finite value");
     }
