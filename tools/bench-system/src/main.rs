@@ -31,6 +31,11 @@ struct Cli {
     /// them with `cargo build --release -p sinsd -p sinsctl`).
     #[arg(long, global = true)]
     bin_dir: Option<PathBuf>,
+    /// Run the daemons as `sinsd-bench daemon NAME --config F` (the same daemon
+    /// bodies, linked into this binary): one release link instead of seven, for
+    /// experiments on a busy build machine. Not with `--bin-dir`.
+    #[arg(long, global = true, conflicts_with = "bin_dir")]
+    multi_call: bool,
     #[command(subcommand)]
     cmd: Cmd,
 }
@@ -83,6 +88,14 @@ enum Cmd {
         #[arg(required = true)]
         prefixes: Vec<String>,
     },
+    /// A sinsd daemon body (`--multi-call`; what `sinsctl daemon` does).
+    #[command(hide = true)]
+    Daemon {
+        /// `sinsd-imu`, `sinsd-integrator`, ...
+        name: String,
+        #[command(flatten)]
+        common: runtime::CommonArgs,
+    },
     /// The middle of the bare two-hop path (started by `latency`).
     #[command(hide = true)]
     Relay {
@@ -98,6 +111,20 @@ enum Cmd {
     },
 }
 
+/// `sinsd-bench daemon NAME --config F`: the daemon's exit status.
+fn daemon(name: &str, common: &runtime::CommonArgs) -> ExitCode {
+    let Some(body) = sinsd::daemon::body(name) else {
+        eprintln!("sinsd-bench: no daemon named {name:?}");
+        return ExitCode::from(2);
+    };
+    // `main_with` names the daemon for its whole life (logs, node, health).
+    let Some(&name) = sinsd::system::launch::DAEMONS.iter().find(|d| **d == name) else {
+        eprintln!("sinsd-bench: no daemon named {name:?}");
+        return ExitCode::from(2);
+    };
+    sinsd::daemon::main_with(name, common, body)
+}
+
 fn run(cli: Cli) -> anyhow::Result<()> {
     if let Cmd::Relay { prefix, stage, wait_subscribers } = &cli.cmd {
         return probe::relay(prefix, *stage, *wait_subscribers);
@@ -105,7 +132,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     if let Cmd::Cleanup { prefixes } = &cli.cmd {
         return common::cleanup(prefixes);
     }
-    let command = common::daemon_command(cli.bin_dir.as_deref())?;
+    let command = if cli.multi_call {
+        sinsd::system::launch::DaemonCommand::MultiCall(std::env::current_exe()?)
+    } else {
+        common::daemon_command(cli.bin_dir.as_deref())?
+    };
     std::fs::create_dir_all(&cli.out)?;
     let out = std::path::absolute(&cli.out)?;
     match cli.cmd {
@@ -127,12 +158,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Throughput { hours, runs, no_binary } => {
             throughput::run(&throughput::Args { hours, runs, binary: !no_binary, out, command })
         }
-        Cmd::Relay { .. } | Cmd::Cleanup { .. } => Ok(()),
+        Cmd::Relay { .. } | Cmd::Cleanup { .. } | Cmd::Daemon { .. } => Ok(()),
     }
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Cmd::Daemon { name, common } = &cli.cmd {
+        return daemon(name, common);
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("sinsd-bench: {e:#}");
