@@ -220,6 +220,13 @@ pub enum Command {
         #[arg(long, default_value_t = 0.0)]
         log_latency_s: f64,
     },
+    /// Binary IMU frames (docs/imu-frame.md): a recording's IMU stream to a frame
+    /// file and back, or a frame file replayed at its timing to a serial port or UDP.
+    ImuFrames {
+        /// What to do.
+        #[command(subcommand)]
+        action: crate::commands::imu_frames::Action,
+    },
     /// Run one daemon in this process (`sinsd-integrator`, ...): the same code as the
     /// `sinsd-*` binaries, for machines where only sinsctl is installed.
     #[command(hide = true)]
@@ -445,6 +452,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
                 println!("  {k} = {v}");
             }
         }
+        Command::ImuFrames { action } => commands::imu_frames::main(action)?,
         Command::Daemon { .. } => unreachable!("handled before logging is set up"),
     }
     Ok(())

@@ -4,6 +4,7 @@
 pub mod advise;
 pub mod demo;
 pub mod import_nmea;
+pub mod imu_frames;
 pub mod monitor;
 pub mod record;
 pub mod report;
