@@ -532,6 +532,18 @@ impl<T: Message> Publisher<T> {
         Ok(stamped)
     }
 
+    /// Connect to subscribers that joined since the last send and hand them the
+    /// history (iceoryx2 delivers it only on a publisher's send or this call;
+    /// iceoryx2-notes.md item 4). A publisher of a rare topic (the once-a-minute
+    /// `Advice`) calls it on its tick so that a late joiner such as
+    /// `sinsctl status` gets the last message within a tick.
+    pub fn update_connections(&self) -> Result<(), PortError> {
+        use iceoryx2::port::update_connections::UpdateConnections;
+        self.publisher
+            .update_connections()
+            .map_err(|e| PortError::Send { service: self.topic.service, message: format!("{e:?}") })
+    }
+
     /// Subscribers the service has now (connected or not).
     #[must_use]
     pub fn subscribers(&self) -> usize {

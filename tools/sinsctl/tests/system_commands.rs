@@ -17,7 +17,9 @@ use std::time::{Duration, Instant};
 
 use recording::{GnssRow, ImuRow, LogRow};
 use runtime::{IpcConfig, Message, PortConfig, Publisher, create_node};
-use shared_types::messages::{AidingMode, GnssFix, Header, Health, ImuSample, LogSpeed, NavMode, NavState};
+use shared_types::messages::{
+    Advice, AidingMode, GnssFix, Header, Health, ImuSample, LogSpeed, NavMode, NavState,
+};
 use shared_types::services::{self, Topic};
 use sinsctl::commands::monitor::{MonitorOptions, monitor};
 use sinsctl::commands::record::{RecordOptions, StopReason, record};
@@ -178,6 +180,50 @@ fn status_of_a_healthy_system() {
     assert!(s.missing.is_empty() && s.daemons.len() == 6, "{text}");
     assert!(s.daemons.iter().all(|d| d.reports >= 2), "{text}");
     assert!(text.contains("6 of 6 daemons reporting") && text.trim_end().ends_with("healthy"), "{text}");
+}
+
+/// The supervisor's advice, published once before `status` starts (as once a
+/// minute in a real system): the real-time port's history of 1 hands it to the
+/// late-joining status at the publisher's next `update_connections` (the
+/// supervisor calls it on every tick), and status prints it (issue 7).
+#[test]
+fn status_shows_the_latest_maneuver_advice() {
+    let p = Prefix::new("st_advice");
+    let bg = health_publisher(&p.ipc, DAEMONS.to_vec(), |_, _| {});
+    let adv = Background::start(&p.ipc, |ipc, ready, stop| {
+        let iox = ipc.iceoryx2(cfg_file())?;
+        let (node, _) = create_node("test-advice", &iox)?;
+        let out = Publisher::<Advice>::create(&node, &PortConfig::realtime())?;
+        out.send(Advice {
+            best_angle: 90f64.to_radians(),
+            best_rate: 1f64.to_radians(),
+            heading_sigma_rms_best: (4.44 / 60.0f64).to_radians(),
+            heading_sigma_rms_straight: (10.48 / 60.0f64).to_radians(),
+            heading_sigma_now: (12.0 / 60.0f64).to_radians(),
+            best_delay_ns: 0,
+            horizon_ns: 6 * 3_600_000_000_000,
+            candidates: 11,
+            ..Advice::default()
+        })?;
+        ready();
+        // What sinsd-supervisor does on each tick: hand the history to late joiners.
+        while !stop.load(Ordering::SeqCst) {
+            out.update_connections()?;
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        Ok(())
+    });
+    let mut buf = Vec::new();
+    let s = status(&p.ipc, cfg_file(), Duration::from_millis(1200), &mut buf).expect("status");
+    adv.finish();
+    bg.finish();
+    let text = String::from_utf8_lossy(&buf);
+    assert!(s.advice.is_some_and(|a| a.candidates == 11), "{text}");
+    assert!(
+        text.contains("turn 90° to starboard at 1.00°/s now") && text.contains("4.44′ against 10.48′"),
+        "{text}"
+    );
+    assert!(s.healthy() && text.trim_end().ends_with("healthy"), "{text}");
 }
 
 /// A NavState publisher at 200 Hz: heading 123.456°, navigating with GNSS.

@@ -136,6 +136,10 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                 reporter.health.set_drops(input.drops());
                 reporter.tick();
                 let _ = input.connect();
+                // Hand the last Advice to a late joiner (`sinsctl status`).
+                if let Some((_, advice_out)) = &advisor_ports {
+                    let _ = advice_out.update_connections();
+                }
             }
             Wake::Reload => {
                 tracing::info!("SIGHUP: the detector keeps its configuration (restart to change it)")

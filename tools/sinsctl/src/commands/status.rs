@@ -21,7 +21,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use runtime::{EventLoop, Flow, IpcConfig, LoopOptions, PortConfig, Subscriber, Systemd, Wake, create_node};
-use shared_types::messages::{Health, TIME_NONE_NS};
+use shared_types::messages::{Advice, Health, TIME_NONE_NS};
 use sinsd::system::launch::DAEMONS;
 
 /// The default listening time: two and a half report periods.
@@ -73,6 +73,10 @@ pub struct StatusSummary {
     pub dead_nodes_not_removed: usize,
     /// How long it listened.
     pub listened: Duration,
+    /// The supervisor's latest maneuver advice (issue 7), if one was published:
+    /// the real-time advisory port keeps the last one for a late joiner. `None`
+    /// with the advisor off, before its first advice, or in lockstep (no history).
+    pub advice: Option<Advice>,
 }
 
 impl StatusSummary {
@@ -115,6 +119,10 @@ pub fn status(
     // Listing happens inside create_node, before our own node exists.
     let (node, cleanup) = create_node("sinsctl-status", &iox)?;
     let health: Subscriber<Health> = Subscriber::create(&node, &PortConfig::realtime())?;
+    // Optional: a lockstep system's advisory port has no history and cannot be
+    // opened with the real-time settings; the status is still complete without it.
+    let advice_in: Option<Subscriber<Advice>> = Subscriber::create(&node, &PortConfig::realtime()).ok();
+    let mut advice: Option<Advice> = None;
     let mut seen: Vec<DaemonStatus> = Vec::new();
     let mut error: Option<anyhow::Error> = None;
     let start = Instant::now();
@@ -140,6 +148,10 @@ pub fn status(
                 error = Some(e.into());
                 return Flow::Stop;
             }
+            if let Some(a) = &advice_in {
+                // A receive error on the optional topic is not the status's failure.
+                let _ = a.drain(|m| advice = Some(m));
+            }
         }
         if start.elapsed() >= wait { Flow::Stop } else { Flow::Continue }
     })?;
@@ -148,6 +160,7 @@ pub fn status(
     }
     let listened = start.elapsed();
     drop(health);
+    drop(advice_in);
     drop(node);
     let rank = |name: &str| DAEMONS.iter().position(|d| *d == name).unwrap_or(DAEMONS.len());
     seen.sort_by(|a, b| rank(&a.name).cmp(&rank(&b.name)).then_with(|| a.name.cmp(&b.name)));
@@ -158,6 +171,7 @@ pub fn status(
         dead_nodes: cleanup.removed + cleanup.failed,
         dead_nodes_not_removed: cleanup.failed,
         listened,
+        advice: advice.filter(|a| a.candidates > 0),
     };
     print_summary(&summary, ipc, out)?;
     Ok(summary)
@@ -208,6 +222,9 @@ fn print_summary(s: &StatusSummary, ipc: &IpcConfig, out: &mut impl Write) -> st
     };
     let prefix = ipc.prefix.as_deref().unwrap_or("(default)");
     writeln!(out, "{running} of {} daemons reporting (prefix {prefix}); {dead}", DAEMONS.len())?;
+    if let Some(a) = &s.advice {
+        writeln!(out, "{}", advice_line(a))?;
+    }
     let problems = s.problems();
     if problems.is_empty() {
         writeln!(out, "healthy")?;
@@ -215,6 +232,34 @@ fn print_summary(s: &StatusSummary, ipc: &IpcConfig, out: &mut impl Write) -> st
         writeln!(out, "NOT healthy: {}", problems.join("; "))?;
     }
     Ok(())
+}
+
+/// The advice in one line for the navigator: the turn (or "keep the course"), when,
+/// and what it buys in heading σ RMS over the horizon against the straight course.
+#[must_use]
+pub fn advice_line(a: &Advice) -> String {
+    let arcmin = |rad: f64| rad.to_degrees() * 60.0;
+    let horizon_h = a.horizon_ns as f64 / 3.6e12;
+    let at = a.header.sensor_time_ns as f64 * 1e-9;
+    let what = if a.best_angle == 0.0 || !a.best_angle.is_finite() {
+        "keep the course".to_string()
+    } else {
+        let delay_min = if a.best_delay_ns == TIME_NONE_NS { 0.0 } else { a.best_delay_ns as f64 / 6e10 };
+        format!(
+            "turn {:.0}° to {} at {:.2}°/s {}",
+            a.best_angle.to_degrees().abs(),
+            if a.best_angle > 0.0 { "starboard" } else { "port" },
+            a.best_rate.to_degrees().abs(),
+            if delay_min < 0.5 { "now".to_string() } else { format!("in {delay_min:.0} min") }
+        )
+    };
+    format!(
+        "advice (t = {at:.0} s): {what}: heading σ RMS over {horizon_h:.1} h {:.2}′ against {:.2}′ straight \
+         (now {:.2}′)",
+        arcmin(a.heading_sigma_rms_best),
+        arcmin(a.heading_sigma_rms_straight),
+        arcmin(a.heading_sigma_now)
+    )
 }
 
 /// `h:mm:ss` (days as `Nd h:mm:ss`); `-` if unknown.
@@ -263,6 +308,39 @@ pub fn parse_wait_s(s: &str) -> Result<f64, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn advice_line_says_the_turn_and_what_it_buys() {
+        // The paper case of docs/advisor.md: 90° at 1°/s, 4.44′ against 10.48′.
+        let a = Advice {
+            header: shared_types::messages::Header {
+                sensor_time_ns: 7_200_000_000_000,
+                ..Default::default()
+            },
+            best_angle: 90f64.to_radians(),
+            best_rate: 1f64.to_radians(),
+            heading_sigma_rms_best: (4.44 / 60.0f64).to_radians(),
+            heading_sigma_rms_straight: (10.48 / 60.0f64).to_radians(),
+            heading_sigma_now: (12.0 / 60.0f64).to_radians(),
+            best_delay_ns: 0,
+            horizon_ns: 6 * 3_600_000_000_000,
+            candidates: 11,
+            ..Advice::default()
+        };
+        assert_eq!(
+            advice_line(&a),
+            "advice (t = 7200 s): turn 90° to starboard at 1.00°/s now: heading σ RMS over 6.0 h 4.44′ \
+             against 10.48′ straight (now 12.00′)"
+        );
+        let keep = Advice { best_angle: 0.0, best_delay_ns: 600_000_000_000, ..a };
+        assert!(advice_line(&keep).contains("keep the course: heading"), "{}", advice_line(&keep));
+        let port = Advice { best_angle: -(30f64.to_radians()), best_delay_ns: 600_000_000_000, ..a };
+        assert!(
+            advice_line(&port).contains("turn 30° to port at 1.00°/s in 10 min"),
+            "{}",
+            advice_line(&port)
+        );
+    }
 
     #[test]
     fn formats() {
