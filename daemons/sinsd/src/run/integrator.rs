@@ -315,6 +315,48 @@ impl RefusedLog {
     }
 }
 
+/// Most IMU samples the lockstep integrator holds before integrating them (41 s
+/// at 100 Hz; the measurements it receives reach one past the newest).
+const LOCKSTEP_IMU_QUEUE: usize = 4096;
+
+/// Receive at most `max` messages.
+fn receive_n<T: runtime::Message>(
+    input: &Subscriber<T>,
+    max: usize,
+    mut f: impl FnMut(T),
+) -> Result<usize, runtime::PortError> {
+    let mut n = 0;
+    while n < max {
+        let Some(m) = input.receive()? else { break };
+        f(m);
+        n += 1;
+    }
+    Ok(n)
+}
+
+/// Receive from a measurement stream whose latest time is `latest`; with
+/// `horizon` (lockstep: the newest IMU time received) only while that is at or
+/// before it + 1 ns, i.e. until the stream's watermark covers every IMU sample
+/// received. `None`: everything queued.
+fn receive_up_to<T: runtime::Message>(
+    input: &Subscriber<T>,
+    horizon: Option<i64>,
+    mut latest: Option<i64>,
+    mut f: impl FnMut(T),
+) -> Result<usize, runtime::PortError> {
+    let Some(newest) = horizon else { return input.drain(f) };
+    let mut n = 0;
+    while latest.is_none_or(|l| l <= newest.saturating_add(1)) {
+        let Some(m) = input.receive()? else { break };
+        if !m.header().has(Header::END_OF_STREAM) {
+            latest = Some(m.header().sensor_time_ns);
+        }
+        f(m);
+        n += 1;
+    }
+    Ok(n)
+}
+
 /// Real time: `NavState`s per notification of the sparse event service (the
 /// supervisor's wake-ups: 10 Hz at 100 Hz).
 pub const NAV_SPARSE_EVERY: u32 = 10;
@@ -426,8 +468,9 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
             Wake::Input(woken) => {
                 let drain = |i: usize| lockstep || i == woken;
                 let r = (|| -> anyhow::Result<()> {
-                    // Corrections first (they unblock a held epoch), then the
-                    // measurements (they move the watermarks), then the IMU.
+                    // Corrections first (they unblock a held epoch), then the IMU,
+                    // then the measurements (they move the watermarks); all before
+                    // integrating.
                     let mut corrections = Vec::new();
                     if drain(1) {
                         corr_in.drain(|c| corrections.push(c))?;
@@ -435,53 +478,81 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                     for c in &corrections {
                         it.on_correction(c)?;
                     }
-                    if drain(2) {
-                        gnss_in.drain(|g| {
-                            if g.header.has(Header::END_OF_STREAM) {
-                                it.gnss.ended = true;
-                            } else {
-                                it.gnss.latest_ns = Some(g.header.sensor_time_ns);
-                                if let Some(a) = it.aligning.as_mut() {
-                                    a.gnss.push_back(g);
-                                } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
-                                    tracing::warn!(
-                                        t_ns = g.header.sensor_time_ns,
-                                        "GNSS fix out of order, skipped"
-                                    );
+                    // Lockstep: at most LOCKSTEP_IMU_QUEUE samples held here, and
+                    // the measurements only as far as they need (to one past the
+                    // newest), so neither this queue nor the node's
+                    // (MAX_QUEUED_MEASUREMENTS, the oldest dropped) grows while a
+                    // fast replay runs ahead (a 2 h lockstep run lost the fixes
+                    // past 4096 and held the whole IMU stream); the rest waits in
+                    // the subscribers, back-pressure on the ingest daemons. Loop
+                    // until nothing more can be received (the integration waits
+                    // for a correction, a measurement or the IMU).
+                    let mut n = 0_usize;
+                    loop {
+                        let imu_room = if lockstep {
+                            LOCKSTEP_IMU_QUEUE.saturating_sub(it.imu.len())
+                        } else {
+                            usize::MAX
+                        };
+                        let got_imu = if drain(0) {
+                            receive_n(&imu_in, imu_room, |s| {
+                                if s.header.has(Header::END_OF_STREAM) {
+                                    it.imu_ended = true;
+                                } else {
+                                    it.imu.push_back(s);
                                 }
-                            }
-                        })?;
-                    }
-                    if drain(3) {
-                        log_in.drain(|l| {
-                            if l.header.has(Header::END_OF_STREAM) {
-                                it.log.ended = true;
-                            } else {
-                                it.log.latest_ns = Some(l.header.sensor_time_ns);
-                                if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log) {
-                                    a.log.push(l);
-                                } else if filter_on && sensors.log && !it.node.push_log(l) {
-                                    tracing::warn!(
-                                        t_ns = l.header.sensor_time_ns,
-                                        "log sample out of order, skipped"
-                                    );
+                            })?
+                        } else {
+                            0
+                        };
+                        let horizon = (lockstep && !it.imu_ended)
+                            .then(|| it.imu.back().map_or(i64::MIN, |s| s.header.sensor_time_ns));
+                        let got_gnss = if drain(2) {
+                            receive_up_to(&gnss_in, horizon, it.gnss.latest_ns, |g| {
+                                if g.header.has(Header::END_OF_STREAM) {
+                                    it.gnss.ended = true;
+                                } else {
+                                    it.gnss.latest_ns = Some(g.header.sensor_time_ns);
+                                    if let Some(a) = it.aligning.as_mut() {
+                                        a.gnss.push_back(g);
+                                    } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
+                                        tracing::warn!(
+                                            t_ns = g.header.sensor_time_ns,
+                                            "GNSS fix out of order, skipped"
+                                        );
+                                    }
                                 }
-                            }
-                        })?;
+                            })?
+                        } else {
+                            0
+                        };
+                        let got_log = if drain(3) {
+                            receive_up_to(&log_in, horizon, it.log.latest_ns, |l| {
+                                if l.header.has(Header::END_OF_STREAM) {
+                                    it.log.ended = true;
+                                } else {
+                                    it.log.latest_ns = Some(l.header.sensor_time_ns);
+                                    if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log)
+                                    {
+                                        a.log.push(l);
+                                    } else if filter_on && sensors.log && !it.node.push_log(l) {
+                                        tracing::warn!(
+                                            t_ns = l.header.sensor_time_ns,
+                                            "log sample out of order, skipped"
+                                        );
+                                    }
+                                }
+                            })?
+                        } else {
+                            0
+                        };
+                        n += got_imu;
+                        it.run()?;
+                        if !lockstep || got_imu + got_gnss + got_log == 0 {
+                            break;
+                        }
                     }
-                    let n = if drain(0) {
-                        imu_in.drain(|s| {
-                            if s.header.has(Header::END_OF_STREAM) {
-                                it.imu_ended = true;
-                            } else {
-                                it.imu.push_back(s);
-                            }
-                        })?
-                    } else {
-                        0
-                    };
                     reporter.health.inputs(n as u64);
-                    it.run()?;
                     nav_out.flush()?;
                     epoch_out.flush()?;
                     align_out.flush()?;
