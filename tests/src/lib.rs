@@ -10,7 +10,9 @@
 //!   and `sinsctl report` measure errors the same way;
 //! * [`sensor_truth_at`]: the true sensor errors at a time.
 
+pub mod nmea_writer;
 pub mod voyage;
+pub mod voyage_daemons;
 
 use anyhow::Context;
 use recording::{NavRow, SensorTruthRow};

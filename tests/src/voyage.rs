@@ -85,7 +85,9 @@ pub struct VoyageReport {
 /// (a windowed test fires when the window holds enough of the fault).
 pub const DETECTION_GRACE_S: f64 = 120.0;
 
-struct Scorer<'a> {
+/// Scores navigation rows against the truth as they come ([`NavSink`]); shared by
+/// the in-process study and the daemons' run (`crate::voyage_daemons`).
+pub(crate) struct Scorer<'a> {
     scenario: &'a Scenario,
     truth: VecDeque<NavRow>,
     report: VoyageReport,
@@ -98,7 +100,35 @@ fn in_windows(t: f64, w: &[[f64; 2]]) -> bool {
     w.iter().any(|[a, b]| (*a..=*b).contains(&t))
 }
 
-impl Scorer<'_> {
+impl<'a> Scorer<'a> {
+    /// A scorer of `scenario` with no truth yet ([`Scorer::push_truth`]).
+    pub(crate) fn new(scenario: &'a Scenario) -> Self {
+        let report = VoyageReport {
+            hours: scenario.duration_s / 3600.0,
+            outages: scenario
+                .gnss
+                .outages
+                .iter()
+                .filter(|w| w[0] < scenario.duration_s)
+                .map(|w| OutageScore { window_s: *w, ..Default::default() })
+                .collect(),
+            ..VoyageReport::default()
+        };
+        Self { scenario, truth: VecDeque::new(), report, sum_heading2: 0.0, n_heading: 0, events: Vec::new() }
+    }
+
+    /// A truth row (in time order, before the navigation rows of its time).
+    pub(crate) fn push_truth(&mut self, r: NavRow) {
+        self.truth.push_back(r);
+    }
+
+    /// The report so far (counts to be filled by the caller), after scoring the
+    /// detections.
+    pub(crate) fn into_report(mut self) -> VoyageReport {
+        self.finish();
+        self.report
+    }
+
     fn gnss_fault_windows(&self) -> Vec<[f64; 2]> {
         let f = &self.scenario.faults;
         let mut w: Vec<[f64; 2]> = f.gnss_jump.iter().map(|j| [j.start_s, j.end_s]).collect();
@@ -285,25 +315,7 @@ pub fn voyage_config(scenario: &Scenario, extra: &str) -> anyhow::Result<RunConf
 pub fn run_voyage(scenario: &Scenario, cfg: RunConfig, rss_at_hours: &[f64]) -> anyhow::Result<VoyageReport> {
     anyhow::ensure!(scenario.truth_rate_hz > 0.0, "the voyage needs truth rows to score against");
     let nav = Navigator::new(cfg, scenario.gnss.enabled, scenario.log.enabled)?;
-    let report = VoyageReport {
-        hours: scenario.duration_s / 3600.0,
-        outages: scenario
-            .gnss
-            .outages
-            .iter()
-            .filter(|w| w[0] < scenario.duration_s)
-            .map(|w| OutageScore { window_s: *w, ..Default::default() })
-            .collect(),
-        ..VoyageReport::default()
-    };
-    let scorer = Scorer {
-        scenario,
-        truth: VecDeque::new(),
-        report,
-        sum_heading2: 0.0,
-        n_heading: 0,
-        events: Vec::new(),
-    };
+    let scorer = Scorer::new(scenario);
     let mut s = Stream {
         nav,
         scorer,
@@ -319,8 +331,7 @@ pub fn run_voyage(scenario: &Scenario, cfg: RunConfig, rss_at_hours: &[f64]) -> 
         return Err(e);
     }
     s.scorer.report.counters = s.nav.counters();
-    s.scorer.finish();
-    Ok(s.scorer.report)
+    Ok(s.scorer.into_report())
 }
 
 impl std::fmt::Display for VoyageReport {
