@@ -160,7 +160,8 @@ fn frames_over_udp_several_per_datagram() {
 /// clock 30 ppm slow against the host. Expected: the offset starts at the first
 /// frame's delay, converges at 100 ppm towards the minimum delay (error ≤ the first
 /// excess − 100 ppm · (t − 1 s), and ≥ −(30 ppm drift over two windows)), follows the 30 ppm drift
-/// (below the limit), and no interval moves by more than 100 ppm of 10 ms.
+/// (below the limit), and no interval moves by more than 100 ppm of 10 ms; every
+/// bound on the offset is widened by the deadband (`DEADBAND_NS`) it may sit in.
 #[test]
 fn the_clock_map_follows_drift_within_its_slew_limit() {
     let mut m = ClockMap::new(100.0);
@@ -196,18 +197,52 @@ fn the_clock_map_follows_drift_within_its_slew_limit() {
         // Never ahead of the true delay by more than two windows of drift (the target is
         // a window old and the truth moves on during the next one: 60 us) plus 10 us; never further behind than the first excess decayed at 100 ppm
         // (floor: the window minimum's own excess, ~20 us, plus a window of drift).
-        assert!(e >= -70_000, "k {k}: error {e} ns");
+        // The deadband lets the offset sit up to DEADBAND_NS either side of the target.
+        let band = sinsd::ingest::imu_frame::DEADBAND_NS;
+        assert!(e >= -70_000 - band, "k {k}: error {e} ns");
         // The slew starts when the first window closes, after 1 s.
         let decayed = first_excess as f64 - 100e-6 * (imu - 1_000_000_000).max(0) as f64;
-        assert!(e as f64 <= decayed.max(60_000.0) + 1_000.0, "k {k}: error {e} ns");
+        assert!(e as f64 <= decayed.max(60_000.0 + band as f64) + 1_000.0, "k {k}: error {e} ns");
         err_end = e;
     }
     // The window minimum trails the drift by one window (30 us) plus its jitter floor.
-    assert!(err_end.abs() < 100_000, "offset error after 10 min of 30 ppm drift: {err_end} ns");
+    assert!(
+        err_end.abs() < 100_000 + sinsd::ingest::imu_frame::DEADBAND_NS,
+        "offset error after 10 min of 30 ppm drift: {err_end} ns"
+    );
     assert!(worst_step <= 1_000, "an interval changed by {worst_step} ns (limit 1 us)");
     assert_eq!(m.reseats, 0);
     // A clock step of 1 s is re-seated, not slewed.
     let imu = 60_000 * 10_000_000;
     let off = m.observe(imu, base + imu - 1_000_000_000);
     assert_eq!((off, m.reseats), (Some(base - 1_000_000_000), 1));
+}
+
+/// The deadband: window minima that wander by ±60 µs around the first frame's delay
+/// (the pty's, measured in tests/tests/interfaces_serial_udp.rs: 57–121 µs) leave
+/// the offset exactly where the first frame put it, so the sample times stay on the
+/// IMU's grid; a minimum 1 ms lower is followed to the band's edge.
+#[test]
+fn the_clock_map_holds_still_inside_its_deadband() {
+    use sinsd::ingest::imu_frame::DEADBAND_NS;
+    let mut m = ClockMap::new(100.0);
+    let base = 2_000_000_000_i64;
+    let first = base + 80_000;
+    assert_eq!(m.observe(0, first), Some(first));
+    // 20 s: window k's minimum is 80 µs ± 60 µs (alternating), other frames later.
+    for k in 1..2_000_i64 {
+        let imu = k * 10_000_000;
+        let window = imu / 1_000_000_000;
+        let min_excess = if window % 2 == 0 { 20_000 } else { 140_000 };
+        let excess = if k % 100 == 50 { min_excess } else { min_excess + 500_000 };
+        m.observe(imu, base + imu + excess);
+        assert_eq!(m.offset(), Some(first), "k {k}");
+    }
+    // The true delay drops by 1 ms: followed at 100 ppm to DEADBAND_NS above it.
+    for k in 2_000..4_000_i64 {
+        let imu = k * 10_000_000;
+        m.observe(imu, base + imu - 920_000);
+    }
+    assert_eq!(m.offset(), Some(base - 920_000 + DEADBAND_NS));
+    assert_eq!(m.reseats, 0);
 }

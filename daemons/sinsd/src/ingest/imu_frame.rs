@@ -21,6 +21,19 @@
 //! A jump larger than `RESEAT_NS` (an IMU restart, a clock step) re-seats the offset
 //! and is reported.
 //!
+//! Deadband. The minimum delay of a window is itself noisy: over a pty on the
+//! loaded test machine it moved between 57 and 121 µs from one 1 s window to the
+//! next (tests/tests/interfaces_serial_udp.rs, measured from the daemon's row
+//! times). Chasing it moved every sample time by tens of µs back and forth, and
+//! each time the mapped times fell a few µs below the first sample's, the
+//! decimated outputs (a row at the first sample at or after each slot of a grid
+//! anchored at the first sample, `pipeline::OutputClock`, 0.5 µs tolerance) landed
+//! one sample late. So the offset moves only while the window minimum is more than
+//! [`DEADBAND_NS`] away, and then only to the edge of the band: a time-tag error of
+//! at most 200 µs (1 mm at 5 m/s, nothing in attitude), in exchange for a time base
+//! that stays put unless the clocks really drift apart (a 30 ppm crystal crosses
+//! the band in 7 s and is then followed at the band's edge).
+//!
 //! Faults are never silent: status bits (gyro/accel fault and saturation,
 //! temperature), unknown status bits, lost and repeated frames, counter restarts and
 //! every splitter error are counted and logged at most once per kind per 10 s;
@@ -42,6 +55,9 @@ const LOG_INTERVAL: Duration = Duration::from_secs(10);
 pub const WINDOW_NS: i64 = 1_000_000_000;
 /// An offset change larger than this is a clock step, not drift: re-seat at once.
 pub const RESEAT_NS: i64 = 100_000_000;
+/// The offset does not follow a window minimum closer than this (its noise; see
+/// the module documentation).
+pub const DEADBAND_NS: i64 = 200_000;
 
 /// Status bits copied into `ImuSample::header.flags` (same bit positions).
 const FLAG_BITS: u32 = Status::GYRO_SATURATED
@@ -115,7 +131,12 @@ impl ClockMap {
             self.window_min = d;
             return self.offset;
         }
-        let step = (self.max_slew * interval as f64 + self.carry).min((self.target - offset).abs() as f64);
+        let excess = (self.target - offset).abs() - DEADBAND_NS;
+        if excess <= 0 {
+            self.carry = 0.0;
+            return None;
+        }
+        let step = (self.max_slew * interval as f64 + self.carry).min(excess as f64);
         let whole = step.floor();
         self.carry = step - whole;
         let whole = whole as i64;
