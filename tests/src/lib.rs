@@ -11,6 +11,7 @@
 //! * [`sensor_truth_at`]: the true sensor errors at a time.
 
 pub mod nmea_writer;
+pub mod nmea_writer;
 pub mod voyage;
 pub mod voyage_daemons;
 

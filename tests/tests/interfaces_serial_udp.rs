@@ -12,21 +12,18 @@
 //! 7 s, unrelated to the host's), with a few garbage bytes on the line every 5 s.
 //! Everything is paced at 1x by one thread: each item leaves at T0 + t.
 //!
-//! Expected: the same navigation to within what real-time delivery changes. The
-//! daemon run's times are T0 + t + δ (δ: the smallest pty delay, tens of µs; the
-//! NMEA receipt stamps carry the UDP delay, also tens of µs), its measurements pair
-//! with the IMU sample of their arrival and its corrections apply when they arrive,
-//! a few samples later than in the batch run. In a 40 s run the filter is still
-//! converging: the first fix moves the position by metres, and until that
-//! correction lands (a few samples) the two runs differ by about its size; later
-//! corrections are smaller. The tolerances are measured values with margin, not
-//! derived bounds (first measurement, this machine, loaded, in the report of the
-//! commit): before 10 s position within 6 m (measured 3.3 m, the first correction
-//! is ~4.5 m); after, heading within 0.3 σ of the heading (0.010 σ), pitch/roll
-//! within 1 σ of the level (0.54 σ), position within 2 m (0.64 m), velocity within
-//! 0.1 m/s (0.046 m/s). The longer real-time comparison (tests/tests/daemons_lockstep.rs,
-//! 900 s at 30x) holds tighter bounds once the filter has converged. The HDT heard
-//! must be the daemons' heading to its 2 decimals (inside the range of the daemon
+//! Expected: the same navigation to within what real-time delivery changes
+//! (docs/nmea.md, "The interfaces test's findings"). (1) The first GNSS epoch: a
+//! live receiver's epoch is complete only when the next second's sentences arrive
+//! (nothing tells the assembler an epoch's last sentence), so the daemons' filter
+//! takes its first fix 1 s after the batch run, which reads the whole file: the
+//! position differs by the batch run's first correction (3.2–3.3 m measured) until
+//! 2 s, reported and bounded before SETTLE_S. (2) sinsd-imu stamps the samples late
+//! by the first frame's excess delay τ (µs, up to a sample under load), decaying at
+//! 100 ppm: the level bound grows with τ. (3) Corrections land a few samples later
+//! than in the batch run. The daemon rows stay on the batch grid unless τ decays
+//! past it (the deadband of the clock map, docs/imu-frame.md). The HDT heard must
+//! be the daemons' heading to its 2 decimals (inside the range of the daemon
 //! rows' headings ± 0.015°: rounding plus the motion between rows).
 
 use std::io::Write;
@@ -35,10 +32,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use e2e_tests::{Table, daemon_binaries};
+use e2e_tests::{Table, daemon_binaries, nmea_writer};
 use imu_frame::{Frame, Status, encode};
-use nmea0183::sentence::{Gga, GgaQuality, Gst, Mode, Rmc, SpeedPair, Vbw};
-use nmea0183::{Decimals, KNOT_MPS, Sentence, Talker, UtcDate, UtcTime};
+use nmea0183::Sentence;
 use recording::{GnssReader, GnssRow, ImuReader, ImuRow, LogReader, LogRow};
 use runtime::{IpcConfig, PortConfig, create_node, remove_global_segment};
 use sim::Scenario;
@@ -53,18 +49,12 @@ const DURATION_S: f64 = 40.0;
 /// The first seconds of filtering, whose corrections are large (the first fix moves
 /// the position by metres) and land a few samples later in real time: reported,
 /// compared after.
-const SETTLE_S: f64 = 10.0;
+const SETTLE_S: f64 = 3.0;
 /// The IMU clock's reading at recording time 0 [ns].
 const IMU_ORIGIN_NS: u64 = 7_000_000_000;
 
 fn rows<R: Iterator<Item = Result<T, E>>, T, E: std::fmt::Debug>(r: R) -> Vec<T> {
     r.map(|x| x.expect("row")).collect()
-}
-
-fn sentence(s: &Sentence, talker: &str) -> String {
-    let mut out = String::new();
-    s.encode(Talker::new(talker).expect("talker"), &Decimals::default(), &mut out).expect("encode");
-    out
 }
 
 /// What the sender sends when.
@@ -74,63 +64,26 @@ enum Item {
     Log(String),
 }
 
-/// The NMEA of the GNSS and log rows (as tests/tests/nmea_import.rs writes them),
-/// as (time, item) and as the prefixed log that `import-nmea` reads.
+/// The NMEA of the GNSS and log rows (`e2e_tests::nmea_writer`: GGA, RMC, GST and
+/// VBW; a garbage line between GGA and RMC every 10 s), as (time, item) and as the
+/// prefixed log that `import-nmea` reads.
 fn nmea(gnss: &[GnssRow], log: &[LogRow]) -> (Vec<(f64, Item)>, String) {
-    let date = UtcDate::new(2026, 12, 19);
-    let utc = |t: f64| Some(UtcTime::from_hms(12, 0, t));
     let (mut items, mut text) = (Vec::new(), String::new());
     let mut put = |t: f64, line: String, gnss: bool| {
         text += &format!("{t:.3} {line}");
         items.push((t, if gnss { Item::Gnss(line) } else { Item::Log(line) }));
     };
     for (k, g) in gnss.iter().enumerate() {
-        let [ve, vn, _] = g.v_enu_mps;
-        let gga = Gga {
-            time: utc(g.t_s),
-            lat_deg: Some(g.lat_deg),
-            lon_deg: Some(g.lon_deg),
-            quality: Some(GgaQuality::Autonomous),
-            satellites: Some(10),
-            hdop: Some(0.9),
-            altitude_m: Some(g.h_m - 18.5),
-            geoid_separation_m: Some(18.5),
-            ..Gga::default()
-        };
-        let rmc = Rmc {
-            time: utc(g.t_s),
-            valid: Some(true),
-            lat_deg: Some(g.lat_deg),
-            lon_deg: Some(g.lon_deg),
-            sog_kn: Some(ve.hypot(vn) / KNOT_MPS),
-            cog_deg: Some(ve.atan2(vn).to_degrees().rem_euclid(360.0)),
-            date,
-            mode: Some(Mode::Autonomous),
-            ..Rmc::default()
-        };
-        let gst = Gst {
-            time: utc(g.t_s),
-            sigma_lat_m: g.sigma_pos_m,
-            sigma_lon_m: g.sigma_pos_m,
-            ..Gst::default()
-        };
-        put(g.t_s, sentence(&Sentence::Gga(gga), "GP"), true);
+        let [gga, rmc, gst] = nmea_writer::gnss_lines(g);
+        put(g.t_s, gga, true);
         if k % 10 == 5 {
             put(g.t_s, "\x01\x02garbage\r\n".into(), true);
         }
-        put(g.t_s, sentence(&Sentence::Rmc(rmc), "GN"), true);
-        put(g.t_s, sentence(&Sentence::Gst(gst), "GP"), true);
+        put(g.t_s, rmc, true);
+        put(g.t_s, gst, true);
     }
     for l in log {
-        let vbw = Vbw {
-            water: SpeedPair {
-                longitudinal_kn: Some(l.v_long_mps / KNOT_MPS),
-                transverse_kn: l.v_trans_mps.map(|v| v / KNOT_MPS),
-                valid: Some(true),
-            },
-            ..Vbw::default()
-        };
-        put(l.t_s, sentence(&Sentence::Vbw(vbw), "VD"), false);
+        put(l.t_s, nmea_writer::log_line(l), false);
     }
     (items, text)
 }
@@ -205,6 +158,20 @@ fn free_udp_port() -> u16 {
     UdpSocket::bind("127.0.0.1:0").and_then(|s| s.local_addr()).map(|a| a.port()).expect("port")
 }
 
+/// A log line without its terminal colour codes (`ESC [ … m`).
+fn strip_ansi(l: &str) -> String {
+    let (mut out, mut esc) = (String::new(), false);
+    for c in l.chars() {
+        match (esc, c) {
+            (false, '\x1b') => esc = true,
+            (true, 'm') => esc = false,
+            (false, c) => out.push(c),
+            (true, _) => {}
+        }
+    }
+    out
+}
+
 fn sleep_until_ns(due: i64) {
     let now = runtime::clock::monotonic_ns();
     if due > now {
@@ -215,6 +182,9 @@ fn sleep_until_ns(due: i64) {
 #[test]
 fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
     let tmp = tempfile::tempdir().expect("tempdir");
+    if std::env::var_os("INTERFACES_TEST_KEEP").is_some() {
+        eprintln!("keeping {}", tmp.path().display());
+    }
     let rec = tmp.path().join("rec");
     simulate(&Scenario { duration_s: DURATION_S, ..Scenario::default() }, &rec).expect("simulate");
     let imu: Vec<ImuRow> = rows(ImuReader::open(rec.join("imu.csv")).expect("imu.csv"));
@@ -318,6 +288,9 @@ fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
     items.sort_by(|a, b| a.0.total_cmp(&b.0));
     let sender = std::thread::spawn(move || {
         let mut master = master;
+        // The pty's write timeout (the pair's default is short): a loaded machine
+        // may deschedule sinsd-imu long enough to fill the pty buffer for a moment.
+        serialport::SerialPort::set_timeout(&mut master, Duration::from_secs(5)).expect("pty timeout");
         let tx = UdpSocket::bind("127.0.0.1:0").expect("sender");
         for (t, item) in items {
             sleep_until_ns(t0_ns + (t * 1e9).round() as i64);
@@ -437,6 +410,9 @@ fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
         }
     }
     let hdt = heard.lock().expect("lock").clone();
+    if std::env::var_os("INTERFACES_TEST_KEEP").is_some() {
+        let _ = tmp.keep();
+    }
     eprintln!(
         "live vs CSV replay over {compared} rows: heading {dh:.3} σ, level {dl:.3} σ, position {dp:.2e} m, velocity {dv:.2e} m/s (largest position difference at t = {tp:.2} s, level at {tl:.2} s); before {SETTLE_S} s: position {:.2} m, level {:.3} σ; {} HDT",
         early.0,
@@ -444,10 +420,42 @@ fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
         hdt.len()
     );
     assert!(compared as f64 > 8.0 * (DURATION_S - 3.0), "{compared} rows compared");
-    assert!(dh < 0.3, "heading differs by up to {dh} σ");
-    assert!(dl < 1.0, "pitch/roll differ by up to {dl} σ");
-    assert!(dp < 2.0, "position differs by up to {dp} m");
-    assert!(dv < 0.1, "velocity differs by up to {dv} m/s");
+    // The time base's excess τ: how much later than its true time sinsd-imu stamps
+    // the samples at the start (the first frame's delay beyond the smallest; it
+    // decays at 100 ppm, docs/imu-frame.md "Time"). Under load the first frame can
+    // come a whole sample late (10.9 ms measured). A time-tag error τ shifts the
+    // attitude compared at one time by at most (largest attitude rate) · τ.
+    let offset_ns: i64 = imu_log
+        .lines()
+        .find(|l| l.contains("IMU clock offset set"))
+        .map(strip_ansi)
+        .and_then(|l| {
+            l.split("offset_ns=")
+                .nth(1)
+                .map(|r| r.chars().take_while(char::is_ascii_digit).collect::<String>())
+        })
+        .and_then(|d| d.parse().ok())
+        .expect("sinsd-imu logs its clock offset");
+    let tau_s = (offset_ns - (t0_ns - IMU_ORIGIN_NS as i64)) as f64 * 1e-9;
+    let rate_dps = a.rows.iter().fold(0.0_f64, |m, q| {
+        m.max(q[col(&a, "pitch_rate_dps")].abs()).max(q[col(&a, "roll_rate_dps")].abs())
+    });
+    let sigma_min = a
+        .rows
+        .iter()
+        .filter(|q| q[0] >= SETTLE_S)
+        .fold(f64::MAX, |m, q| m.min(q[col(&a, "level_sigma_deg")]));
+    let level_allowance = rate_dps * tau_s.max(0.0) / sigma_min;
+    eprintln!("first-frame excess τ = {:.3} ms: level allowance {level_allowance:.3} σ", tau_s * 1e3);
+    // Tolerances: twice the worst of two measured runs (01:58 and 02:25 UTC, load
+    // ≈ 8: heading 0.007 / 0.029 σ, position 0.024 / 0.24 m, velocity 0.0033 /
+    // 0.021 m/s; the second with τ = 10.8 ms), and for the level 0.3 σ (measured
+    // 0.08 σ at τ ≈ 0) plus the allowance of τ (1.79 σ for the second run, which
+    // measured 1.57 σ).
+    assert!(dh < 0.1, "heading differs by up to {dh} σ");
+    assert!(dl < 0.3 + level_allowance, "pitch/roll differ by up to {dl} σ (τ = {tau_s} s)");
+    assert!(dp < 0.5, "position differs by up to {dp} m");
+    assert!(dv < 0.05, "velocity differs by up to {dv} m/s");
     assert!(early.0 < 6.0, "position differs by up to {} m before {SETTLE_S} s", early.0);
     // HDT at 10 Hz over ~37 s of navigation; each value is a daemon heading rounded.
     assert!(hdt.len() as f64 > 5.0 * (DURATION_S - 3.0), "{} HDT heard", hdt.len());
