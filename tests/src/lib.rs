@@ -11,7 +11,6 @@
 //! * [`sensor_truth_at`]: the true sensor errors at a time.
 
 pub mod nmea_writer;
-pub mod nmea_writer;
 pub mod voyage;
 pub mod voyage_daemons;
 
