@@ -465,8 +465,12 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
     let mut error: Option<anyhow::Error> = None;
     ev.run(&inputs, Some(signals), systemd, |wake| {
         match wake {
-            Wake::Input(woken) => {
-                let drain = |i: usize| lockstep || i == woken;
+            Wake::Input(_) => {
+                // Every input at every wake-up, in both timing modes. Reading only
+                // the woken input in real time failed the 30x real-time test twice
+                // (heading 80 σ, then 1565 σ from batch; docs/benchmarks.md,
+                // "Daemon performance, 2026-12-20"); the cause is not found yet.
+                let drain = |_: usize| true;
                 let r = (|| -> anyhow::Result<()> {
                     // Corrections first (they unblock a held epoch), then the IMU,
                     // then the measurements (they move the watermarks); all before
