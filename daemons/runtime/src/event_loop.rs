@@ -121,7 +121,9 @@ pub struct LoopOptions {
     /// Before blocking, poll the inputs this long (yielding the CPU between polls).
     /// A WaitSet wake-up costs 50–100 µs on this kind of machine
     /// (docs/iceoryx2-notes.md); a lockstep replay that waits for a round trip at
-    /// every filter epoch spends most of its time there. `None` in real time.
+    /// every filter epoch spends most of its time there. Only after a wake-up that
+    /// delivered input: a wake-up by the tick alone blocks again at once. `None`
+    /// in real time.
     pub spin: Option<Duration>,
 }
 
@@ -199,8 +201,15 @@ impl EventLoop {
             }
         }
 
+        // Whether the last pass handled an input: only then does the loop poll
+        // before blocking. A wake-up by the tick alone (an idle daemon: the GNSS
+        // daemon of a replay without GNSS, the estimator between epochs) goes
+        // straight back to sleep; polling after every tick kept each idle lockstep
+        // daemon busy for `spin` out of every `tick` (300 µs of each 1 ms), on two
+        // cores the CPU that the epoch's round trip waits for.
+        let mut active = true;
         loop {
-            if let Some(spin) = self.options.spin {
+            if let Some(spin) = self.options.spin.filter(|_| active) {
                 let until = std::time::Instant::now() + spin;
                 let mut stop = false;
                 while std::time::Instant::now() < until && !stop {
@@ -227,6 +236,7 @@ impl EventLoop {
                     return Ok(Exit::Requested);
                 }
             }
+            active = false;
             let mut exit = None;
             let mut error = None;
             let result = ws.wait_and_process_once(|id| {
@@ -240,6 +250,7 @@ impl EventLoop {
                         if matches!(watchdog, WatchdogInputs::Any) || watchdog == WatchdogInputs::Only(i) {
                             gate.input_seen();
                         }
+                        active = true;
                         flow = on(Wake::Input(i));
                     } else if id.has_missed_deadline(guard) {
                         tracing::debug!(service = inputs[i].service(), "input stalled");
@@ -278,6 +289,7 @@ impl EventLoop {
                                     "samples found by the tick"
                                 );
                             }
+                            active = true;
                             flow = on(Wake::Input(i));
                         }
                     }

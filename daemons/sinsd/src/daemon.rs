@@ -158,15 +158,18 @@ impl Daemon {
     }
 
     /// The loop tick: health reports and the safety net for samples that arrived
-    /// without a wake-up (runtime `EventLoop`). Lockstep replays run flat out, so a
-    /// missed wake-up there must cost a millisecond, not a tenth of a second.
+    /// without a wake-up (runtime `EventLoop`). Every lockstep publisher notifies
+    /// before its daemon waits, so the net is for a lost wake-up only, and 10 ms
+    /// bounds what one costs a replay that runs flat out. A 1 ms tick woke each of
+    /// the six lockstep daemons 1000 times a second, ≈ 50 µs of CPU each time
+    /// (docs/benchmarks.md), about a third of one of the two cores.
     #[must_use]
     pub fn tick_period(&self) -> Duration {
         match self.cfg.timing {
             // Health goes out once a second (every 1.0–1.25 s); each tick is a
             // wake-up, 30–65 µs of CPU on the target VM (docs/benchmarks.md).
             Timing::Realtime => Duration::from_millis(250),
-            Timing::Lockstep => Duration::from_millis(1),
+            Timing::Lockstep => Duration::from_millis(10),
         }
     }
 
