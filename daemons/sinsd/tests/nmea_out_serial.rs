@@ -254,13 +254,22 @@ fn nmea_out_writes_checked_sentences_at_their_rates_to_a_serial_line() {
     }
     eprintln!("counts {count:?}, {} lines, {} bytes", lines.len(), bytes.len());
     // Every heading-bearing sentence exactly on its grid: 100 / rate samples apart.
+    // The first one goes out at the first sample the daemon received, which under
+    // load may be off the grid (it connected after the first samples were sent);
+    // the second is on the grid (Scheduler::due), and from there the spacing is exact.
     for (name, every) in [("HDT", 2), ("THS", 10), ("PASHR", 10), ("PRDID", 20)] {
         let ks = &samples[name];
         assert!(ks.len() >= 3, "{name}: {ks:?}");
-        for w in ks.windows(2) {
+        assert!(
+            ks[1] > ks[0] && ks[1] - ks[0] <= every,
+            "{name} first two at samples {} and {}",
+            ks[0],
+            ks[1]
+        );
+        for w in ks.windows(2).skip(1) {
             assert_eq!(w[1] - w[0], every, "{name} at samples {} then {}", w[0], w[1]);
         }
-        assert_eq!(ks[0].rem_euclid(every), 0, "{name} on the grid k / rate: first at sample {}", ks[0]);
+        assert_eq!(ks[1].rem_euclid(every), 0, "{name} on the grid k / rate: second at sample {}", ks[1]);
     }
     // Counts against HDT: rate ratio, ± 1 at either end.
     let n_hdt = count["HDT"] as f64;
