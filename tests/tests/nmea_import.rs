@@ -11,33 +11,29 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use e2e_tests::Table;
+use e2e_tests::{Table, nmea_writer};
 use nmea0183::frame::checksum;
 use nmea0183::import::{ImportOptions, TimeBase};
-use nmea0183::sentence::{Gga, GgaQuality, Gst, Mode, Rmc, SpeedPair, Vbw};
-use nmea0183::{Decimals, KNOT_MPS, Sentence, Talker, UtcDate, UtcTime};
+use nmea0183::sentence::{Gga, GgaQuality, Mode, Rmc, SpeedPair, Vbw};
+use nmea0183::{KNOT_MPS, Sentence};
 use recording::{GnssReader, GnssRow, LogReader, LogRow};
 use sim::{Scenario, Turn};
 use sinsctl::commands::import_nmea::import_nmea;
 use sinsctl::commands::run::run_with_config_file;
 use sinsctl::commands::simulate::simulate;
 
-/// Geoid separation written in GGA [m] (any value: h = altitude + separation).
-const GEOID_M: f64 = 18.5;
-
 fn rows<R: Iterator<Item = Result<T, E>>, T, E: std::fmt::Debug>(r: R) -> Vec<T> {
     r.map(|x| x.expect("row")).collect()
 }
 
-fn push(out: &mut String, prefix_s: f64, s: &Sentence, talker: &str) {
-    write!(out, "{prefix_s:.3} ").expect("string");
-    s.encode(Talker::new(talker).expect("talker"), &Decimals::default(), out).expect("encode");
+/// `line` with the receipt-time prefix `prefix_s`.
+fn prefixed(out: &mut String, prefix_s: f64, line: &str) {
+    write!(out, "{prefix_s:.3} {line}").expect("string");
 }
 
-/// The NMEA log of the recording's GNSS and log rows (receipt time = t_s).
+/// The NMEA log of the recording's GNSS and log rows (receipt time = t_s): the
+/// sentences of `e2e_tests::nmea_writer`, with noise and faults mixed in.
 fn nmea_log(gnss: &[GnssRow], log: &[LogRow]) -> String {
-    let date = UtcDate::new(2026, 12, 19);
-    let utc = |t: f64| Some(UtcTime::from_hms(12, 0, t));
     let mut out = String::new();
     let (mut gi, mut li) = (0, 0);
     while gi < gnss.len() || li < log.len() {
@@ -45,84 +41,57 @@ fn nmea_log(gnss: &[GnssRow], log: &[LogRow]) -> String {
         if take_gnss {
             let g = &gnss[gi];
             gi += 1;
-            let [ve, vn, _] = g.v_enu_mps;
-            let gga = Gga {
-                time: utc(g.t_s),
-                lat_deg: Some(g.lat_deg),
-                lon_deg: Some(g.lon_deg),
-                quality: Some(GgaQuality::Autonomous),
-                satellites: Some(10),
-                hdop: Some(0.9),
-                altitude_m: Some(g.h_m - GEOID_M),
-                geoid_separation_m: Some(GEOID_M),
-                ..Gga::default()
-            };
-            let rmc = Rmc {
-                time: utc(g.t_s),
-                valid: Some(true),
-                lat_deg: Some(g.lat_deg),
-                lon_deg: Some(g.lon_deg),
-                sog_kn: Some(ve.hypot(vn) / KNOT_MPS),
-                cog_deg: Some(ve.atan2(vn).to_degrees().rem_euclid(360.0)),
-                date,
-                mode: Some(Mode::Autonomous),
-                ..Rmc::default()
-            };
-            let gst = Gst {
-                time: utc(g.t_s),
-                sigma_lat_m: g.sigma_pos_m,
-                sigma_lon_m: g.sigma_pos_m,
-                ..Gst::default()
-            };
-            push(&mut out, g.t_s, &Sentence::Gga(gga), "GP");
+            let [gga, rmc, gst] = nmea_writer::gnss_lines(g);
+            prefixed(&mut out, g.t_s, &gga);
             // Noise the import must count and drop.
             out.push_str(&format!("{:.3} \x01\x02garbage\r\n", g.t_s));
-            push(&mut out, g.t_s, &Sentence::Rmc(rmc), "GN");
-            push(&mut out, g.t_s, &Sentence::Gst(gst), "GP");
+            prefixed(&mut out, g.t_s, &rmc);
+            prefixed(&mut out, g.t_s, &gst);
             if gi == 100 {
                 // A corrupted copy of the GGA, a GSV (not read), and half a second
                 // later a dead-reckoning epoch: none may become a row.
-                let mut bad = String::new();
-                push(&mut bad, g.t_s, &Sentence::Gga(Gga { altitude_m: Some(999.0), ..gga }), "GP");
+                let mut bad = gga.clone();
                 let star = bad.rfind('*').expect("star");
-                bad.replace_range(star + 1..star + 3, "00");
-                out.push_str(&bad);
+                bad.replace_range(
+                    star + 1..star + 3,
+                    if &bad[star + 1..star + 3] == "00" { "01" } else { "00" },
+                );
+                prefixed(&mut out, g.t_s, &bad);
                 let gsv = "GPGSV,1,1,01,01,40,083,46";
                 out.push_str(&format!("{:.3} ${gsv}*{:02X}\r\n", g.t_s, checksum(gsv.as_bytes())));
-                let dr = Gga { time: utc(g.t_s + 0.5), quality: Some(GgaQuality::Estimated), ..gga };
-                push(&mut out, g.t_s + 0.5, &Sentence::Gga(dr), "GP");
-                push(
-                    &mut out,
-                    g.t_s + 0.5,
-                    &Sentence::Rmc(Rmc { time: utc(g.t_s + 0.5), mode: Some(Mode::Estimated), ..rmc }),
-                    "GP",
-                );
-                push(
-                    &mut out,
-                    g.t_s + 0.5,
-                    &Sentence::Vbw(Vbw {
-                        water: SpeedPair {
-                            longitudinal_kn: Some(9.9),
-                            transverse_kn: None,
-                            valid: Some(false),
-                        },
-                        ..Vbw::default()
-                    }),
-                    "VD",
-                );
+                let t = g.t_s + 0.5;
+                let dr = Gga {
+                    time: nmea_writer::utc(t),
+                    lat_deg: Some(g.lat_deg),
+                    lon_deg: Some(g.lon_deg),
+                    quality: Some(GgaQuality::Estimated),
+                    altitude_m: Some(g.h_m - nmea_writer::GEOID_SEPARATION_M),
+                    geoid_separation_m: Some(nmea_writer::GEOID_SEPARATION_M),
+                    ..Gga::default()
+                };
+                prefixed(&mut out, t, &nmea_writer::line(&Sentence::Gga(dr), "GP"));
+                let rmc_dr = Rmc {
+                    time: nmea_writer::utc(t),
+                    valid: Some(true),
+                    lat_deg: Some(g.lat_deg),
+                    lon_deg: Some(g.lon_deg),
+                    sog_kn: Some(1.0),
+                    cog_deg: Some(0.0),
+                    date: nmea_writer::date(),
+                    mode: Some(Mode::Estimated),
+                    ..Rmc::default()
+                };
+                prefixed(&mut out, t, &nmea_writer::line(&Sentence::Rmc(rmc_dr), "GP"));
+                let vbw_invalid = Vbw {
+                    water: SpeedPair { longitudinal_kn: Some(9.9), transverse_kn: None, valid: Some(false) },
+                    ..Vbw::default()
+                };
+                prefixed(&mut out, t, &nmea_writer::line(&Sentence::Vbw(vbw_invalid), "VD"));
             }
         } else {
             let l = &log[li];
             li += 1;
-            let vbw = Vbw {
-                water: SpeedPair {
-                    longitudinal_kn: Some(l.v_long_mps / KNOT_MPS),
-                    transverse_kn: l.v_trans_mps.map(|v| v / KNOT_MPS),
-                    valid: Some(true),
-                },
-                ..Vbw::default()
-            };
-            push(&mut out, l.t_s, &Sentence::Vbw(vbw), "VD");
+            prefixed(&mut out, l.t_s, &nmea_writer::log_line(l));
         }
     }
     out
