@@ -40,6 +40,8 @@ pub struct GnssFix {
     /// Ellipsoidal height. `[m]` `[@frame WGS-84]` `[@invalid NaN]`
     pub h: f64,
     /// Velocity over ground `[v_E, v_N, v_U]`. `[m/s]` `[@frame ENU]` `[@invalid NaN]`
+    /// A NaN `v_U` alone means "not given" (NMEA has no vertical velocity): the
+    /// filter then updates the horizontal velocity only (docs/nmea.md).
     pub v_n: [f64; 3],
     /// 1σ position uncertainty `[σ_E, σ_N, σ_U]`. `[m]` `[@frame ENU]`
     /// `[@invalid NaN = unknown]`
