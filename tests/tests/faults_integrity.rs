@@ -142,6 +142,42 @@ fn spoofing_ramp_is_untrusted_within_seconds_before_it_pulls_the_solution() {
     }
 }
 
+/// A slow consistent spoofer, a = 0.01 m/s² (ten times slower than the issue's
+/// example). The velocity offset reaches the jump threshold at τ* = √(50 · 2 ·
+/// 0.05²)/a = 50 s, when the position offset is ½ a τ*² = 12.5 m; whichever test
+/// fires first (jump or window), GNSS is untrusted by τ* + 3 s, and the solution
+/// is pulled by less than that offset (plus its own 3σ). Measured: the windowed
+/// test fires first, at 22 s (seed 1), which is what it is for: each fix passes the
+/// single-epoch gate, the sum over 30 fixes does not.
+#[test]
+fn slow_spoofing_ramp_is_untrusted_before_it_pulls_the_solution_by_the_offset_at_the_jump_threshold() {
+    let a = 0.01;
+    let tau_star = (50.0f64 * 2.0 * 0.05 * 0.05).sqrt() / a;
+    for seed in [1, 2] {
+        let mut s = gnss_case(seed, FAULT_S + 150.0);
+        s.faults.gnss_ramp = vec![GnssRamp {
+            start_s: FAULT_S,
+            end_s: FAULT_S + 140.0,
+            accel_mps2: a,
+            azimuth_deg: 0.0,
+            velocity: true,
+        }];
+        let r = run(&s);
+        let u = r.first("gnss_untrusted").unwrap();
+        let delay = u.t_s - FAULT_S;
+        assert!(delay <= tau_star + 3.0, "untrusted after {delay} s (bound {} s): {u:?}", tau_star + 3.0);
+        let (pos, hdg) = r.disturbance(FAULT_S, FAULT_S + 140.0);
+        let sigma = r.at(FAULT_S).3;
+        let bound = 0.5 * a * tau_star * tau_star + 3.0 * sigma;
+        assert!(pos <= bound, "pulled {pos} m (bound {bound} m)");
+        assert!(u.detail.contains("window"), "seed {seed}: expected the windowed test first: {u:?}");
+        println!(
+            "slow ramp seed {seed}: untrusted after {delay} s ({}), max error {pos:.2} m, heading change {hdg:.5}°",
+            u.detail
+        );
+    }
+}
+
 /// Position-only ramp (the velocity stays true): NIS ≈ (½aτ²)²/S_p reaches 50 at
 /// ½ a τ*² = √(50 · 2 · 2²) = 20 m, τ* = 20 s; fixes just under the threshold pass,
 /// so three consecutive rejections may take a few fixes more (+5 s). The pull is
