@@ -102,36 +102,54 @@ fn gnss_jump_of_100_m_is_rejected_at_once_and_does_not_move_the_solution() {
     println!("jump: rejected at {} s, untrusted at {} s, trusted at {t} s", j.t_s, u.t_s);
 }
 
-/// A consistent spoofer (position ½at², velocity at, a = 0.1 m/s²). The velocity
-/// offset reaches the jump threshold when (aτ)²/S_v = 50: τ* = √(50 · 2 · 0.05²)/0.1
-/// = 5 s; untrusted two fixes later, τ ≤ 7 s (+1 s for the noise of one fix).
-/// Before τ* at most the fixes up to τ* were used: the solution is pulled by less
-/// than the offset at τ*, ½ a τ*² = 1.25 m (plus its own 3σ).
+/// What a consistent spoofing ramp did to one run.
+struct RampOutcome {
+    run: Run,
+    /// The `gnss_untrusted` event.
+    untrusted: Event,
+    /// Seconds from the ramp's start to it.
+    delay: f64,
+    /// Largest horizontal error [m] and heading change [deg] while the ramp lasts.
+    pos: f64,
+    hdg: f64,
+}
+
+/// A consistent spoofer (position ½at², velocity at) from `FAULT_S` for `ramp_s`
+/// seconds. The velocity offset reaches the jump threshold when (aτ)²/S_v = 50:
+/// τ* = √(50 · 2 · 0.05²)/a (S_v ≤ 2 R_v), untrusted two fixes later (+1 s for the
+/// noise of one fix); a windowed detection can only be earlier. Before τ* at most
+/// the fixes up to τ* were used, so the solution is pulled by less than the offset
+/// at τ*, ½ a τ*² (plus its own 3σ). Both bounds are asserted here.
+fn consistent_ramp(seed: u64, a: f64, ramp_s: f64) -> RampOutcome {
+    let tau_star = (50.0f64 * 2.0 * 0.05 * 0.05).sqrt() / a;
+    let mut s = gnss_case(seed, FAULT_S + ramp_s + 10.0);
+    s.faults.gnss_ramp = vec![GnssRamp {
+        start_s: FAULT_S,
+        end_s: FAULT_S + ramp_s,
+        accel_mps2: a,
+        azimuth_deg: 0.0,
+        velocity: true,
+    }];
+    let run = run(&s);
+    let untrusted = run.first("gnss_untrusted").unwrap().clone();
+    let delay = untrusted.t_s - FAULT_S;
+    assert!(
+        delay <= tau_star + 3.0,
+        "a {a}, seed {seed}: untrusted after {delay} s (bound {} s): {untrusted:?}",
+        tau_star + 3.0
+    );
+    let (pos, hdg) = run.disturbance(FAULT_S, FAULT_S + ramp_s);
+    let bound = 0.5 * a * tau_star * tau_star + 3.0 * run.at(FAULT_S).3;
+    assert!(pos <= bound, "a {a}, seed {seed}: pulled {pos} m (bound {bound} m)");
+    RampOutcome { run, untrusted, delay, pos, hdg }
+}
+
+/// The example, a = 0.1 m/s²: τ* = 5 s, untrusted by 8 s, pulled by less
+/// than 1.25 m + 3σ (`consistent_ramp`).
 #[test]
 fn spoofing_ramp_is_untrusted_within_seconds_before_it_pulls_the_solution() {
-    let a = 0.1;
-    let tau_star = (50.0f64 * 2.0 * 0.05 * 0.05).sqrt() / a;
     for seed in [1, 2] {
-        let mut s = gnss_case(seed, FAULT_S + 120.0);
-        s.faults.gnss_ramp = vec![GnssRamp {
-            start_s: FAULT_S,
-            end_s: FAULT_S + 100.0,
-            accel_mps2: a,
-            azimuth_deg: 0.0,
-            velocity: true,
-        }];
-        let r = run(&s);
-        let u = r.first("gnss_untrusted").unwrap();
-        let delay = u.t_s - FAULT_S;
-        assert!(
-            delay <= tau_star + 3.0,
-            "seed {seed}: untrusted after {delay} s (bound {} s)",
-            tau_star + 3.0
-        );
-        let (pos, hdg) = r.disturbance(FAULT_S, FAULT_S + 100.0);
-        let sigma = r.at(FAULT_S).3;
-        let bound = 0.5 * a * tau_star * tau_star + 3.0 * sigma;
-        assert!(pos <= bound, "seed {seed}: pulled {pos} m (bound {bound} m)");
+        let RampOutcome { run: r, delay, pos, hdg, .. } = consistent_ramp(seed, 0.1, 100.0);
         // Heading: the few accepted fixes carry ≤ 0.4 m/s of velocity error for ≤ 4 s,
         // far below the heading information of a turn: ≤ 10 % of the filter's heading σ.
         let hs = r.at(FAULT_S).4;
@@ -143,33 +161,14 @@ fn spoofing_ramp_is_untrusted_within_seconds_before_it_pulls_the_solution() {
 }
 
 /// A slow consistent spoofer, a = 0.01 m/s² (ten times slower than the issue's
-/// example). The velocity offset reaches the jump threshold at τ* = √(50 · 2 ·
-/// 0.05²)/a = 50 s, when the position offset is ½ a τ*² = 12.5 m; whichever test
-/// fires first (jump or window), GNSS is untrusted by τ* + 3 s, and the solution
-/// is pulled by less than that offset (plus its own 3σ). Measured: the windowed
-/// test fires first, at 22 s (seed 1), which is what it is for: each fix passes the
-/// single-epoch gate, the sum over 30 fixes does not.
+/// example): the jump test would fire at τ* = 50 s, when the position offset is
+/// ½ a τ*² = 12.5 m (`consistent_ramp` asserts τ* + 3 s and 12.5 m + 3σ).
+/// Measured: the windowed test fires first, at 22 s, which is what it is for: each
+/// fix passes the single-epoch gate, the sum over 30 fixes does not.
 #[test]
 fn slow_spoofing_ramp_is_untrusted_before_it_pulls_the_solution_by_the_offset_at_the_jump_threshold() {
-    let a = 0.01;
-    let tau_star = (50.0f64 * 2.0 * 0.05 * 0.05).sqrt() / a;
     for seed in [1, 2] {
-        let mut s = gnss_case(seed, FAULT_S + 150.0);
-        s.faults.gnss_ramp = vec![GnssRamp {
-            start_s: FAULT_S,
-            end_s: FAULT_S + 140.0,
-            accel_mps2: a,
-            azimuth_deg: 0.0,
-            velocity: true,
-        }];
-        let r = run(&s);
-        let u = r.first("gnss_untrusted").unwrap();
-        let delay = u.t_s - FAULT_S;
-        assert!(delay <= tau_star + 3.0, "untrusted after {delay} s (bound {} s): {u:?}", tau_star + 3.0);
-        let (pos, hdg) = r.disturbance(FAULT_S, FAULT_S + 140.0);
-        let sigma = r.at(FAULT_S).3;
-        let bound = 0.5 * a * tau_star * tau_star + 3.0 * sigma;
-        assert!(pos <= bound, "pulled {pos} m (bound {bound} m)");
+        let RampOutcome { untrusted: u, delay, pos, hdg, .. } = consistent_ramp(seed, 0.01, 140.0);
         assert!(u.detail.contains("window"), "seed {seed}: expected the windowed test first: {u:?}");
         println!(
             "slow ramp seed {seed}: untrusted after {delay} s ({}), max error {pos:.2} m, heading change {hdg:.5}°",
