@@ -3,7 +3,7 @@
 # Needs a nightly toolchain and cargo-fuzz:
 #   rustup toolchain install nightly && cargo install cargo-fuzz
 # Usage: fuzz/run.sh [SECONDS] [TARGET...] (default: every target). A crash leaves its input in fuzz/artifacts/<target>/;
-# add it as a regression test in daemons/nmea/tests/ or daemons/imu-frame/tests/
+# add it as a regression test in daemons/core/nmea/tests/ or daemons/core/imu-frame/tests/
 # (the bytes, the expected error).
 set -eu
 cd "$(dirname "$0")"

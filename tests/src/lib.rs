@@ -15,14 +15,14 @@ pub mod voyage;
 pub mod voyage_daemons;
 
 use anyhow::Context;
+use pipeline::config::RunConfig;
+use pipeline::{MemorySink, NavOutput, Navigator};
 use recording::{NavRow, SensorTruthRow};
 use report::interp::bracket;
 use report::nav_error::{NavError, interpolate_state, nav_error};
 use sim::{Scenario, VecSink};
-use sinsctl::commands::run::navigate_rows;
-use sinsctl::commands::simulate::nav_toml_text;
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{MemorySink, NavOutput, Navigator};
+use sinsctl_commands::run::navigate_rows;
+use sinsctl_commands::simulate::nav_toml_text;
 
 /// Which measurement streams the navigator is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

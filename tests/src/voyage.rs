@@ -16,11 +16,11 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use anyhow::Context;
+use pipeline::config::RunConfig;
+use pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
 use recording::{GnssRow, ImuRow, LogRow, NavRow, SensorTruthRow};
 use shared_types::earth::radii;
 use sim::{RecordSink, Scenario, SinkError};
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
 
 /// Events that are detections of an injected GNSS fault (part A's monitor).
 pub const GNSS_DETECTIONS: [&str; 3] = ["gnss_jump", "gnss_untrusted", "gnss_stale"];

@@ -25,11 +25,11 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use pipeline::{EstimatesOutput, Event, NavOutput, NavSink};
 use recording::binary::{CreationInfo, GnssBinWriter, ImuBinWriter, LogBinWriter};
 use recording::{GnssRow, ImuRow, LogRow, NavRow, SensorTruthRow};
 use runtime::{IpcConfig, PortConfig, create_node, remove_global_segment};
 use sim::{RecordSink, Scenario, SinkError};
-use sinsctl::pipeline::{EstimatesOutput, Event, NavOutput, NavSink};
 use sinsd::Timing;
 use sinsd::config::Sensors;
 use sinsd::system::launch::{DAEMONS, DaemonCommand, System, SystemSpec, has_error, health_subscriber};
@@ -239,7 +239,7 @@ pub(crate) fn run_daemons(
     mut progress: impl FnMut(f64),
 ) -> anyhow::Result<DaemonRun> {
     let nav_toml = rec.join("nav.toml");
-    let cfg = sinsctl::config::RunConfig::from_file(&nav_toml)?;
+    let cfg = pipeline::config::RunConfig::from_file(&nav_toml)?;
     let streams = recording::binary::open_sensor_streams(rec, None)?;
     let sensors = Sensors { gnss: streams.gnss.is_some(), log: streams.log.is_some() };
     drop(streams);
@@ -267,7 +267,7 @@ pub(crate) fn run_daemons(
         }
         let pids: Vec<Option<u32>> = DAEMONS.iter().map(|d| system.pid(d)).collect();
         let join = pipeline::navigator::output_join(&cfg, sensors.gnss, sensors.log)?;
-        let mut files = sinsctl::commands::run::FileOutputs::create(out, true)?;
+        let mut files = sinsctl_commands::run::FileOutputs::create(out, true)?;
         let mut run = DaemonRun::default();
         let start = Instant::now();
         replay.go();
@@ -486,7 +486,7 @@ pub fn run_daemon_voyage(
 
     let inproc = work.join("inproc");
     let t = Instant::now();
-    let summary = sinsctl::commands::run::run_with_config_file(&rec, None, &inproc)?;
+    let summary = sinsctl_commands::run::run_with_config_file(&rec, None, &inproc)?;
     study.inproc_wall_s = t.elapsed().as_secs_f64();
     eprintln!("sinsctl run in process: {:.1} s", study.inproc_wall_s);
 

@@ -42,7 +42,7 @@ fn run_aligns_at_the_quay_before_navigating() {
     let tmp = tempfile::tempdir().expect("tmp");
     let rec = tmp.path().join("rec");
     let sc = scenario();
-    sinsctl::commands::simulate::simulate(&sc, &rec).expect("simulate");
+    sinsctl_commands::simulate::simulate(&sc, &rec).expect("simulate");
     let given = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml");
     let truth = Table::read(&rec.join("truth.csv")).expect("truth");
     let k_true = truth.column("heading_deg").expect("heading");
@@ -51,7 +51,7 @@ fn run_aligns_at_the_quay_before_navigating() {
     let aligned = wrong.replace("[initial]\n", "[initial]\nalign = \"quay\"\n");
     std::fs::write(rec.join("aligned.toml"), &aligned).expect("write");
     let out = tmp.path().join("out");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("aligned.toml")), &out).expect("run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&rec.join("aligned.toml")), &out).expect("run");
     let events = std::fs::read_to_string(out.join("events.csv")).expect("events");
     let line = events.lines().find(|l| l.contains(",aligned,")).expect("an aligned event");
     let t_aligned: f64 = line.split(',').next().and_then(|t| t.parse().ok()).expect("time");
@@ -73,7 +73,7 @@ fn run_aligns_at_the_quay_before_navigating() {
     // Without `align` the given (wrong) heading is used: the key changes the run.
     std::fs::write(rec.join("wrong.toml"), &wrong).expect("write");
     let out2 = tmp.path().join("out2");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("wrong.toml")), &out2).expect("run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&rec.join("wrong.toml")), &out2).expect("run");
     let nav2 = Table::read(&out2.join("nav.csv")).expect("nav");
     let k2 = nav2.column("heading_deg").expect("heading");
     let d0 = (k2[0] - k_true[0] + 540.0).rem_euclid(360.0) - 180.0;
@@ -101,7 +101,7 @@ fn run_aligns_at_sea_then_observes_for_0_3_h() {
     let rec = tmp.path().join("rec");
     let mut sc = Scenario { duration_s: 2100.0, turns: vec![], ..Scenario::default() };
     sc.gnss.available_until_s = None;
-    sinsctl::commands::simulate::simulate(&sc, &rec).expect("simulate");
+    sinsctl_commands::simulate::simulate(&sc, &rec).expect("simulate");
     let given = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml");
     let truth = Table::read(&rec.join("truth.csv")).expect("truth");
     let k_true = truth.column("heading_deg").expect("heading");
@@ -111,7 +111,7 @@ fn run_aligns_at_sea_then_observes_for_0_3_h() {
     assert!(text.contains("align = \"sea\"") && text.contains("mode = \"trial\""), "{text}");
     std::fs::write(rec.join("sea.toml"), &text).expect("write");
     let out = tmp.path().join("out");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&rec.join("sea.toml")), &out).expect("run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&rec.join("sea.toml")), &out).expect("run");
     let events = std::fs::read_to_string(out.join("events.csv")).expect("events");
     let time_of = |l: &str| -> f64 { l.split(',').next().and_then(|t| t.parse().ok()).expect("time") };
     let aligned = events.lines().find(|l| l.contains(",aligned,")).expect("an aligned event");

@@ -3,18 +3,18 @@
 //! navigation, bit for bit. Expected: equality, because the recording writers
 //! write shortest round-trip numbers and the readers parse correctly rounded
 //! (docs/formats.md "Writers"), and both paths use the one merge loop
-//! `sinsctl::commands::run::navigate`.
+//! `sinsctl_commands::run::navigate`.
 //!
 //! Data: the paper's case (sim `Scenario::default()`: sensor errors, Markov
 //! current, GNSS until 0.3 h, then the log) for 30 min, with the 90° turn at
 //! 20 min so the turn detector, the schedule and the log updates all run.
 
 use e2e_tests::{Streams, Table, nav_output_values, run_in_memory, simulate_in_memory};
+use pipeline::config::RunConfig;
 use recording::Recording;
 use sim::{Scenario, Turn};
-use sinsctl::commands::run::run;
-use sinsctl::commands::simulate::simulate;
-use sinsctl::config::RunConfig;
+use sinsctl_commands::run::run;
+use sinsctl_commands::simulate::simulate;
 
 fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())

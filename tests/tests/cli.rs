@@ -1,5 +1,5 @@
 //! The `sinsctl` subcommands as the library functions the CLI calls
-//! (`sinsctl::commands::{simulate, run, report}`): the happy path writes the
+//! (`sinsctl_commands::{simulate, run, report}`): the happy path writes the
 //! files of the public contract (docs/formats.md), and every bad input stops
 //! the run with an error that names the file, line, column or key — keeping
 //! what was computed before it (commands/run.rs: "nothing accepted is lost").
@@ -10,11 +10,11 @@
 use e2e_tests::{
     Streams, Table, edit_line, nav_output_values, replace_field, run_in_memory, simulate_in_memory,
 };
+use pipeline::NAV_EXTRA_COLUMNS;
+use pipeline::config::RunConfig;
 use sim::{Scenario, Turn};
-use sinsctl::commands::run::{RunSummary, run_with_config_file};
-use sinsctl::commands::{report::report, simulate::simulate};
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::NAV_EXTRA_COLUMNS;
+use sinsctl_commands::run::{RunSummary, run_with_config_file};
+use sinsctl_commands::{report::report, simulate::simulate};
 use std::path::{Path, PathBuf};
 
 /// The ten contract columns of `nav.csv`, copied from docs/formats.md
@@ -211,7 +211,7 @@ fn free_inertial_csv_run_leaves_the_filter_sigmas_empty_and_reports() {
     let text =
         std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml") + "\n[filter]\nenabled = false\n";
     let cfg = RunConfig::from_toml_str(&text, "nav.toml").expect("config");
-    let summary = sinsctl::commands::run::run(&rec, cfg, &out).expect("free-inertial run");
+    let summary = sinsctl_commands::run::run(&rec, cfg, &out).expect("free-inertial run");
     assert_eq!(summary.counters.filter_epochs, 0);
     assert!(!out.join("estimates.csv").exists(), "no filter, no estimates.csv");
     let body = std::fs::read_to_string(out.join("nav.csv")).expect("nav.csv");

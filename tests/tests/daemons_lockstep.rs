@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use e2e_tests::daemon_binaries;
 use sim::{Scenario, Turn};
-use sinsctl::commands::simulate::simulate;
+use sinsctl_commands::simulate::simulate;
 use sinsd::Timing;
 use sinsd::system::launch::DaemonCommand;
 use sinsd::system::replay::Speed;
@@ -30,7 +30,7 @@ fn run_daemons(
     timing: Timing,
     speed: Speed,
 ) -> sinsd::system::SystemRunSummary {
-    let mut sink = sinsctl::commands::run::FileOutputs::create(out, true).expect("outputs");
+    let mut sink = sinsctl_commands::run::FileOutputs::create(out, true).expect("outputs");
     let run = SystemRun {
         recording: rec.to_path_buf(),
         nav_toml: nav_toml.to_path_buf(),
@@ -78,7 +78,7 @@ fn lockstep_daemons_write_the_same_bytes_as_sinsctl_run() {
     let (rec, nav_toml) = recording(tmp.path());
     let batch = tmp.path().join("batch");
     let summary =
-        sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+        sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     assert_eq!(summary.counters.turns, 1, "the scenario's turn is detected");
     assert!(summary.counters.gnss_fixes >= 600 && summary.counters.log_samples >= 2400);
 
@@ -145,7 +145,7 @@ fn lockstep_daemons_align_at_the_quay_like_sinsctl_run() {
     let nav_toml = tmp.path().join("nav.toml");
     std::fs::write(&nav_toml, text).expect("write nav.toml");
     let batch = tmp.path().join("batch");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     let sys = tmp.path().join("daemons");
     let summary = run_daemons(&rec, &nav_toml, &sys, Timing::Lockstep, Speed::Max);
     assert_eq!(summary.imu_samples, 60_001, "every IMU row replayed");
@@ -181,7 +181,7 @@ fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
     simulate(&s, &rec).expect("simulate");
     let nav_toml = rec.join("nav.toml");
     let batch = tmp.path().join("batch");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     let sys = tmp.path().join("rt");
     let summary = run_daemons(&rec, &nav_toml, &sys, Timing::Realtime, Speed::Times(30.0));
     assert!(summary.recorded.samples > 80_000, "{} samples joined", summary.recorded.samples);
@@ -251,7 +251,7 @@ fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
         + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
     std::fs::write(&nav_toml, text).expect("write nav.toml");
     let batch = tmp.path().join("batch");
-    sinsctl::commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     let events = std::fs::read_to_string(batch.join("events.csv")).expect("events.csv");
     assert_eq!(events.matches(",imu_sample_unusable,").count(), 2, "{events}");
     let sys = tmp.path().join("daemons");

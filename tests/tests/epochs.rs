@@ -7,8 +7,8 @@
 //! 1 Hz GNSS (until 0.3 h) and log rows — counted here from the records.
 
 use e2e_tests::{Streams, run_config, run_in_memory, simulate_in_memory};
+use pipeline::kind_index;
 use sim::Scenario;
-use sinsctl::pipeline::kind_index;
 
 fn scenario() -> Scenario {
     Scenario { duration_s: 1800.0, turns: vec![], ..Scenario::default() }

@@ -4,13 +4,13 @@
 //! GNSS stops at 18 min).
 
 use e2e_tests::{ErrorMaxima, Table, delete_lines, edit_line, nav_errors, replace_field};
+use pipeline::config::RunConfig;
+use pipeline::{MemorySink, NavMode, NavOutput, Navigator};
 use recording::{ImuRow, Recording};
 use shared_types::earth::radii;
 use sim::Scenario;
-use sinsctl::commands::run::{navigate_rows, run};
-use sinsctl::commands::simulate::simulate;
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{MemorySink, NavMode, NavOutput, Navigator};
+use sinsctl_commands::run::{navigate_rows, run};
+use sinsctl_commands::simulate::simulate;
 use std::path::{Path, PathBuf};
 
 fn recording() -> (tempfile::TempDir, PathBuf) {

@@ -12,9 +12,9 @@
 #![allow(clippy::unwrap_used)] // tests: a panic is the failure report
 
 use e2e_tests::{Streams, nav_errors, run_config, run_in_memory, simulate_in_memory};
+use pipeline::{Event, MemorySink, NavMode};
 use sim::faults::{GnssJump, GnssRamp, Interval, LogBias, LogNoise};
 use sim::{NavSchedule, Scenario};
-use sinsctl::pipeline::{Event, MemorySink, NavMode};
 
 const FAULT_S: f64 = 1500.0;
 const LOG_FAULT_S: f64 = 1500.0;
@@ -315,7 +315,7 @@ fn log_bias_step_is_isolated_by_the_cusum() {
 fn clean_paper_case_raises_no_integrity_event() {
     let s = Scenario::default();
     let r = run(&s);
-    for kind in sinsctl::pipeline::INTEGRITY_EVENT_KINDS {
+    for kind in pipeline::outputs::INTEGRITY_EVENT_KINDS {
         assert_eq!(
             r.count(kind),
             0,

@@ -10,10 +10,10 @@ use std::time::{Duration, Instant};
 
 use recording::{ImuReader, ImuRow};
 use sim::Scenario;
-use sinsctl::commands::imu_frames::{
+use sinsctl_commands::imu_frames::{
     Destination, EncodeOptions, decode_frames, encode_recording, replay_frames,
 };
-use sinsctl::commands::simulate::simulate;
+use sinsctl_commands::simulate::simulate;
 
 fn rows(path: &std::path::Path) -> Vec<ImuRow> {
     ImuReader::open(path).expect("imu.csv").map(|r| r.expect("row")).collect()

@@ -38,9 +38,9 @@ use nmea0183::Sentence;
 use recording::{GnssReader, GnssRow, ImuReader, ImuRow, LogReader, LogRow};
 use runtime::{IpcConfig, PortConfig, create_node, remove_global_segment};
 use sim::Scenario;
-use sinsctl::commands::import_nmea::import_nmea;
-use sinsctl::commands::run::{FileOutputs, run_with_config_file};
-use sinsctl::commands::simulate::simulate;
+use sinsctl_commands::import_nmea::import_nmea;
+use sinsctl_commands::run::{FileOutputs, run_with_config_file};
+use sinsctl_commands::simulate::simulate;
 use sinsd::system::launch::{health_subscriber, signal};
 use sinsd::system::recorder::Recorder;
 use sinsd::system::unique_prefix;
@@ -327,7 +327,7 @@ fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
 
     let t_end_s = (t0_ns as f64) * 1e-9 + imu.last().expect("imu").t_s - 0.05;
     let deadline = Instant::now() + Duration::from_secs_f64(DURATION_S + 15.0);
-    let cfg = sinsctl::config::RunConfig::from_file(&nav_toml).expect("cfg");
+    let cfg = pipeline::config::RunConfig::from_file(&nav_toml).expect("cfg");
     let join = pipeline::navigator::output_join(&cfg, true, true).expect("join");
     let out = tmp.path().join("live");
     let mut sink = FileOutputs::create(&out, true).expect("outputs");

@@ -5,7 +5,7 @@
 
 use e2e_tests::Table;
 use sim::Scenario;
-use sinsctl::commands::{run::run_with_config_file, simulate::simulate};
+use sinsctl_commands::{run::run_with_config_file, simulate::simulate};
 
 #[test]
 fn nav_csv_valid_column_drops_to_zero_after_an_imu_gap_too_long() {

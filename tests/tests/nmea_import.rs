@@ -18,9 +18,9 @@ use nmea0183::sentence::{Gga, GgaQuality, Mode, Rmc, SpeedPair, Vbw};
 use nmea0183::{KNOT_MPS, Sentence};
 use recording::{GnssReader, GnssRow, LogReader, LogRow};
 use sim::{Scenario, Turn};
-use sinsctl::commands::import_nmea::import_nmea;
-use sinsctl::commands::run::run_with_config_file;
-use sinsctl::commands::simulate::simulate;
+use sinsctl_commands::import_nmea::import_nmea;
+use sinsctl_commands::run::run_with_config_file;
+use sinsctl_commands::simulate::simulate;
 
 fn rows<R: Iterator<Item = Result<T, E>>, T, E: std::fmt::Debug>(r: R) -> Vec<T> {
     r.map(|x| x.expect("row")).collect()

@@ -24,8 +24,8 @@
 //!   0.016/0.011 °/h: not estimated).
 
 use e2e_tests::{Streams, first_at_or_after, run_config, run_in_memory, sensor_truth_at, simulate_in_memory};
+use pipeline::EstimatesOutput;
 use sim::{Scenario, Turn};
-use sinsctl::pipeline::EstimatesOutput;
 
 const TURN_START_S: f64 = 3600.0;
 const RAMP_S: f64 = 10.0;

@@ -15,9 +15,9 @@
 use e2e_tests::{
     ErrorMaxima, Streams, first_at_or_after, nav_errors, run_config, run_in_memory, simulate_in_memory,
 };
+use pipeline::MemorySink;
 use shared_types::earth::OMEGA_E;
 use sim::{Scenario, Turn, VecSink};
-use sinsctl::pipeline::MemorySink;
 
 /// Ideal data, 10 Hz truth, no heave (height reference true, see
 /// ideal_free_inertial.rs), `duration_s` long, with the given turns.

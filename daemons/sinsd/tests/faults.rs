@@ -41,7 +41,7 @@ impl Harness {
         let rec = tmp.path().join("rec");
         let scenario =
             sim::Scenario { duration_s: minutes * 60.0, turns: Vec::new(), ..sim::Scenario::default() };
-        sinsctl::commands::simulate::simulate(&scenario, &rec).expect("simulate");
+        sinsctl_commands::simulate::simulate(&scenario, &rec).expect("simulate");
         let prefix = unique_prefix("faults");
         let iox = IpcConfig::with_prefix(&prefix).iceoryx2(Path::new("test")).expect("iox");
         let (node, _) = create_node("faults-test", &iox).expect("node");

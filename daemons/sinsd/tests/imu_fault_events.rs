@@ -103,7 +103,7 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
     let scenario = sim::Scenario { duration_s: 60.0, turns: Vec::new(), ..sim::Scenario::default() };
     let mut rec = sim::VecSink::default();
     sim::simulate(&scenario, &mut rec).expect("simulate");
-    let nav_text = sinsctl::commands::simulate::nav_toml_text(&rec.truth[0], &scenario);
+    let nav_text = sinsctl_commands::simulate::nav_toml_text(&rec.truth[0], &scenario);
     assert!(nav_text.contains("[imu]\n"), "nav.toml has an [imu] table");
     let nav_text = nav_text.replacen("[imu]\n", "[imu]\ngyro_range_dps = 300.0\n", 1);
     let nav_toml = tmp.path().join("nav.toml");

@@ -9,7 +9,7 @@ use super::layout::message_layout;
 /// Which turn, when, buys how much accuracy: the best of the advisor's candidate
 /// maneuvers (no turn, ±30/60/90/135/180° at the configured rate, now or after a
 /// delay), predicted from the filter's covariance by the covariance-only predictor
-/// (`daemons/advisor`), with the straight course as the baseline.
+/// (`daemons/core/advisor`), with the straight course as the baseline.
 ///
 /// Published by the supervisor daemon at a low rate (default once a minute of
 /// sensor time). `header.sensor_time_ns` is the decision time: the filter

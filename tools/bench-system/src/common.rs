@@ -21,7 +21,7 @@ pub fn recording(dir: &Path, duration_s: f64) -> anyhow::Result<PathBuf> {
     // refuses a turn that starts after the end).
     scenario.turns.retain(|t| t.start_s < scenario.duration_s);
     let t = std::time::Instant::now();
-    let s = sinsctl::commands::simulate::simulate(&scenario, dir)
+    let s = sinsctl_commands::simulate::simulate(&scenario, dir)
         .with_context(|| format!("simulating {duration_s} s into {}", dir.display()))?;
     eprintln!(
         "simulated {:.0} s ({} IMU rows) into {} in {:.1} s",

@@ -45,7 +45,7 @@ struct Run {
 fn in_process(rec: &Path, out: &Path) -> anyhow::Result<Run> {
     let load = common::loadavg();
     let t = Instant::now();
-    let s = sinsctl::commands::run::run_with_config_file(rec, None, out)?;
+    let s = sinsctl_commands::run::run_with_config_file(rec, None, out)?;
     Ok(Run {
         samples: s.counters.imu_samples,
         total_s: t.elapsed().as_secs_f64(),
@@ -65,7 +65,7 @@ fn lockstep(rec: &Path, out: &Path, command: &DaemonCommand) -> anyhow::Result<R
     let t = Instant::now();
     // The same outputs as the in-process run (nav.csv, estimates.csv), so that both
     // pay for formatting and writing.
-    let mut sink = sinsctl::commands::run::FileOutputs::create(out, with_filter)?;
+    let mut sink = sinsctl_commands::run::FileOutputs::create(out, with_filter)?;
     let prefix = unique_prefix("bthr");
     let run = SystemRun {
         recording: rec.to_path_buf(),

@@ -1,8 +1,8 @@
 //! The paper's cases (method.md "Simulation case", "Bench test") as scenarios
 //! and the navigator variants run on them.
 
+use pipeline::config::{OneComponentLog, RunConfig};
 use sim::Scenario;
-use sinsctl::config::{OneComponentLog, RunConfig};
 
 use crate::harness::{StudyError, Variant};
 

@@ -87,9 +87,9 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         let e_lo = axis(lo, 0, ts, w1);
         let a_zt = window(zt, &zt.attitude, ts, w1);
         let a_lo = window(lo, &lo.attitude, ts, w1);
-        let default = match sinsctl::config::FilterConfig::default().one_component_log {
-            sinsctl::config::OneComponentLog::ZeroTransverse => "zero_transverse",
-            sinsctl::config::OneComponentLog::LongitudinalOnly => "longitudinal_only",
+        let default = match pipeline::config::FilterConfig::default().one_component_log {
+            pipeline::config::OneComponentLog::ZeroTransverse => "zero_transverse",
+            pipeline::config::OneComponentLog::LongitudinalOnly => "longitudinal_only",
         };
         let _ = writeln!(
             o,

@@ -3,7 +3,7 @@
 //!
 //! The simulator streams its records in time order (at one epoch: IMU, truth,
 //! sensor truth, GNSS, log — `sim::RecordSink`). [`Harness`] keeps one second of
-//! them and hands it to every navigator with `sinsctl::commands::run::navigate_rows`,
+//! them and hands it to every navigator with `sinsctl_commands::run::navigate_rows`,
 //! the same merge rule as `sinsctl run` (a measurement goes in at the first IMU
 //! sample at or after its time). After each chunk the navigator stands at the
 //! truth epoch that closed it, past that epoch's filter updates and feedback, so
@@ -11,14 +11,14 @@
 //! not grow with the run length (8 h at 100 Hz would be ~160 MB of IMU rows).
 
 use nalgebra::{Matrix2, Matrix3, Vector3};
+use pipeline::config::RunConfig;
+use pipeline::{Event, MemorySink, Navigator, RunCounters};
 use recording::{GnssRow, ImuRow, LogRow, NavRow, SensorTruthRow};
 use shared_types::conventions::Attitude;
 use shared_types::units::DEG_PER_HOUR;
 use sim::{RecordSink, Scenario, SinkError};
-use sinsctl::commands::run::navigate_rows;
-use sinsctl::commands::simulate::nav_toml_text;
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{Event, MemorySink, Navigator, RunCounters};
+use sinsctl_commands::run::navigate_rows;
+use sinsctl_commands::simulate::nav_toml_text;
 
 use estimator::state::{ATT, BIAS, DRIFT};
 

@@ -4,11 +4,11 @@
 
 use paper::cases::{main_case, maneuver_on};
 use paper::harness::{run_case, sample};
+use pipeline::config::RunConfig;
+use pipeline::{MemorySink, Navigator};
 use sim::VecSink;
-use sinsctl::commands::run::navigate_rows;
-use sinsctl::commands::simulate::nav_toml_text;
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{MemorySink, Navigator};
+use sinsctl_commands::run::navigate_rows;
+use sinsctl_commands::simulate::nav_toml_text;
 
 #[test]
 fn chunked_run_equals_one_whole_run() {

@@ -1,5 +1,6 @@
-//! `sinsctl`: see `sinsctl --help` and the README.
+//! `sinsctl`: see `sinsctl --help` and the README. The subcommands live in the
+//! `sinsctl-commands` library.
 
 fn main() -> std::process::ExitCode {
-    sinsctl::cli::main()
+    sinsctl_commands::cli::main()
 }

@@ -21,9 +21,9 @@ use shared_types::messages::{
     Advice, AidingMode, GnssFix, Header, Health, ImuSample, LogSpeed, NavMode, NavState,
 };
 use shared_types::services::{self, Topic};
-use sinsctl::commands::monitor::{MonitorOptions, monitor};
-use sinsctl::commands::record::{RecordOptions, StopReason, record};
-use sinsctl::commands::status::status;
+use sinsctl_commands::monitor::{MonitorOptions, monitor};
+use sinsctl_commands::record::{RecordOptions, StopReason, record};
+use sinsctl_commands::status::status;
 use sinsd::system::launch::DAEMONS;
 use sinsd::system::unique_prefix;
 

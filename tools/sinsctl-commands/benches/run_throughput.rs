@@ -18,15 +18,15 @@
 //! and its counters checked, so a failing run cannot be timed as a fast one (a CSV
 //! variant whose run returns an error is printed as `SKIPPED` and not timed).
 //!
-//! `cargo bench -p sinsctl --bench run_throughput` (about 1–2 min on 2 cores).
+//! `cargo bench -p sinsctl-commands --bench run_throughput` (about 1–2 min on 2 cores).
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
+use pipeline::config::RunConfig;
+use pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
 use recording::{GnssRow, ImuRow, LogRow};
 use sim::{Scenario, VecSink};
-use sinsctl::commands::run::{navigate_rows, run};
-use sinsctl::commands::simulate::{nav_toml_text, simulate};
-use sinsctl::config::RunConfig;
-use sinsctl::pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
+use sinsctl_commands::run::{navigate_rows, run};
+use sinsctl_commands::simulate::{nav_toml_text, simulate};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;

@@ -18,7 +18,7 @@ use anyhow::Context;
 use report::plot::{Decorations, Panel, Series, draw_figure};
 use shared_types::units::{DEG_PER_HOUR, HOUR};
 
-use crate::config::RunConfig;
+use pipeline::config::RunConfig;
 
 /// What `sinsctl advise` was asked.
 #[derive(Debug, Clone)]

@@ -372,10 +372,10 @@ pub struct RunConfig {
     #[serde(default)]
     pub filter: FilterConfig,
     /// `[estimator]`: the 17-state filter's noises, initial σ and gates
-    /// (`daemons/estimator`, keys in docs/nav-toml.md). Its mounting comes from `[imu]`.
+    /// (`daemons/core/estimator`, keys in docs/nav-toml.md). Its mounting comes from `[imu]`.
     #[serde(default)]
     pub estimator: estimator::FileConfig,
-    /// `[maneuver]`: the turn detector (`daemons/supervisor`).
+    /// `[maneuver]`: the turn detector (`daemons/core/supervisor`).
     #[serde(default)]
     pub maneuver: supervisor::DetectorConfig,
     /// `[schedule]`: automatic modes or the paper's trial schedule.

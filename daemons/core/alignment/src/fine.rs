@@ -1,7 +1,7 @@
 //! Fine alignment at the quay (gyrocompassing) with the project's 17-state filter.
 //!
-//! The strapdown integrator (daemons/integrator) propagates the attitude from the
-//! coarse result; the filter (daemons/estimator, error model docs/error-model.md)
+//! The strapdown integrator (daemons/core/integrator) propagates the attitude from the
+//! coarse result; the filter (daemons/core/estimator, error model docs/error-model.md)
 //! is updated every `update_interval_s` with two measurements that a moored ship
 //! has without any sensor but the IMU:
 //!
@@ -134,7 +134,7 @@ impl QuayConfig {
 
 /// Time-weighted means of `C_b^n`, `f_n`, `w_ib_b` between filter epochs (the
 /// error model needs interval means on a swaying base: docs/error-model.md, and
-/// daemons/pipeline/src/interval_means.rs for the same reason in navigation).
+/// daemons/core/pipeline/src/interval_means.rs for the same reason in navigation).
 #[derive(Debug, Clone, Copy, Default)]
 struct Means {
     c_b_n: Matrix3<f64>,

@@ -4,7 +4,7 @@
 
 use estimator::{Estimator, EstimatorConfig};
 use pipeline::persist::{EstimatorState, IntegratorState};
-use sinsctl::commands::advise::{AdviseArgs, advise};
+use sinsctl_commands::advise::{AdviseArgs, advise};
 
 const NAV: &str = "[initial]\nlat_deg = 59.9\nlon_deg = 30.3\nh_m = 0\nheading_deg = 30\n\
     pitch_deg = 0\nroll_deg = 0\nve_mps = 5\nvn_mps = 8.660254\nvu_mps = 0\n";

@@ -8,7 +8,7 @@ use anyhow::Context;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::config::RunConfig;
+use pipeline::config::RunConfig;
 use sinsd::Timing;
 use sinsd::system::replay::Speed;
 

@@ -161,7 +161,7 @@ pub enum Command {
         #[arg(long)]
         iceoryx2_config: Option<PathBuf>,
         /// How long to listen [s] (at least one report period, 1 s).
-        #[arg(long, default_value_t = 2.5, value_parser = crate::commands::status::parse_wait_s)]
+        #[arg(long, default_value_t = 2.5, value_parser = crate::status::parse_wait_s)]
         wait_s: f64,
     },
     /// Print the navigation solution (NavState) of a running real-time system:
@@ -174,7 +174,7 @@ pub enum Command {
         #[arg(long)]
         iceoryx2_config: Option<PathBuf>,
         /// Lines per second.
-        #[arg(long, default_value_t = 1.0, value_parser = crate::commands::monitor::parse_rate_hz)]
+        #[arg(long, default_value_t = 1.0, value_parser = crate::monitor::parse_rate_hz)]
         rate_hz: f64,
         /// Stop after N lines.
         #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
@@ -197,7 +197,7 @@ pub enum Command {
         #[arg(long)]
         csv: bool,
         /// Stop after this many seconds.
-        #[arg(long, value_parser = crate::commands::record::parse_seconds)]
+        #[arg(long, value_parser = crate::record::parse_seconds)]
         seconds: Option<f64>,
     },
     /// Convert an NMEA 0183 log (GNSS and/or log sentences, one per line, optionally
@@ -225,7 +225,7 @@ pub enum Command {
     ImuFrames {
         /// What to do.
         #[command(subcommand)]
-        action: crate::commands::imu_frames::Action,
+        action: crate::imu_frames::Action,
     },
     /// Run one daemon in this process (`sinsd-integrator`, ...): the same code as the
     /// `sinsd-*` binaries, for machines where only sinsctl is installed.
@@ -245,7 +245,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     if let Command::Daemon { name, config } = &cli.command {
         // The daemon sets up its own logging (journald under systemd).
-        return crate::commands::system::daemon(name, config);
+        return crate::system::daemon(name, config);
     }
     let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
@@ -254,7 +254,7 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("sinsctl: error: {e:#}");
-            if e.downcast_ref::<crate::config::ConfigError>().is_some() {
+            if e.downcast_ref::<pipeline::config::ConfigError>().is_some() {
                 ExitCode::from(2)
             } else {
                 ExitCode::FAILURE
@@ -264,7 +264,7 @@ pub fn main() -> ExitCode {
 }
 
 fn dispatch(command: Command) -> anyhow::Result<()> {
-    use crate::commands;
+    use crate as commands;
     match command {
         Command::Simulate { scenario, out } => {
             let sc = match scenario {
@@ -436,7 +436,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             }
             let opts =
                 nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, ..Default::default() };
-            let s = crate::commands::import_nmea::import_nmea(&file, &out, &opts)?;
+            let s = crate::import_nmea::import_nmea(&file, &out, &opts)?;
             println!(
                 "{}: {} lines, time base {:?}; gnss.csv {} rows ({} epochs not a reference or incomplete), log.csv {} rows; {} malformed, {} unsupported",
                 file.display(),

@@ -13,10 +13,8 @@ use std::io::Write;
 use std::iter::Peekable;
 use std::path::{Path, PathBuf};
 
-use crate::config::RunConfig;
-use crate::pipeline::{
-    EstimatesOutput, Event, NAV_EXTRA_COLUMNS, NavOutput, NavSink, Navigator, RunCounters,
-};
+use pipeline::config::RunConfig;
+use pipeline::{EstimatesOutput, Event, NAV_EXTRA_COLUMNS, NavOutput, NavSink, Navigator, RunCounters};
 
 /// What a run did.
 #[derive(Debug, Clone)]

@@ -11,7 +11,7 @@ use sinsd::system::launch::DaemonCommand;
 use sinsd::system::replay::{Replay, Speed};
 use sinsd::system::{SystemRun, SystemRunSummary, run_system, unique_prefix};
 
-use crate::config::RunConfig;
+use pipeline::config::RunConfig;
 
 /// Run the six daemons on `rec` with `nav_toml`, writing `nav.csv` and
 /// `estimates.csv` into `out` (the daemons log their events instead of an
