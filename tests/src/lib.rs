@@ -4,7 +4,7 @@
 //! * [`simulate_in_memory`]: a scenario into a [`VecSink`];
 //! * [`run_config`]: the `nav.toml` that `sinsctl simulate` would write (true
 //!   initial state, the scenario's mounting) plus extra TOML, parsed;
-//! * [`run_in_memory`]: the navigator over the in-memory rows ([`navigate_rows`]);
+//! * [`run_in_memory`]: the navigator over the in-memory rows (`pipeline::merge_rows`);
 //! * [`nav_errors`] / [`ErrorMaxima`]: errors of the outputs against the truth,
 //!   with the report crate's pure functions (`report::nav_error`), so the tests
 //!   and `sinsctl report` measure errors the same way;
@@ -16,12 +16,11 @@ pub mod voyage_daemons;
 
 use anyhow::Context;
 use pipeline::config::RunConfig;
-use pipeline::{MemorySink, NavOutput, Navigator};
+use pipeline::{MemorySink, NavOutput, Navigator, merge_rows};
 use recording::{NavRow, SensorTruthRow};
 use report::interp::bracket;
 use report::nav_error::{NavError, interpolate_state, nav_error};
 use sim::{Scenario, VecSink};
-use sinsctl_commands::run::navigate_rows;
 use sinsctl_commands::simulate::nav_toml_text;
 
 /// Which measurement streams the navigator is given.
@@ -80,15 +79,14 @@ pub fn run_in_memory(
     rec: &VecSink,
     streams: Streams,
 ) -> anyhow::Result<(Navigator, MemorySink)> {
-    let mut nav = Navigator::new(cfg, streams.gnss, streams.log)?;
-    let mut out = MemorySink::default();
-    navigate_rows(
-        &mut nav,
+    let mut source = merge_rows(
         &rec.imu,
         streams.gnss.then_some(rec.gnss.as_slice()),
         streams.log.then_some(rec.log.as_slice()),
-        &mut out,
-    )?;
+    );
+    let mut nav = Navigator::for_source(cfg, &source)?;
+    let mut out = MemorySink::default();
+    nav.run(&mut source, &mut out)?;
     Ok((nav, out))
 }
 

@@ -17,7 +17,7 @@ use std::collections::{BTreeMap, VecDeque};
 
 use anyhow::Context;
 use pipeline::config::RunConfig;
-use pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
+use pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters, RunError};
 use recording::{GnssRow, ImuRow, LogRow, NavRow, SensorTruthRow};
 use shared_types::earth::radii;
 use sim::{RecordSink, Scenario, SinkError};
@@ -233,49 +233,44 @@ impl NavSink for Scorer<'_> {
     }
 }
 
+/// The simulator's records into the navigator (`pipeline::Navigator` holds each
+/// IMU row until the measurements of its instant have arrived), the outputs to
+/// the scorer, VmRSS sampled as the sensor time passes the hours asked for.
 struct Stream<'a> {
     nav: Navigator,
     scorer: Scorer<'a>,
-    pending: Option<ImuRow>,
     rss_at_s: VecDeque<f64>,
-    error: Option<anyhow::Error>,
 }
 
 impl Stream<'_> {
-    fn feed(&mut self, row: ImuRow) {
-        if let Some(p) = self.pending.replace(row) {
-            self.process(&p);
+    fn sample_rss(&mut self) {
+        let Some(t) = self.nav.time() else { return };
+        while self.rss_at_s.front().is_some_and(|h| t >= *h) {
+            let h = self.rss_at_s.pop_front().unwrap_or_default();
+            self.scorer.report.rss_kb.push((h / 3600.0, vm_rss_kb().unwrap_or(0)));
         }
     }
+}
 
-    fn process(&mut self, p: &ImuRow) {
-        if self.error.is_some() {
-            return;
-        }
-        if let Err(e) = self.nav.on_imu(p, &mut self.scorer) {
-            self.error = Some(e.into());
-        }
-        while self.rss_at_s.front().is_some_and(|t| p.t_s >= *t) {
-            let t = self.rss_at_s.pop_front().unwrap_or_default();
-            self.scorer.report.rss_kb.push((t / 3600.0, vm_rss_kb().unwrap_or(0)));
-        }
-    }
+fn sink_error(e: RunError) -> SinkError {
+    SinkError::Other(Box::new(e))
 }
 
 impl RecordSink for Stream<'_> {
     fn imu(&mut self, r: &ImuRow) -> Result<(), SinkError> {
         self.scorer.report.imu_rows += 1;
-        self.feed(*r);
+        self.nav.push_imu(*r, &mut self.scorer).map_err(sink_error)?;
+        self.sample_rss();
         Ok(())
     }
     fn gnss(&mut self, r: &GnssRow) -> Result<(), SinkError> {
         self.scorer.report.gnss_rows += 1;
-        self.nav.push_gnss(r);
+        self.nav.push_gnss(pipeline::convert::gnss_fix(r));
         Ok(())
     }
     fn log(&mut self, r: &LogRow) -> Result<(), SinkError> {
         self.scorer.report.log_rows += 1;
-        self.nav.push_log(r);
+        self.nav.push_log(pipeline::convert::log_speed(r));
         Ok(())
     }
     fn truth(&mut self, r: &NavRow) -> Result<(), SinkError> {
@@ -316,20 +311,10 @@ pub fn run_voyage(scenario: &Scenario, cfg: RunConfig, rss_at_hours: &[f64]) -> 
     anyhow::ensure!(scenario.truth_rate_hz > 0.0, "the voyage needs truth rows to score against");
     let nav = Navigator::new(cfg, scenario.gnss.enabled, scenario.log.enabled)?;
     let scorer = Scorer::new(scenario);
-    let mut s = Stream {
-        nav,
-        scorer,
-        pending: None,
-        rss_at_s: rss_at_hours.iter().map(|h| h * 3600.0).collect(),
-        error: None,
-    };
+    let mut s = Stream { nav, scorer, rss_at_s: rss_at_hours.iter().map(|h| h * 3600.0).collect() };
     sim::simulate(scenario, &mut s).context("simulation")?;
-    if let Some(p) = s.pending.take() {
-        s.process(&p);
-    }
-    if let Some(e) = s.error.take() {
-        return Err(e);
-    }
+    s.nav.finish(&mut s.scorer)?;
+    s.sample_rss();
     s.scorer.report.counters = s.nav.counters();
     Ok(s.scorer.into_report())
 }

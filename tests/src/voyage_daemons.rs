@@ -266,7 +266,7 @@ pub(crate) fn run_daemons(
             i.connect()?;
         }
         let pids: Vec<Option<u32>> = DAEMONS.iter().map(|d| system.pid(d)).collect();
-        let join = pipeline::navigator::output_join(&cfg, sensors.gnss, sensors.log)?;
+        let join = pipeline::output_join(&cfg, sensors.gnss, sensors.log)?;
         let mut files = sinsctl_commands::run::FileOutputs::create(out, true)?;
         let mut run = DaemonRun::default();
         let start = Instant::now();

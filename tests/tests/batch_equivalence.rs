@@ -1,9 +1,9 @@
 //! The CSV path (`sinsctl run` on the files `sinsctl simulate` wrote) and the
-//! in-memory path (`navigate_rows` on the simulator's `VecSink`) compute the same
-//! navigation, bit for bit. Expected: equality, because the recording writers
-//! write shortest round-trip numbers and the readers parse correctly rounded
-//! (docs/formats.md "Writers"), and both paths use the one merge loop
-//! `sinsctl_commands::run::navigate`.
+//! in-memory path (`pipeline::Navigator` over `merge_rows` of the simulator's
+//! `VecSink`) compute the same navigation, bit for bit. Expected: equality,
+//! because the recording writers write shortest round-trip numbers and the
+//! readers parse correctly rounded (docs/formats.md "Writers"), and both paths
+//! use the one driver and merge (`pipeline::Navigator`, `pipeline::TimeMerge`).
 //!
 //! Data: the paper's case (sim `Scenario::default()`: sensor errors, Markov
 //! current, GNSS until 0.3 h, then the log) for 30 min, with the 90° turn at

@@ -5,11 +5,12 @@
 
 use e2e_tests::{ErrorMaxima, Table, delete_lines, edit_line, nav_errors, replace_field};
 use pipeline::config::RunConfig;
+use pipeline::merge_rows;
 use pipeline::{MemorySink, NavMode, NavOutput, Navigator};
 use recording::{ImuRow, Recording};
 use shared_types::earth::radii;
 use sim::Scenario;
-use sinsctl_commands::run::{navigate_rows, run};
+use sinsctl_commands::run::run;
 use sinsctl_commands::simulate::simulate;
 use std::path::{Path, PathBuf};
 
@@ -87,7 +88,7 @@ fn nan_handed_to_the_navigator_directly_is_a_fault_event_and_never_reaches_the_s
     imu[1000].dv_mps[0] = f64::NAN;
     let mut nav = Navigator::new(config(&rec), false, false).expect("navigator");
     let mut sink = MemorySink::default();
-    navigate_rows(&mut nav, &imu, None, None, &mut sink).expect("a NaN must not stop the run");
+    nav.run(&mut merge_rows(&imu, None, None), &mut sink).expect("a NaN must not stop the run");
     assert!(sink.events.iter().any(|e| e.kind == "imu_sample_unusable" && e.detail.contains("NonFinite")));
     let s = nav.integrator().expect("started").solution();
     assert!(s.lat.is_finite() && s.lon.is_finite() && s.h.is_finite() && s.v_n.iter().all(|v| v.is_finite()));

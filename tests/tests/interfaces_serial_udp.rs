@@ -328,7 +328,7 @@ fn nmea_over_udp_and_imu_frames_over_a_pty_navigate_like_the_csv_replay() {
     let t_end_s = (t0_ns as f64) * 1e-9 + imu.last().expect("imu").t_s - 0.05;
     let deadline = Instant::now() + Duration::from_secs_f64(DURATION_S + 15.0);
     let cfg = pipeline::config::RunConfig::from_file(&nav_toml).expect("cfg");
-    let join = pipeline::navigator::output_join(&cfg, true, true).expect("join");
+    let join = pipeline::output_join(&cfg, true, true).expect("join");
     let out = tmp.path().join("live");
     let mut sink = FileOutputs::create(&out, true).expect("outputs");
     let r = recorder.run(join, &mut sink, None, |t| {

@@ -114,9 +114,7 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
     let cfg = RunConfig::from_toml_str(&nav_text, "nav.toml").expect("config");
     let mut nav = Navigator::new(cfg, false, false).expect("navigator");
     let mut out = MemorySink::default();
-    for r in &rows {
-        nav.on_imu(r, &mut out).expect("in-process sample");
-    }
+    nav.run(&mut pipeline::merge_rows(&rows, None, None), &mut out).expect("in-process run");
     let expected: Vec<Ev> = out
         .events
         .iter()

@@ -2,13 +2,12 @@
 //! per-second record of the true errors and the filter's covariance.
 //!
 //! The simulator streams its records in time order (at one epoch: IMU, truth,
-//! sensor truth, GNSS, log — `sim::RecordSink`). [`Harness`] keeps one second of
-//! them and hands it to every navigator with `sinsctl_commands::run::navigate_rows`,
-//! the same merge rule as `sinsctl run` (a measurement goes in at the first IMU
-//! sample at or after its time). After each chunk the navigator stands at the
-//! truth epoch that closed it, past that epoch's filter updates and feedback, so
-//! the true errors and the covariance are taken at the same instant. Memory does
-//! not grow with the run length (8 h at 100 Hz would be ~160 MB of IMU rows).
+//! sensor truth, GNSS, log — `sim::RecordSink`). [`Harness`] pushes each sensor
+//! row into every navigator (`pipeline::Navigator`, the driver of `sinsctl run`:
+//! a measurement goes in at the first IMU sample at or after its time) and takes
+//! a sample once the navigators stand at a truth epoch, past that epoch's filter
+//! updates and feedback, so the true errors and the covariance are taken at the
+//! same instant. Memory does not grow with the run length.
 
 use nalgebra::{Matrix2, Matrix3, Vector3};
 use pipeline::config::RunConfig;
@@ -17,7 +16,6 @@ use recording::{GnssRow, ImuRow, LogRow, NavRow, SensorTruthRow};
 use shared_types::conventions::Attitude;
 use shared_types::units::DEG_PER_HOUR;
 use sim::{RecordSink, Scenario, SinkError};
-use sinsctl_commands::run::navigate_rows;
 use sinsctl_commands::simulate::nav_toml_text;
 
 use estimator::state::{ATT, BIAS, DRIFT};
@@ -131,15 +129,14 @@ struct Lane {
 struct Harness<'a> {
     scenario: &'a Scenario,
     lanes: Vec<Lane>,
-    imu: Vec<ImuRow>,
-    gnss: Vec<GnssRow>,
-    log: Vec<LogRow>,
+    /// IMU rows before the first truth row (the navigators start from it).
+    before_start: Vec<ImuRow>,
     truth: Option<NavRow>,
     sensor_truth: Option<SensorTruthRow>,
     /// Keep a sample every this many seconds of truth time.
     every_s: f64,
-    /// A truth row arrived since the last flush: the next IMU sample starts a new chunk.
-    epoch_closed: bool,
+    /// The latest truth epoch is still to be sampled.
+    epoch_open: bool,
 }
 
 fn other(msg: String) -> SinkError {
@@ -147,46 +144,63 @@ fn other(msg: String) -> SinkError {
 }
 
 impl Harness<'_> {
-    /// Run the buffered second through every navigator, then sample.
-    fn flush(&mut self) -> Result<(), SinkError> {
-        if self.imu.is_empty() {
-            return Ok(());
-        }
+    /// The navigators, from the true state of the first truth row (the first IMU
+    /// row has the same time).
+    fn start(&mut self, t0: &NavRow) -> Result<(), SinkError> {
         let have_gnss = self.scenario.gnss.enabled;
         let have_log = self.scenario.log.enabled;
         for lane in &mut self.lanes {
-            if lane.nav.is_none() {
-                // The navigator starts from the true state at the first IMU row
-                // (the first truth row has the same time).
-                let Some(t0) = self.truth.as_ref() else {
-                    return Err(other("no truth row before the first IMU chunk".into()));
-                };
-                let text = nav_toml_text(t0, self.scenario);
-                let mut cfg = RunConfig::from_toml_str(&text, "nav.toml (from truth)")
-                    .map_err(|e| other(e.to_string()))?;
-                (lane.variant.edit)(&mut cfg);
-                lane.nav = Some(Navigator::new(cfg, have_gnss, have_log).map_err(|e| other(e.to_string()))?);
+            let text = nav_toml_text(t0, self.scenario);
+            let mut cfg =
+                RunConfig::from_toml_str(&text, "nav.toml (from truth)").map_err(|e| other(e.to_string()))?;
+            (lane.variant.edit)(&mut cfg);
+            lane.nav = Some(Navigator::new(cfg, have_gnss, have_log).map_err(|e| other(e.to_string()))?);
+        }
+        for r in std::mem::take(&mut self.before_start) {
+            self.push_imu(r)?;
+        }
+        Ok(())
+    }
+
+    fn push_imu(&mut self, r: ImuRow) -> Result<(), SinkError> {
+        for lane in &mut self.lanes {
+            if let Some(nav) = lane.nav.as_mut() {
+                nav.push_imu(r, &mut lane.sink).map_err(|e| other(format!("{e:#}")))?;
             }
-            let Some(nav) = lane.nav.as_mut() else { continue };
-            let skipped = navigate_rows(nav, &self.imu, Some(&self.gnss), Some(&self.log), &mut lane.sink)
-                .map_err(|e| other(format!("{e:#}")))?;
-            if skipped > 0 {
-                // A measurement between IMU samples would fall off a chunk edge:
-                // the chunking would then differ from one whole-run merge.
-                return Err(other(format!("{skipped} measurements off the IMU grid")));
-            }
-            if let (Some(tr), Some(st)) = (self.truth.as_ref(), self.sensor_truth.as_ref())
-                && on_grid(tr.t_s - self.scenario.start_time_s, self.every_s)
-                && let Some(s) = sample(nav, tr, st)
-            {
+        }
+        self.sample_epoch()
+    }
+
+    /// Sample every navigator once it stands at the open truth epoch: past that
+    /// epoch's IMU sample, its filter updates and feedback.
+    fn sample_epoch(&mut self) -> Result<(), SinkError> {
+        let (Some(tr), Some(st)) = (self.truth.as_ref(), self.sensor_truth.as_ref()) else { return Ok(()) };
+        let at_epoch = |nav: &Option<Navigator>| {
+            nav.as_ref().and_then(Navigator::time).is_some_and(|t| (t - tr.t_s).abs() < 1e-6)
+        };
+        if !self.epoch_open || !self.lanes.iter().all(|l| at_epoch(&l.nav)) {
+            return Ok(());
+        }
+        self.epoch_open = false;
+        if !on_grid(tr.t_s - self.scenario.start_time_s, self.every_s) {
+            return Ok(());
+        }
+        for lane in &mut self.lanes {
+            if let Some(s) = lane.nav.as_ref().and_then(|nav| sample(nav, tr, st)) {
                 lane.samples.push(s);
             }
         }
-        self.imu.clear();
-        self.gnss.clear();
-        self.log.clear();
-        self.epoch_closed = false;
         Ok(())
+    }
+
+    /// The end of the simulation: the last IMU row, the last sample.
+    fn finish(&mut self) -> Result<(), SinkError> {
+        for lane in &mut self.lanes {
+            if let Some(nav) = lane.nav.as_mut() {
+                nav.finish(&mut lane.sink).map_err(|e| other(format!("{e:#}")))?;
+            }
+        }
+        self.sample_epoch()
     }
 }
 
@@ -245,25 +259,29 @@ pub fn sample(nav: &Navigator, tr: &NavRow, st: &SensorTruthRow) -> Option<Sampl
 
 impl RecordSink for Harness<'_> {
     fn imu(&mut self, r: &ImuRow) -> Result<(), SinkError> {
-        if self.epoch_closed && !self.imu.is_empty() {
-            // The previous epoch's truth closed a chunk: run it before this sample.
-            self.flush()?;
+        if self.truth.is_none() {
+            self.before_start.push(*r);
+            return Ok(());
         }
-        self.imu.push(*r);
-        Ok(())
+        self.push_imu(*r)
     }
     fn gnss(&mut self, r: &GnssRow) -> Result<(), SinkError> {
-        self.gnss.push(*r);
+        for nav in self.lanes.iter_mut().filter_map(|l| l.nav.as_mut()) {
+            nav.push_gnss(pipeline::convert::gnss_fix(r));
+        }
         Ok(())
     }
     fn log(&mut self, r: &LogRow) -> Result<(), SinkError> {
-        self.log.push(*r);
+        for nav in self.lanes.iter_mut().filter_map(|l| l.nav.as_mut()) {
+            nav.push_log(pipeline::convert::log_speed(r));
+        }
         Ok(())
     }
     fn truth(&mut self, r: &NavRow) -> Result<(), SinkError> {
+        let first = self.truth.is_none();
         self.truth = Some(*r);
-        self.epoch_closed = true;
-        Ok(())
+        self.epoch_open = true;
+        if first { self.start(r) } else { Ok(()) }
     }
     fn sensor_truth(&mut self, r: &SensorTruthRow) -> Result<(), SinkError> {
         self.sensor_truth = Some(*r);
@@ -289,16 +307,14 @@ pub fn run_case(
             .iter()
             .map(|v| Lane { variant: v.clone(), nav: None, sink: MemorySink::default(), samples: Vec::new() })
             .collect(),
-        imu: Vec::with_capacity(128),
-        gnss: Vec::new(),
-        log: Vec::new(),
+        before_start: Vec::new(),
         truth: None,
         sensor_truth: None,
-        epoch_closed: false,
+        epoch_open: false,
     };
     sim::simulate(scenario, &mut h)
         .map_err(|source| StudyError::Sim { case: case.into(), source: Box::new(source) })?;
-    h.flush().map_err(|e| StudyError::Config { case: case.into(), message: e.to_string() })?;
+    h.finish().map_err(|e| StudyError::Config { case: case.into(), message: e.to_string() })?;
     if h.truth.is_none() {
         return Err(StudyError::Empty { case: case.into() });
     }

@@ -1,13 +1,12 @@
 //! The harness feeds the navigator one second at a time; that must be the same
-//! computation as one `navigate_rows` call over the whole recording (the merge
-//! rule of `sinsctl run`). Checked bit for bit on a 4-minute run through GNSS end.
+//! computation as one `Navigator::run` over the whole recording (the merge
+//! rule of `sinsctl run`, `pipeline::merge`). Checked bit for bit on a 4-minute run through GNSS end.
 
 use paper::cases::{main_case, maneuver_on};
 use paper::harness::{run_case, sample};
 use pipeline::config::RunConfig;
-use pipeline::{MemorySink, Navigator};
+use pipeline::{MemorySink, Navigator, merge_rows};
 use sim::VecSink;
-use sinsctl_commands::run::navigate_rows;
 use sinsctl_commands::simulate::nav_toml_text;
 
 #[test]
@@ -24,9 +23,8 @@ fn chunked_run_equals_one_whole_run() {
         RunConfig::from_toml_str(&nav_toml_text(&rec.truth[0], &c.scenario), "nav.toml").expect("config");
     let mut nav = Navigator::new(cfg, true, true).expect("navigator");
     let mut sink = MemorySink::default();
-    let skipped =
-        navigate_rows(&mut nav, &rec.imu, Some(&rec.gnss), Some(&rec.log), &mut sink).expect("navigates");
-    assert_eq!(skipped, 0);
+    nav.run(&mut merge_rows(&rec.imu, Some(&rec.gnss), Some(&rec.log)), &mut sink).expect("navigates");
+    assert_eq!(nav.skipped_before_start(), 0);
     let whole = sample(&nav, &rec.truth[rec.truth.len() - 1], &rec.sensor_truth[rec.sensor_truth.len() - 1])
         .expect("sample at the last epoch");
     assert_eq!(whole.t_s, last.t_s);

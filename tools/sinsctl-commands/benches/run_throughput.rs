@@ -9,7 +9,7 @@
 //! * `csv_filter`: [`run`] end to end: CSV parsing, integrator, turn detector,
 //!   17-state filter, CSV writing of nav/estimates/events;
 //! * `csv_free_inertial`: the same with `[filter] enabled = false`;
-//! * `memory_filter` / `memory_free_inertial`: [`navigate_rows`] over rows already
+//! * `memory_filter` / `memory_free_inertial`: `Navigator::run` over rows already
 //!   in memory into a sink that drops them, i.e. computation only (no parsing, no
 //!   formatting), to separate I/O from arithmetic.
 //!
@@ -22,10 +22,11 @@
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use pipeline::config::RunConfig;
+use pipeline::merge_rows;
 use pipeline::{EstimatesOutput, Event, NavOutput, NavSink, Navigator, RunCounters};
 use recording::{GnssRow, ImuRow, LogRow};
 use sim::{Scenario, VecSink};
-use sinsctl_commands::run::{navigate_rows, run};
+use sinsctl_commands::run::run;
 use sinsctl_commands::simulate::{nav_toml_text, simulate};
 use std::hint::black_box;
 use std::path::Path;
@@ -72,7 +73,7 @@ struct Rows {
 fn run_memory(cfg: &RunConfig, rows: &Rows) -> anyhow::Result<RunCounters> {
     let mut nav = Navigator::new(cfg.clone(), !rows.gnss.is_empty(), !rows.log.is_empty())?;
     let mut sink = NullSink::default();
-    navigate_rows(&mut nav, &rows.imu, Some(&rows.gnss), Some(&rows.log), &mut sink)?;
+    nav.run(&mut merge_rows(&rows.imu, Some(&rows.gnss), Some(&rows.log)), &mut sink)?;
     black_box(sink.rows);
     Ok(nav.counters())
 }

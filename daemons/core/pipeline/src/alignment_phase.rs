@@ -11,13 +11,15 @@
 //! correlation of gyrocompassing is kept (without it the heading wandered by
 //! 0.08° after the hand-over at sea — docs/alignment.md).
 
+use std::collections::VecDeque;
+
 use alignment::{
     AlignError, AlignPhase, AlignStatus, Fix, Handover, QuayAlignment, QuayConfig, SeaAlignment,
 };
 use integrator::ImuIncrement;
 use nalgebra::Vector3;
 use recording::{GnssRow, ImuRow};
-use shared_types::messages::{GnssFix, ImuSample};
+use shared_types::messages::{GnssFix, ImuSample, LogSpeed};
 use shared_types::units::DEG;
 
 use crate::config::{AlignMode, InitialConfig, RunConfig};
@@ -242,5 +244,97 @@ impl AlignmentPhase {
             },
         ));
         AlignPhaseError::NotFinished { t_s, phase: st.phase, sigma_heading_deg: st.sigma_heading / DEG }
+    }
+}
+
+/// The alignment stage of a run, as the in-process navigator and the integrator
+/// daemon both drive it: the measurements that arrive while aligning, the
+/// alignment, and the hand-over to the navigation. GNSS fixes go to the
+/// alignment at the first IMU sample at or after their time (`crate::merge`);
+/// those not yet due when it finishes, and every log sample, go to the
+/// navigation ([`NavigationStart`]).
+#[derive(Debug)]
+pub struct AlignmentStage {
+    phase: AlignmentPhase,
+    /// The run's configuration; the aligned state replaces its `[initial]`.
+    cfg: RunConfig,
+    /// GNSS fixes not yet due at the last IMU sample.
+    gnss: VecDeque<GnssFix>,
+    /// Log samples received while aligning.
+    log: Vec<LogSpeed>,
+}
+
+/// Where the navigation starts after the alignment.
+#[derive(Debug, Clone)]
+pub struct NavigationStart {
+    /// The navigation's configuration: `[initial]` is the aligned state, and the
+    /// filter's initial attitude σ is the aligned attitude's σ (not the
+    /// `[estimator]` prior: with a 1° heading prior the filter re-learns the
+    /// heading from GNSS and wanders by up to 1.6° for minutes, moored case of
+    /// docs/alignment.md).
+    pub cfg: RunConfig,
+    /// How it was aligned (`quay` or `sea`).
+    pub mode: AlignMode,
+    /// The aligned start (time, state, status, the alignment filter's estimates
+    /// and covariance, which the navigation filter takes over).
+    pub start: AlignedStart,
+    /// GNSS fixes not yet due at the aligned sample, for the navigation.
+    pub gnss: Vec<GnssFix>,
+    /// Log samples received while aligning (the navigation counts those older
+    /// than its first sample as unusable).
+    pub log: Vec<LogSpeed>,
+}
+
+impl AlignmentStage {
+    /// The stage for `cfg`, or `None` with `align = "given"`.
+    ///
+    /// # Errors
+    /// An invalid `[estimator]` section (the alignment filter uses its noises).
+    pub fn new(cfg: &RunConfig) -> Result<Option<Self>, AlignPhaseError> {
+        Ok(AlignmentPhase::new(cfg)?.map(|phase| Self {
+            phase,
+            cfg: cfg.clone(),
+            gnss: VecDeque::new(),
+            log: Vec::new(),
+        }))
+    }
+
+    /// The alignment (mode, status).
+    #[must_use]
+    pub fn phase(&self) -> &AlignmentPhase {
+        &self.phase
+    }
+
+    /// A GNSS fix received.
+    pub fn push_gnss(&mut self, fix: GnssFix) {
+        self.gnss.push_back(fix);
+    }
+
+    /// A log sample received.
+    pub fn push_log(&mut self, log: LogSpeed) {
+        self.log.push(log);
+    }
+
+    /// One IMU sample, after the fixes due at it; `Some` when aligned at this
+    /// sample: the navigation starts with it.
+    ///
+    /// # Errors
+    /// The alignment refused the sample (the stage is unchanged and can go on).
+    pub fn on_imu(&mut self, s: &ImuSample) -> Result<Option<NavigationStart>, AlignPhaseError> {
+        let t = s.header.sensor_time_ns;
+        while let Some(g) = self.gnss.pop_front_if(|g| crate::merge::due_ns(g.header.sensor_time_ns, t)) {
+            self.phase.push_gnss_fix(&g);
+        }
+        let Some(start) = self.phase.on_imu_sample(s)? else { return Ok(None) };
+        let mut cfg = self.cfg.clone();
+        cfg.initial = start.initial;
+        cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
+        Ok(Some(NavigationStart {
+            cfg,
+            mode: self.phase.mode(),
+            start,
+            gnss: self.gnss.drain(..).collect(),
+            log: std::mem::take(&mut self.log),
+        }))
     }
 }

@@ -390,6 +390,16 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// Whether the Kalman filter runs: `[filter] enabled` and at least one aiding
+    /// sensor (GNSS or log). Otherwise the run is free inertial (the vertical
+    /// channel then uses `[vertical]`, and no epoch is requested). The one rule
+    /// that the navigator, the integrator and estimator daemons and the output
+    /// files follow.
+    #[must_use]
+    pub fn filter_on(&self, have_gnss: bool, have_log: bool) -> bool {
+        self.filter.enabled && (have_gnss || have_log)
+    }
+
     /// Parse and check a `nav.toml` text; `path` names it in errors.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ConfigError> {
         let cfg: Self = toml::from_str(text)

@@ -106,12 +106,6 @@ pub struct IntegratorNode {
     reset_counter: u32,
 }
 
-/// A measurement is used at the first IMU sample at or after its time; 1 ns of
-/// tolerance covers nothing but representation (times are integer ns).
-fn due(t_meas: f64, t_nav: f64) -> bool {
-    t_meas <= t_nav + 1e-9
-}
-
 impl IntegratorNode {
     /// A node for `cfg`. `filter_on`: the estimator runs (a recording with GNSS or
     /// log and `[filter] enabled`); then the vertical channel is free (the height
@@ -595,12 +589,12 @@ impl IntegratorNode {
     ) -> Option<M> {
         while let Some(m) = queue.front().copied() {
             let tm = time_s(m.header());
-            if !due(tm, t) {
+            if !crate::merge::due_s(tm, t) {
                 return None;
             }
             queue.pop_front();
             // Measurements older than the first IMU sample cannot be used.
-            if tm < t_start - 1e-9 {
+            if tm < t_start - crate::merge::PAIRING_TOLERANCE_S {
                 counters.before_start += 1;
                 continue;
             }

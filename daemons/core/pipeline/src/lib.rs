@@ -34,8 +34,10 @@ pub mod interval_means;
 pub mod join;
 pub mod log_integrity;
 pub mod memory_sink;
+pub mod merge;
 pub mod mode_manager;
 pub mod navigator;
+pub mod node_chain;
 pub mod output_clock;
 pub mod outputs;
 pub mod persist;
@@ -46,7 +48,9 @@ pub use estimator_node::{EpochResult, EstimatorNode};
 pub use integrator_node::IntegratorNode;
 pub use join::OutputJoin;
 pub use memory_sink::MemorySink;
-pub use navigator::Navigator;
+pub use merge::{SensorRow, SensorSource, TimeMerge, merge_rows};
+pub use navigator::{Navigator, RunError};
+pub use node_chain::{NodeChain, output_join};
 pub use outputs::{
     EstimatesOutput, Event, NAV_EXTRA_COLUMNS, NavError, NavMode, NavOutput, NavSink, NisSum, RunCounters,
     kind_index, kind_name,

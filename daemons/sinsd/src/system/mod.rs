@@ -91,7 +91,7 @@ pub fn run_system(
         for i in recorder.inputs() {
             i.connect()?;
         }
-        let join = pipeline::navigator::output_join(&cfg, sensors.gnss, sensors.log)?;
+        let join = pipeline::output_join(&cfg, sensors.gnss, sensors.log)?;
         let start = Instant::now();
         replay.go();
         let recorded = recorder.run(join, sink, None, |t| {

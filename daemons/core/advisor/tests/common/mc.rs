@@ -1,7 +1,7 @@
-//! Monte Carlo validation of the predictor against the real filter (issue 7, "What
-//! must be shown"): the simulator streams a scenario into the in-process navigator
-//! (the merge rule of `sinsctl run`: a measurement goes in at the first IMU sample
-//! at or after its time); at the decision time the filter's P and navigation state
+//! Monte Carlo validation of the predictor against the real filter
+//! (docs/advisor.md "Validation"): the simulator streams a scenario into the
+//! in-process navigator (`pipeline::Navigator`: a measurement goes in at the
+//! first IMU sample at or after its time); at the decision time the filter's P and navigation state
 //! are handed to the predictor; the simulated ship then performs the turn, and at
 //! every sample time the filter's own σ and the true errors are recorded.
 
@@ -89,9 +89,8 @@ struct Drive<'a> {
     horizon_s: f64,
     sample_s: f64,
     nav: Option<Navigator>,
-    pending: Option<ImuRow>,
-    gnss: std::collections::VecDeque<GnssRow>,
-    log: std::collections::VecDeque<LogRow>,
+    /// IMU rows before the first truth row (the navigator starts from it).
+    before_start: Vec<ImuRow>,
     truth: Option<NavRow>,
     st: Option<SensorTruthRow>,
     run: SeedRun,
@@ -103,28 +102,25 @@ fn other(e: impl std::fmt::Display) -> SinkError {
 }
 
 impl Drive<'_> {
-    fn process(&mut self, row: ImuRow) -> Result<(), SinkError> {
-        if self.nav.is_none() {
-            let t0 = self.truth.as_ref().ok_or_else(|| other("no truth row before the first IMU sample"))?;
-            let cfg = RunConfig::from_toml_str(&nav_toml(t0, self.scenario), "nav.toml").map_err(other)?;
-            self.nav = Some(
-                Navigator::new(cfg, self.scenario.gnss.enabled, self.scenario.log.enabled).map_err(other)?,
-            );
+    /// The navigator, from the true state of the first truth row (the first IMU
+    /// row, held until then, has the same time).
+    fn start(&mut self, t0: &NavRow) -> Result<(), SinkError> {
+        let cfg = RunConfig::from_toml_str(&nav_toml(t0, self.scenario), "nav.toml").map_err(other)?;
+        let mut nav =
+            Navigator::new(cfg, self.scenario.gnss.enabled, self.scenario.log.enabled).map_err(other)?;
+        for r in self.before_start.drain(..) {
+            nav.push_imu(r, &mut NullSink).map_err(other)?;
         }
-        let Some(nav) = self.nav.as_mut() else { return Ok(()) };
-        while self.gnss.front().is_some_and(|g| g.t_s <= row.t_s + 1e-9) {
-            if let Some(g) = self.gnss.pop_front() {
-                nav.push_gnss(&g);
-            }
-        }
-        while self.log.front().is_some_and(|l| l.t_s <= row.t_s + 1e-9) {
-            if let Some(l) = self.log.pop_front() {
-                nav.push_log(&l);
-            }
-        }
-        nav.on_imu(&row, &mut NullSink).map_err(other)?;
+        self.nav = Some(nav);
+        Ok(())
+    }
+
+    /// After each IMU sample the navigator has processed: predict at the decision
+    /// time, then record the filter's σ and the true errors on the sample grid.
+    fn after_sample(&mut self) -> Result<(), SinkError> {
+        let Some(t_nav) = self.nav.as_ref().and_then(Navigator::time) else { return Ok(()) };
         let (Some(tr), Some(st)) = (self.truth, self.st) else { return Ok(()) };
-        if (tr.t_s - row.t_s).abs() > 1e-6 || (st.t_s - row.t_s).abs() > 1e-6 {
+        if (tr.t_s - t_nav).abs() > 1e-6 || (st.t_s - t_nav).abs() > 1e-6 {
             return Ok(());
         }
         let t = tr.t_s;
@@ -217,23 +213,29 @@ impl Drive<'_> {
 
 impl RecordSink for Drive<'_> {
     fn imu(&mut self, r: &ImuRow) -> Result<(), SinkError> {
-        if let Some(prev) = self.pending.take() {
-            self.process(prev)?;
-        }
-        self.pending = Some(*r);
-        Ok(())
+        let Some(nav) = self.nav.as_mut() else {
+            self.before_start.push(*r);
+            return Ok(());
+        };
+        nav.push_imu(*r, &mut NullSink).map_err(other)?;
+        self.after_sample()
     }
     fn gnss(&mut self, r: &GnssRow) -> Result<(), SinkError> {
-        self.gnss.push_back(*r);
+        if let Some(nav) = self.nav.as_mut() {
+            nav.push_gnss(pipeline::convert::gnss_fix(r));
+        }
         Ok(())
     }
     fn log(&mut self, r: &LogRow) -> Result<(), SinkError> {
-        self.log.push_back(*r);
+        if let Some(nav) = self.nav.as_mut() {
+            nav.push_log(pipeline::convert::log_speed(r));
+        }
         Ok(())
     }
     fn truth(&mut self, r: &NavRow) -> Result<(), SinkError> {
+        let first = self.truth.is_none();
         self.truth = Some(*r);
-        Ok(())
+        if first { self.start(r) } else { Ok(()) }
     }
     fn sensor_truth(&mut self, r: &SensorTruthRow) -> Result<(), SinkError> {
         self.st = Some(*r);
@@ -276,18 +278,17 @@ pub fn run_seed(
         horizon_s,
         sample_s,
         nav: None,
-        pending: None,
-        gnss: Default::default(),
-        log: Default::default(),
+        before_start: Vec::new(),
         truth: None,
         st: None,
         run: SeedRun::default(),
         predicted: false,
     };
     sim::simulate(scenario, &mut d)?;
-    if let Some(prev) = d.pending.take() {
-        d.process(prev)?;
+    if let Some(nav) = d.nav.as_mut() {
+        nav.finish(&mut NullSink)?;
     }
+    d.after_sample()?;
     anyhow::ensure!(d.predicted, "the decision time {decision_s} s was never reached");
     Ok(d.run)
 }
