@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 /// sinsd command line: simulate recordings, run the navigation in-process, report accuracy.
 #[derive(Debug, Parser)]
@@ -263,61 +264,12 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// Run one subcommand (all but `daemon`, which [`main`] runs before logging is set up).
 fn dispatch(command: Command) -> anyhow::Result<()> {
-    use crate as commands;
     match command {
-        Command::Simulate { scenario, out } => {
-            let sc = match scenario {
-                Some(p) => sim::Scenario::from_file(&p)?,
-                None => sim::Scenario::default(),
-            };
-            let s = commands::simulate::simulate(&sc, &out)?;
-            println!(
-                "simulated {:.0} s: {} IMU rows, {} GNSS, {} log rows into {}",
-                s.t_end_s,
-                s.imu_rows,
-                s.gnss_rows,
-                s.log_rows,
-                out.display()
-            );
-        }
-        Command::Run { dir, config, out } => {
-            let start = std::time::Instant::now();
-            let s = commands::run::run_with_config_file(&dir, config.as_deref(), &out)?;
-            let secs = start.elapsed().as_secs_f64();
-            let c = s.counters;
-            println!(
-                "{} IMU samples in {secs:.2} s ({:.0} samples/s), {} GNSS, {} log, {} filter epochs, \
-                 {} gate rejections, {} turns -> {}",
-                c.imu_samples,
-                c.imu_samples as f64 / secs,
-                c.gnss_fixes,
-                c.log_samples,
-                c.filter_epochs,
-                c.gate_rejections,
-                c.turns,
-                s.out_dir.display()
-            );
-        }
-        Command::Convert { dir, out, to } => {
-            let s = if to == "binary" {
-                recording::binary::csv_to_binary(
-                    &dir,
-                    &out,
-                    &recording::binary::CreationInfo::now("sinsctl convert"),
-                )?
-            } else {
-                recording::binary::binary_to_csv(&dir, &out)?
-            };
-            let n = |x: Option<u64>| x.map_or_else(|| "no".to_owned(), |n| n.to_string());
-            println!(
-                "converted {} IMU, {} GNSS, {} log rows into {} ({to})",
-                s.imu,
-                n(s.gnss),
-                n(s.log),
-                out.display()
-            );
-        }
+        Command::Simulate { scenario, out } => simulate(scenario.as_deref(), &out),
+        Command::Run { dir, config, out } => run(&dir, config.as_deref(), &out),
+        Command::Convert { dir, out, to } => convert(&dir, &out, &to),
         Command::Advise {
             config,
             time_h,
@@ -331,129 +283,210 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             gnss,
             plot,
             state,
-        } => {
-            let state = match state.as_deref() {
-                Some([e, i]) => Some((e.clone(), i.clone())),
-                _ => None,
-            };
-            let args = commands::advise::AdviseArgs {
-                config,
-                time_h,
-                gnss_h,
-                heading_deg,
-                speed_mps,
-                rate_dps,
-                delays_min: delay_min,
-                horizon_h,
-                yaw_rms_deg,
-                gnss,
-                plot,
-                state,
-            };
-            commands::advise::advise(&args, &mut std::io::stdout().lock())?;
-        }
-        Command::Report { out_dir, truth } => {
-            commands::report::report(&out_dir, &truth)?;
-        }
+        } => advise(&crate::advise::AdviseArgs {
+            config,
+            time_h,
+            gnss_h,
+            heading_deg,
+            speed_mps,
+            rate_dps,
+            delays_min: delay_min,
+            horizon_h,
+            yaw_rms_deg,
+            gnss,
+            plot,
+            state: state.as_deref().and_then(state_files),
+        }),
+        Command::Report { out_dir, truth } => crate::report::report(&out_dir, &truth).map(drop),
         Command::Demo { out, hours, scenario, recording, config, lockstep: _, speed, in_process } => {
-            let mode = match (in_process, speed) {
-                (true, _) => commands::demo::DemoMode::InProcess,
-                (false, Some(k)) => {
-                    anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
-                    commands::demo::DemoMode::Speed(k)
-                }
-                (false, None) => commands::demo::DemoMode::Lockstep,
-            };
-            commands::demo::demo(&commands::demo::DemoArgs {
-                out,
-                hours,
-                scenario,
-                recording,
-                config,
-                mode,
-            })?;
+            let mode = demo_mode(in_process, speed)?;
+            crate::demo::demo(&crate::demo::DemoArgs { out, hours, scenario, recording, config, mode })
         }
         Command::Replay { dir, speed, lockstep, prefix, iceoryx2_config } => {
-            let speed = match speed.as_str() {
-                "max" => sinsd::system::replay::Speed::Max,
-                s => {
-                    let k: f64 =
-                        s.parse().map_err(|_| anyhow::anyhow!("--speed: `{s}` is not a number or `max`"))?;
-                    anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
-                    sinsd::system::replay::Speed::Times(k)
-                }
-            };
-            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
-            commands::system::replay(&dir, &ipc, Path::new("--iceoryx2-config"), lockstep, speed)?;
+            replay(&dir, &speed, lockstep, &ipc(prefix, iceoryx2_config))
         }
-        Command::Status { prefix, iceoryx2_config, wait_s } => {
-            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
-            let s = commands::status::status(
-                &ipc,
-                Path::new("--iceoryx2-config"),
-                std::time::Duration::from_secs_f64(wait_s),
-                &mut std::io::stdout().lock(),
-            )?;
-            // Exit 1 (the message on stderr) so that scripts can test `sinsctl status`.
-            anyhow::ensure!(s.healthy(), "system not healthy: {}", s.problems().join("; "));
-        }
+        Command::Status { prefix, iceoryx2_config, wait_s } => status(&ipc(prefix, iceoryx2_config), wait_s),
         Command::Monitor { prefix, iceoryx2_config, rate_hz, count } => {
-            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
-            let signals = runtime::Signals::register()?;
-            commands::monitor::monitor(
-                &ipc,
-                Path::new("--iceoryx2-config"),
-                commands::monitor::MonitorOptions { rate_hz, count },
-                Some(&signals),
-                &mut std::io::stdout().lock(),
-            )?;
+            monitor(&ipc(prefix, iceoryx2_config), crate::monitor::MonitorOptions { rate_hz, count })
         }
-        Command::Record { out, prefix, iceoryx2_config, csv, seconds } => {
-            let ipc = runtime::IpcConfig { iceoryx2_config, prefix, root_path: None };
-            let signals = runtime::Signals::register()?;
-            commands::record::record(
-                &ipc,
-                Path::new("--iceoryx2-config"),
-                &commands::record::RecordOptions {
-                    out,
-                    csv,
-                    duration: seconds.map(std::time::Duration::from_secs_f64),
-                },
-                Some(&signals),
-                &mut std::io::stdout().lock(),
-            )?;
-        }
+        Command::Record { out, prefix, iceoryx2_config, csv, seconds } => record(
+            &ipc(prefix, iceoryx2_config),
+            &crate::record::RecordOptions { out, csv, duration: seconds.map(Duration::from_secs_f64) },
+        ),
         Command::ImportNmea { file, out, time, gnss_latency_s, log_latency_s } => {
-            let time = match time.as_str() {
-                "receipt" => Some(nmea0183::import::TimeBase::Receipt),
-                "utc" => Some(nmea0183::import::TimeBase::Utc),
-                _ => None,
-            };
-            for (name, v) in [("--gnss-latency-s", gnss_latency_s), ("--log-latency-s", log_latency_s)] {
-                if !v.is_finite() {
-                    anyhow::bail!("{name} {v} is not a number of seconds");
-                }
-            }
-            let opts =
-                nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, ..Default::default() };
-            let s = crate::import_nmea::import_nmea(&file, &out, &opts)?;
-            println!(
-                "{}: {} lines, time base {:?}; gnss.csv {} rows ({} epochs not a reference or incomplete), log.csv {} rows; {} malformed, {} unsupported",
-                file.display(),
-                s.lines,
-                s.time_base,
-                s.gnss_rows.map_or("not written".to_string(), |n| n.to_string()),
-                s.gnss_skipped,
-                s.log_rows.map_or("not written".to_string(), |n| n.to_string()),
-                s.malformed,
-                s.unsupported
-            );
-            for (k, v) in &s.details {
-                println!("  {k} = {v}");
-            }
+            import_nmea(&file, &out, &time, gnss_latency_s, log_latency_s)
         }
-        Command::ImuFrames { action } => commands::imu_frames::main(action)?,
+        Command::ImuFrames { action } => crate::imu_frames::main(action),
         Command::Daemon { .. } => unreachable!("handled before logging is set up"),
+    }
+}
+
+/// The name errors give an iceoryx2 config that came from the command line.
+const ICEORYX2_CONFIG_ARG: &str = "--iceoryx2-config";
+
+/// The iceoryx2 settings of the system the command talks to (`--prefix`, `--iceoryx2-config`).
+fn ipc(prefix: Option<String>, iceoryx2_config: Option<PathBuf>) -> runtime::IpcConfig {
+    runtime::IpcConfig { iceoryx2_config, prefix, root_path: None }
+}
+
+fn simulate(scenario: Option<&Path>, out: &Path) -> anyhow::Result<()> {
+    let sc = match scenario {
+        Some(p) => sim::Scenario::from_file(p)?,
+        None => sim::Scenario::default(),
+    };
+    let s = crate::simulate::simulate(&sc, out)?;
+    println!(
+        "simulated {:.0} s: {} IMU rows, {} GNSS, {} log rows into {}",
+        s.t_end_s,
+        s.imu_rows,
+        s.gnss_rows,
+        s.log_rows,
+        out.display()
+    );
+    Ok(())
+}
+
+fn run(dir: &Path, config: Option<&Path>, out: &Path) -> anyhow::Result<()> {
+    let start = std::time::Instant::now();
+    let s = crate::run::run_with_config_file(dir, config, out)?;
+    let secs = start.elapsed().as_secs_f64();
+    let c = s.counters;
+    println!(
+        "{} IMU samples in {secs:.2} s ({:.0} samples/s), {} GNSS, {} log, {} filter epochs, \
+         {} gate rejections, {} turns -> {}",
+        c.imu_samples,
+        c.imu_samples as f64 / secs,
+        c.gnss_fixes,
+        c.log_samples,
+        c.filter_epochs,
+        c.gate_rejections,
+        c.turns,
+        s.out_dir.display()
+    );
+    Ok(())
+}
+
+fn convert(dir: &Path, out: &Path, to: &str) -> anyhow::Result<()> {
+    let s = if to == "binary" {
+        recording::binary::csv_to_binary(dir, out, &recording::binary::CreationInfo::now("sinsctl convert"))?
+    } else {
+        recording::binary::binary_to_csv(dir, out)?
+    };
+    let n = |x: Option<u64>| x.map_or_else(|| "no".to_owned(), |n| n.to_string());
+    println!(
+        "converted {} IMU, {} GNSS, {} log rows into {} ({to})",
+        s.imu,
+        n(s.gnss),
+        n(s.log),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `--state ESTIMATOR_STATE INTEGRATOR_STATE` (clap gives exactly two values).
+fn state_files(paths: &[PathBuf]) -> Option<(PathBuf, PathBuf)> {
+    match paths {
+        [e, i] => Some((e.clone(), i.clone())),
+        _ => None,
+    }
+}
+
+fn advise(args: &crate::advise::AdviseArgs) -> anyhow::Result<()> {
+    crate::advise::advise(args, &mut std::io::stdout().lock())?;
+    Ok(())
+}
+
+fn demo_mode(in_process: bool, speed: Option<f64>) -> anyhow::Result<crate::demo::DemoMode> {
+    Ok(match (in_process, speed) {
+        (true, _) => crate::demo::DemoMode::InProcess,
+        (false, Some(k)) => {
+            anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
+            crate::demo::DemoMode::Speed(k)
+        }
+        (false, None) => crate::demo::DemoMode::Lockstep,
+    })
+}
+
+fn replay(dir: &Path, speed: &str, lockstep: bool, ipc: &runtime::IpcConfig) -> anyhow::Result<()> {
+    let speed = match speed {
+        "max" => sinsd::system::replay::Speed::Max,
+        s => {
+            let k: f64 = s.parse().map_err(|_| anyhow::anyhow!("--speed: `{s}` is not a number or `max`"))?;
+            anyhow::ensure!(k > 0.0 && k.is_finite(), "--speed must be positive, got {k}");
+            sinsd::system::replay::Speed::Times(k)
+        }
+    };
+    crate::system::replay(dir, ipc, Path::new(ICEORYX2_CONFIG_ARG), lockstep, speed)
+}
+
+fn status(ipc: &runtime::IpcConfig, wait_s: f64) -> anyhow::Result<()> {
+    let s = crate::status::status(
+        ipc,
+        Path::new(ICEORYX2_CONFIG_ARG),
+        Duration::from_secs_f64(wait_s),
+        &mut std::io::stdout().lock(),
+    )?;
+    // Exit 1 (the message on stderr) so that scripts can test `sinsctl status`.
+    anyhow::ensure!(s.healthy(), "system not healthy: {}", s.problems().join("; "));
+    Ok(())
+}
+
+fn monitor(ipc: &runtime::IpcConfig, opts: crate::monitor::MonitorOptions) -> anyhow::Result<()> {
+    let signals = runtime::Signals::register()?;
+    crate::monitor::monitor(
+        ipc,
+        Path::new(ICEORYX2_CONFIG_ARG),
+        opts,
+        Some(&signals),
+        &mut std::io::stdout().lock(),
+    )?;
+    Ok(())
+}
+
+fn record(ipc: &runtime::IpcConfig, opts: &crate::record::RecordOptions) -> anyhow::Result<()> {
+    let signals = runtime::Signals::register()?;
+    crate::record::record(
+        ipc,
+        Path::new(ICEORYX2_CONFIG_ARG),
+        opts,
+        Some(&signals),
+        &mut std::io::stdout().lock(),
+    )?;
+    Ok(())
+}
+
+fn import_nmea(
+    file: &Path,
+    out: &Path,
+    time: &str,
+    gnss_latency_s: f64,
+    log_latency_s: f64,
+) -> anyhow::Result<()> {
+    let time = match time {
+        "receipt" => Some(nmea0183::import::TimeBase::Receipt),
+        "utc" => Some(nmea0183::import::TimeBase::Utc),
+        _ => None,
+    };
+    for (name, v) in [("--gnss-latency-s", gnss_latency_s), ("--log-latency-s", log_latency_s)] {
+        if !v.is_finite() {
+            anyhow::bail!("{name} {v} is not a number of seconds");
+        }
+    }
+    let opts = nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, ..Default::default() };
+    let s = crate::import_nmea::import_nmea(file, out, &opts)?;
+    println!(
+        "{}: {} lines, time base {:?}; gnss.csv {} rows ({} epochs not a reference or incomplete), log.csv {} rows; {} malformed, {} unsupported",
+        file.display(),
+        s.lines,
+        s.time_base,
+        s.gnss_rows.map_or("not written".to_string(), |n| n.to_string()),
+        s.gnss_skipped,
+        s.log_rows.map_or("not written".to_string(), |n| n.to_string()),
+        s.malformed,
+        s.unsupported
+    );
+    for (k, v) in &s.details {
+        println!("  {k} = {v}");
     }
     Ok(())
 }
