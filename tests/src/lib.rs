@@ -36,7 +36,7 @@ pub struct Streams {
 impl Streams {
     /// No measurements at all: a free-inertial run.
     pub const NONE: Self = Self { gnss: false, log: false };
-    /// GNSS and log, as `sinsctl run` on a full recording.
+    /// GNSS and log: the streams of a full recording.
     pub const ALL: Self = Self { gnss: true, log: true };
 }
 
@@ -61,7 +61,8 @@ pub fn nav_toml(rec: &VecSink, scenario: &Scenario, extra: &str) -> anyhow::Resu
     Ok(format!("{}\n{extra}", nav_toml_text(first, scenario)))
 }
 
-/// [`nav_toml`], parsed and checked as `sinsctl run` does.
+/// [`nav_toml`], parsed and checked by the loader `sinsctl run` uses
+/// ([`RunConfig::from_toml_str`]).
 ///
 /// # Errors
 /// No truth rows, or `extra` makes an invalid `nav.toml`.

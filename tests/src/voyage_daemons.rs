@@ -1,8 +1,9 @@
-//! The long voyage through the six daemons (issue 8, "runs through `sinsctl run`
-//! and through the daemons at accelerated speed; memory stays flat, nothing is
-//! dropped"): the scenario is simulated once into a binary recording
-//! (`.sinsrec`, 56 B per IMU row: 1.45 GB for 72 h at 100 Hz, CSV would be
-//! ≈ 3.5 GB and 3× slower to read), then
+//! The long voyage through the six daemons, to show that it runs through `sinsctl
+//! run` and through the daemons at accelerated speed with flat memory and nothing
+//! dropped (docs/benchmarks.md, "The 72-hour voyage through the six daemons"): the
+//! scenario is simulated once into a binary recording (`.sinsrec`, 56 B per IMU
+//! row: 1.45 GB for 72 h at 100 Hz, CSV would be ≈ 3.5 GB and 3× slower to read),
+//! then
 //!
 //! 1. `sinsctl run` in process on it (`nav.csv`, `estimates.csv`, `events.csv`);
 //! 2. the six `sinsd-*` binaries in lockstep with the recording replayed as fast

@@ -80,15 +80,17 @@ fn run_aligns_at_the_quay_before_navigating() {
     assert!((d0 - 90.0).abs() < 1.0, "given heading used: {d0}");
 }
 
-/// `align = "sea"` (issue 6, "the whole 0.3 h observation phase then proceeds as
-/// before"): the paper's motion at 10 m/s (yaw/pitch/roll 1°/2°/6°), no turn,
-/// GNSS throughout, the nav.toml heading 90° wrong, the paper's trial schedule.
+/// `align = "sea"`: after the alignment the observation phase still lasts its full
+/// 0.3 h, so an alignment never shortens the GNSS phase the paper's schedule
+/// relies on (docs/method.md, "Estimation schedule"). The paper's motion at 10 m/s
+/// (yaw/pitch/roll 1°/2°/6°), no turn, GNSS throughout, the nav.toml heading 90°
+/// wrong, the paper's trial schedule.
 ///
 /// Expected: aligned within 700 s (docs/alignment.md measured 577 s to stay under
 /// 0.1° from 90° off; the σ criteria and the 300 s minimum fine phase end it
 /// earlier); the observation period then lasts exactly 0.3 h = 1080 s from the
-/// navigation start (`Schedule::set_origin`; before, it counted from t = 0 and
-/// an alignment ate most of it); and the heading stays within 0.5° of the truth
+/// navigation start (`Schedule::set_origin`: counted from t = 0, an alignment
+/// would eat most of it); and the heading stays within 0.5° of the truth
 /// from the hand-over to the end — the sea alignment's σK is ≈ 0.15° (east-drift
 /// limit on a straight course, docs/alignment.md), so 0.5° ≈ 3σ. Measured (seed 1),
 /// with the full hand-over (drift/bias and covariance): aligned at 600 s with

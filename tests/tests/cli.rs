@@ -2,7 +2,8 @@
 //! (`sinsctl_commands::{simulate, run, report}`): the happy path writes the
 //! files of the public contract (docs/formats.md), and every bad input stops
 //! the run with an error that names the file, line, column or key — keeping
-//! what was computed before it (commands/run.rs: "nothing accepted is lost").
+//! what was computed before it (tools/sinsctl-commands/src/run.rs: "nothing
+//! accepted is lost").
 //!
 //! Recording: the paper's case (sim `Scenario::default()`) shortened to 20 min,
 //! with its 90° turn at 10 min; GNSS until 18 min (the default 0.3 h), log throughout.

@@ -1,6 +1,6 @@
 //! The six daemons in lockstep produce byte-identical `nav.csv` and
 //! `estimates.csv` to the in-process `sinsctl run` on the same recording and
-//! config (issue 4, "Two timing modes, one result").
+//! config (docs/daemons.md, "Two timing modes, one result").
 //!
 //! Expected value: equality of the files, byte for byte. Why it holds: both paths
 //! convert the rows to the same messages (`pipeline::convert`), run the same nodes
@@ -113,8 +113,8 @@ fn assert_same_outputs(batch: &Path, sys: &Path) {
     }
 }
 
-/// `[initial] align = "quay"` in the daemons (issue 6): the integrator aligns on
-/// the moored ship's samples (nav.toml's heading 90° wrong), publishes them as
+/// `[initial] align = "quay"` in the daemons (docs/alignment.md, "In the daemons"):
+/// the integrator aligns on the moored ship's samples (nav.toml's heading 90° wrong), publishes them as
 /// `Aligning`, and starts the navigation at the aligned sample; the estimator starts
 /// its filter from the aligned attitude's σ. Expected: the same bytes as the
 /// in-process `sinsctl run`, whose alignment prepass sees the same messages

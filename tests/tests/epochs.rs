@@ -1,4 +1,5 @@
-//! The filter's cadence (tools/sinsctl/src/pipeline): every IMU sample at which
+//! The filter's cadence (`pipeline::IntegratorNode::next_epoch`,
+//! `pipeline::EstimatorNode::on_epoch`): every IMU sample at which
 //! measurements are due gives exactly ONE filter epoch (one predict, the updates
 //! of the mode, one feedback); the height reference (method.md eq. 4) is applied
 //! once per autonomous epoch, never in observation mode next to the GNSS height;

@@ -32,7 +32,7 @@ fn imu_line(row: usize) -> usize {
 
 #[test]
 fn imu_gap_longer_than_the_bridge_limit_is_an_event_and_the_run_completes() {
-    // IMU faults no longer stop a run (docs/faults-imu.md).
+    // An IMU fault is an event, never the end of a run (docs/faults-imu.md).
     let (tmp, rec) = recording();
     // Remove rows 10001..=10050 (t = 100.01 … 100.50 s): the next row, t = 100.51 s,
     // then closes an interval of 0.51 s, over the bridged limit of 0.25 s.
@@ -53,7 +53,7 @@ fn imu_gap_longer_than_the_bridge_limit_is_an_event_and_the_run_completes() {
 #[test]
 fn nan_in_imu_csv_is_an_unusable_sample_that_never_reaches_the_state() {
     // docs/formats.md: a literal NaN increment marks a sample the IMU flagged bad;
-    // the run goes on through it (it used to stop at a parse error).
+    // it is not a format error, so the run goes on through it.
     let (tmp, rec) = recording();
     // Row 20000 (t = 200 s), column 2 = dtheta_y_rad.
     edit_line(&rec.join("imu.csv"), imu_line(20_000), |l| Some(replace_field(l, 2, "NaN"))).expect("edit");

@@ -1,4 +1,4 @@
-//! GNSS and log faults (issue 8 part A, docs/faults.md): each injected fault is
+//! GNSS and log faults (docs/faults.md): each injected fault is
 //! detected, with the detection delay and the position/heading disturbance before
 //! detection asserted against bounds derived from the tests' thresholds and the
 //! filter's noise model; the clean paper case raises no integrity event.

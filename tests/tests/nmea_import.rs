@@ -190,7 +190,8 @@ fn import_nmea_round_trips_a_voyage_and_navigates_like_the_csv() {
     eprintln!("final heading diff {d_heading:e} deg, position diff {d_north_m:.3} m N {d_east_m:.3} m E");
     // Measured (docs/nmea.md "Vertical velocity"): 6.8e-5° and 1.2 cm, from the
     // rounding of the sentences (1.9 cm, 2.6 mm/s) and the missing v_U. The bounds
-    // are 15× and 20× that; with v_U = 0 taken as measured it was 0.017° / 21 m.
+    // are 15× and 20× that, and reject the 0.017° / 21 m that taking v_U = 0 as
+    // measured gives (docs/decisions.md, "NMEA 0183").
     assert!(d_heading.abs() < 1e-3, "heading {} vs {}", a[7], b[7]);
     assert!(d_north_m.hypot(d_east_m) < 0.25, "position {d_north_m} m N, {d_east_m} m E");
 }

@@ -1,4 +1,4 @@
-//! `Advice`: the maneuver advisor's recommendation (issue 7, docs/advisor.md).
+//! `Advice`: the maneuver advisor's recommendation (docs/advisor.md).
 
 #[cfg(feature = "ipc")]
 use iceoryx2::prelude::ZeroCopySend;

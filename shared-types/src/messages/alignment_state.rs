@@ -1,5 +1,5 @@
 //! `AlignmentState`: the initial alignment's progress and, when done, the state
-//! the navigation starts from (issue 6, docs/alignment.md).
+//! the navigation starts from (docs/alignment.md).
 
 #[cfg(feature = "ipc")]
 use iceoryx2::prelude::ZeroCopySend;

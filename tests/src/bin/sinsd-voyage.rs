@@ -1,5 +1,6 @@
 //! `sinsd-voyage [SCENARIO] [--hours H] [--out REPORT.md] [--daemons [--work DIR]
-//! [--bin-dir DIR] [--keep]]`: the long-voyage study of issue 8.
+//! [--bin-dir DIR] [--keep]]`: the long-voyage study (docs/benchmarks.md,
+//! "The 72-hour voyage").
 //!
 //! Default (e2e_tests::voyage): simulate the scenario (default
 //! `deploy/scenarios/voyage-72h.toml`) straight into the in-process navigator,

@@ -1,5 +1,5 @@
 //! `sinsd-bench`: system benchmarks of the six sinsd daemons (docs/benchmarks.md,
-//! "The daemons (issue 4)").
+//! "The daemons").
 //!
 //! * `latency`: IMU sample published → attitude received, two hops, real time at
 //!   100 Hz, against a bare iceoryx2 two-hop path in the same run; filter on/off.

@@ -1,4 +1,4 @@
-//! Injected sensor faults (`[faults]`, issue 8): what a jammed, spoofed or broken
+//! Injected sensor faults (`[faults]`, tools/sim/README.md): what a jammed, spoofed or broken
 //! GNSS receiver and a broken water-speed log report, so that the navigator's
 //! integrity monitors can be tested against known fault times.
 //!

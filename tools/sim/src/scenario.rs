@@ -54,7 +54,7 @@ pub struct Scenario {
     /// The `[schedule] mode` that `sinsctl simulate` writes into `nav.toml`:
     /// `"trial"` (default: every stored scenario is a trial of the paper's
     /// schedule, GNSS for 0.3 h then the log) or `"automatic"` (observation mode
-    /// whenever GNSS is usable, issue 8).
+    /// whenever GNSS is usable, docs/faults.md "Modes").
     pub nav_schedule: NavSchedule,
 }
 

@@ -1,4 +1,4 @@
-//! `[faults]` (issue 8): parsed with unknown keys rejected, and a faulty run equals
+//! `[faults]` (tools/sim/README.md): parsed with unknown keys rejected, and a faulty run equals
 //! the clean run of the same seed outside the fault (the random streams are
 //! untouched), with the documented change inside it.
 

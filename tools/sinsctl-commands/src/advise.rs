@@ -1,5 +1,5 @@
-//! `sinsctl advise`: which turn, when, buys how much accuracy (issue 7,
-//! docs/advisor.md). From a `nav.toml` and a time: the filter's covariance the ship
+//! `sinsctl advise`: which turn, when, buys how much accuracy
+//! (docs/advisor.md). From a `nav.toml` and a time: the filter's covariance the ship
 //! would hold after GNSS for `--gnss-h` and the log since on a straight course
 //! (`advisor::straight_course_prior`), then every candidate predicted over the
 //! horizon and ranked by the RMS heading σ. Prints a table; `--plot DIR` writes the

@@ -73,7 +73,7 @@ pub struct StatusSummary {
     pub dead_nodes_not_removed: usize,
     /// How long it listened.
     pub listened: Duration,
-    /// The supervisor's latest maneuver advice (issue 7), if one was published:
+    /// The supervisor's latest maneuver advice (docs/advisor.md), if one was published:
     /// the real-time advisory port keeps the last one for a late joiner. `None`
     /// with the advisor off, before its first advice, or in lockstep (no history).
     pub advice: Option<Advice>,

@@ -185,7 +185,7 @@ fn status_of_a_healthy_system() {
 /// The supervisor's advice, published once before `status` starts (as once a
 /// minute in a real system): the real-time port's history of 1 hands it to the
 /// late-joining status at the publisher's next `update_connections` (the
-/// supervisor calls it on every tick), and status prints it (issue 7).
+/// supervisor calls it on every tick), and status prints it (docs/advisor.md).
 #[test]
 fn status_shows_the_latest_maneuver_advice() {
     let p = Prefix::new("st_advice");

@@ -1,4 +1,4 @@
-//! The sinsd maneuver advisor (issue 7): which turn, when, buys how much accuracy.
+//! The sinsd maneuver advisor: which turn, when, buys how much accuracy.
 //! Method, limits, measured cost and a worked example: docs/advisor.md.
 //!
 //! * [`motion`]: a candidate maneuver and the synthetic navigation snapshots along it;

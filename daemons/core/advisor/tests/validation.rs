@@ -1,4 +1,5 @@
-//! The predictor against the real filter (issue 7's main proof), short version for
+//! The predictor against the real filter (docs/advisor.md, "Validation against the
+//! real filter": the evidence that the predicted σ can be trusted), short version for
 //! the test suite: 3 seeds of the paper's case at a 20 Hz IMU (the paper's sea-trial
 //! rate; 5× cheaper than 100 Hz), a 90° turn at 1°/s at t = 1 h predicted 60 s
 //! before it, 3 h after. The large Monte Carlo is `cargo bench -p advisor --bench

@@ -1,4 +1,4 @@
-//! Initial alignment of the strapdown INS (issue 6): the system finds its own
+//! Initial alignment of the strapdown INS: the system finds its own
 //! heading at the quay (gyrocompassing on a swaying base) and at sea (GNSS).
 //!
 //! Pure library: IMU increments ([`integrator::ImuIncrement`]) in, attitude and

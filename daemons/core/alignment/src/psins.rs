@@ -1,11 +1,11 @@
 //! Reader of PSINS compact text IMU files (Yan Gongmin's PSINS toolbox, e.g.
-//! `data/lasergyro.imu`; format in `/work/shared/data/psins-lasergyro/README.md`).
+//! `data/lasergyro.imu`, the real data of docs/alignment.md).
 //!
-//! `%` lines are comments; then three header lines — `pitch roll yaw [deg] VE VN VU
-//! [m/s]`, `lat lon [deg] h [m] t0 [s] interval [ms] g [m/s²]`, `gf_x gf_y gf_z
-//! [arcsec/count] af_x af_y af_z [µg·s/count]` — then one line of six integer counts
-//! per sample (gyro x y z, accelerometer x y z). PSINS's yaw is counter-clockwise
-//! from north: heading = −yaw.
+//! The format: `%` lines are comments; then three header lines — `pitch roll yaw
+//! [deg] VE VN VU [m/s]`, `lat lon [deg] h [m] t0 [s] interval [ms] g [m/s²]`,
+//! `gf_x gf_y gf_z [arcsec/count] af_x af_y af_z [µg·s/count]` — then one line of
+//! six integer counts per sample (gyro x y z, accelerometer x y z). PSINS's yaw is
+//! counter-clockwise from north: heading = −yaw.
 
 use integrator::ImuIncrement;
 use nalgebra::Vector3;

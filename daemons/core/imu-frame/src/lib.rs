@@ -1,4 +1,4 @@
-//! The sinsd binary IMU frame (issue 5; the contract is docs/imu-frame.md).
+//! The sinsd binary IMU frame (the contract is docs/imu-frame.md).
 //!
 //! One frame carries one IMU output interval: a sequence counter, the sensor time
 //! of the end of the interval, the angle and velocity increments as IEEE-754 f64

@@ -1,5 +1,5 @@
 //! Strict NMEA 0183 / IEC 61162-1 sentences in and out, with the IEC 61162-450
-//! UDP datagram header and tag blocks (issue 5). docs/nmea.md is the user's page.
+//! UDP datagram header and tag blocks. docs/nmea.md is the user's page.
 //!
 //! Strict means: the `*hh` checksum is mandatory, a sentence is at most 82
 //! characters with `<CR><LF>`, every byte is printable ASCII, a null field is

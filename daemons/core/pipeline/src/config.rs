@@ -250,8 +250,8 @@ impl Default for FilterConfig {
 pub enum ScheduleMode {
     /// Observation mode whenever GNSS is usable (present and trusted by the
     /// integrity monitor), autonomous (log) or free inertial otherwise, for the
-    /// whole run (issue 8: the operational default). `observation_until_s` is
-    /// not used.
+    /// whole run: the default, because a ship uses GNSS whenever it can trust it
+    /// (docs/faults.md, "Modes"). `observation_until_s` is not used.
     #[default]
     Automatic,
     /// The paper's trial: observation mode while GNSS is usable and
@@ -298,7 +298,8 @@ impl ScheduleSection {
 #[serde(deny_unknown_fields, default)]
 pub struct IntegrityConfig {
     /// Run the monitors (false: every measurement goes to the filter's χ² gate
-    /// only, and autonomous mode is log mode, as before issue 8).
+    /// only, and autonomous mode is always log mode: without the log monitor
+    /// nothing declares the log unusable).
     pub enabled: bool,
     /// A fix whose position or velocity NIS against the prediction exceeds this is
     /// rejected at once (default 50: P(χ²₃ > 50) = 8e-11 for a consistent fix; a

@@ -489,8 +489,8 @@ impl EstimatorNode {
         );
         let (aiding, mode_event) = self.modes.update(t, plan.mode == PlanMode::Observation, log_usable, &why);
         events.extend(mode_event);
-        // Without the filter's knowledge of the log (integrity off) the old rule:
-        // autonomous mode is log mode.
+        // With integrity off no monitor can declare the log unusable, so
+        // autonomous mode is log mode (docs/nav-toml.md, `[integrity] enabled`).
         let aiding = if self.icfg.enabled || aiding != Aiding::FreeInertial {
             aiding.aiding_mode()
         } else {

@@ -1,4 +1,4 @@
-//! GNSS integrity (issue 8, docs/faults.md): every fix is tested against the
+//! GNSS integrity (docs/faults.md, "GNSS integrity"): every fix is tested against the
 //! filter's prediction *before* it may reach the filter, so that a fix the
 //! monitor rejects never moves the solution.
 //!

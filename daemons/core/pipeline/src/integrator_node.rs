@@ -170,8 +170,8 @@ impl IntegratorNode {
     /// moved while the daemon was down (at 10 m/s, 10 m per second; rolling 6°
     /// with a 6 s period, the level is off by up to the whole amplitude), so the
     /// resumed solution is published with its validity bits cleared and mode
-    /// `Aligning` until it is re-aligned (issue 6): a consumer sees the flag, never
-    /// a stale attitude presented as valid.
+    /// `Aligning` until it is re-aligned (docs/daemons.md, "Restart"): a consumer
+    /// sees the flag, never a stale attitude presented as valid.
     pub fn resume_from(&mut self, state: crate::persist::IntegratorState) {
         self.resume = Some(state);
     }

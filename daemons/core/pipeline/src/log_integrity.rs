@@ -1,4 +1,4 @@
-//! Water-speed log integrity (issue 8, docs/faults.md): each log sample is tested
+//! Water-speed log integrity (docs/faults.md, "Log integrity"): each log sample is tested
 //! against the filter's prediction before it may reach the filter.
 //!
 //! * **Frozen value**: the same reading (every component equal to the last one)

@@ -1,4 +1,4 @@
-//! The aiding mode the node reports (issue 8): GNSS (observation), log
+//! The aiding mode the node reports (docs/faults.md, "Modes"): GNSS (observation), log
 //! (autonomous) or none (free inertial, vertical channel still damped by the
 //! height measurement, method.md eq. 4), and an event at every change with its
 //! reason.

@@ -23,7 +23,7 @@
 //!   zero-order hold, whose staircase delays the signal by h/2;
 //! * the per-stage update `x ← x + (1 − e^{−h/T})(u − x)` applied down the chain is
 //!   exact only for the first stage (it treats every later stage's input as constant
-//!   over the step), so it was not used.
+//!   over the step), so this module does not use it.
 
 use crate::erlang::{ramp_response, step_response, transfer};
 
