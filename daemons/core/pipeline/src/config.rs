@@ -108,7 +108,9 @@ pub struct ImuConfig {
     pub mounting_pitch_deg: f64,
     /// Mounting roll [deg].
     pub mounting_roll_deg: f64,
-    /// Largest accepted interval between IMU rows [s]; longer is a gap error.
+    /// Longest integrator step [s] (default 1.0): a gap is integrated in sub-steps of
+    /// at most half of it, and a longer gap is dead-reckoned; never an error, so a
+    /// gap cannot stop the navigation (docs/faults-imu.md).
     pub max_dt_s: Option<f64>,
     /// Longest gap in the IMU stream bridged with the outputs kept valid [s]
     /// (default 0.25; docs/faults-imu.md "Gaps").
