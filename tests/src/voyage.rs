@@ -1,14 +1,14 @@
-//! The long-voyage study (issue 8): the simulator streams a scenario straight into
-//! the in-process navigator (the nodes `sinsctl run` chains, in its order), with
-//! no recording on disk — 72 h at 100 Hz is 26 M IMU rows, 1.5 GB even in the
+//! The long-voyage study (docs/faults.md "The 72-hour voyage"): the simulator
+//! streams a scenario straight into the in-process navigator (`pipeline::Navigator`,
+//! the driver of `sinsctl run`), with no recording on disk — 72 h at 100 Hz is 26 M IMU rows, 1.5 GB even in the
 //! binary format. The navigation rows are scored against the truth as they come,
 //! so memory holds nothing that grows with the voyage, and the process's resident
 //! memory (`/proc/self/status` VmRSS) is sampled at chosen hours.
 //!
 //! Pairing: the simulator gives, per epoch, IMU then truth then GNSS and log
-//! (`sim::RecordSink`); an IMU row is handed to the navigator only when the next
-//! one arrives, after every measurement of its epoch, which is the order of
-//! `sinsctl run` (a measurement is used at the first IMU sample at or after it).
+//! (`sim::RecordSink`); the navigator holds each IMU row until the next one
+//! arrives, after every measurement of its epoch (`pipeline::merge`: a
+//! measurement is used at the first IMU sample at or after its time).
 //!
 //! Used by the `sinsd-voyage` binary (the full 72 h, `cargo run --release -p
 //! e2e-tests --bin sinsd-voyage`) and by `tests/voyage_short.rs` (2 h).

@@ -107,7 +107,7 @@ pub fn document(
          `--quick` (4 seeds, no alternative settings: a smoke run of about 1.5 minutes; the full run takes about 3 minutes on two free cores), `--no-alternatives`. \
          This version: {} Monte Carlo seeds, {} threads, {:.0} s wall time.\n\n\
          Target: the \"Results to reproduce\" of `docs/method.md` (Emel'yantsev, Stepanov, Blazhnov 2020). \
-         Everything runs in process: `sim` → `pipeline::Navigator`, fed in time order by `sinsctl_commands::run::navigate_rows` (the merge `sinsctl run` uses) → \
+         Everything runs in process: `sim` → `pipeline::Navigator`, fed the simulator's records as they come (the driver and merge rule `sinsctl run` uses, `pipeline::merge`) → \
          errors against the simulator's truth, sampled every {:.0} s after that epoch's filter update and feedback.\n\n\
          **Single run vs Monte Carlo.** The case grid (all turn cases, both logs, maneuver estimation on/off, bench test) \
          is one run each, seed 1. The Monte Carlo statistics are over seeds 1..{} of the main case (90° at 1°/s, one-component \

@@ -10,7 +10,8 @@
 //! arrived — the in-process order of `sinsctl run`, hence the same bits.
 //!
 //! With `[initial] align = "quay" | "sea"` (docs/alignment.md) the samples first go
-//! to the alignment (`pipeline::alignment_phase`, as in `sinsctl run`): the
+//! to the alignment (`pipeline::alignment_phase::AlignmentStage`, the stage the
+//! in-process navigator runs, with its hand-over): the
 //! `NavState`s are published with mode `Aligning`, no valid bit and the alignment's
 //! σ, an `AlignmentState` at each phase change and once a second; when the σ
 //! criteria are met the navigation node starts at that sample from the aligned
@@ -19,7 +20,7 @@
 use std::collections::VecDeque;
 use std::time::Duration;
 
-use pipeline::alignment_phase::AlignmentPhase as Aligner;
+use pipeline::alignment_phase::AlignmentStage;
 use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
 use shared_types::messages::{
     AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
@@ -36,23 +37,17 @@ struct Watermark {
 }
 
 impl Watermark {
-    /// Every message with a time ≤ `t_ns` (+1 ns, the pairing tolerance) has arrived.
+    /// Every message due at an IMU sample at `t_ns` (`pipeline::merge::due_ns`) has
+    /// arrived: the stream ended or has a later one.
     fn covers(&self, t_ns: i64) -> bool {
-        self.ended || self.latest_ns.is_some_and(|l| l > t_ns + 1)
+        self.ended || self.latest_ns.is_some_and(|l| !pipeline::merge::due_ns(l, t_ns))
     }
 }
 
 /// The alignment before the navigation (`[initial] align = "quay" | "sea"`).
 struct Aligning {
-    aligner: Aligner,
-    /// The run's configuration; the aligned state replaces its `[initial]`.
-    cfg: pipeline::RunConfig,
-    /// GNSS fixes not yet due (handed to the aligner at the first sample at or
-    /// after their time, as `sinsctl run` does; the rest go to the navigation).
-    gnss: VecDeque<GnssFix>,
-    /// Log samples received while aligning, handed to the navigation node at the
-    /// start (it counts those older than its first sample, as in `sinsctl run`).
-    log: Vec<LogSpeed>,
+    /// The alignment, the measurements received while aligning, the hand-over.
+    stage: AlignmentStage,
     /// `NavState`s published while aligning (the navigation's sequences follow).
     published: u64,
     /// Phase and sensor time of the last `AlignmentState` sent.
@@ -182,13 +177,7 @@ impl Integrator<'_> {
     fn align(&mut self, s: &ImuSample) -> anyhow::Result<bool> {
         let Some(a) = self.aligning.as_mut() else { return Ok(true) };
         let t = s.header.sensor_time_ns;
-        // The fixes due at this sample (`sinsctl run`: t_fix ≤ t_imu + 1 ns).
-        while a.gnss.front().is_some_and(|g| g.header.sensor_time_ns <= t.saturating_add(1)) {
-            if let Some(g) = a.gnss.pop_front() {
-                a.aligner.push_gnss_fix(&g);
-            }
-        }
-        let start = match a.aligner.on_imu_sample(s) {
+        let start = match a.stage.on_imu(s) {
             Ok(start) => start,
             Err(e) => {
                 // As a refused navigation sample: lost and reported, the state kept.
@@ -198,7 +187,7 @@ impl Integrator<'_> {
             }
         };
         let Some(start) = start else {
-            let status = a.aligner.status();
+            let status = a.stage.phase().status();
             let mut nav = NavState {
                 header: Header { sensor_time_ns: t, sequence: a.published, ..Header::default() },
                 ..NavState::default()
@@ -226,30 +215,29 @@ impl Integrator<'_> {
             }
             return Ok(false);
         };
-        // Aligned at this sample: the navigation starts here from the aligned state
-        // and, as in `sinsctl run`, the filter from the aligned attitude's σ.
-        let mut cfg = a.cfg.clone();
-        cfg.initial = start.initial;
-        cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
+        // Aligned at this sample: the navigation starts here from the aligned
+        // state, its filter from the aligned attitude's σ (`NavigationStart::cfg`).
+        let cfg = &start.cfg;
         let initial_sigma = if self.filter_on {
             Some(
-                pipeline::EstimatorNode::initial_sigma(&cfg)
+                pipeline::EstimatorNode::initial_sigma(cfg)
                     .map_err(|e| anyhow::anyhow!("aligned start: {e}"))?,
             )
         } else {
             None
         };
-        let mut node = pipeline::IntegratorNode::new(&cfg, self.filter_on, self.have_gnss, initial_sigma);
+        let mut node = pipeline::IntegratorNode::new(cfg, self.filter_on, self.have_gnss, initial_sigma);
         if self.filter_on {
             if self.have_gnss {
-                for g in a.gnss.drain(..) {
+                for g in start.gnss.iter().copied() {
                     node.push_gnss(g);
                 }
             }
-            for l in a.log.drain(..) {
+            for l in start.log.iter().copied() {
                 node.push_log(l);
             }
         }
+        let (mode, start) = (start.mode, start.start);
         let i = &start.initial;
         let mut report = AlignmentState {
             header: Header { sensor_time_ns: t, ..Header::default() },
@@ -270,7 +258,7 @@ impl Integrator<'_> {
         report.set_phase(AlignmentPhase::Aligned);
         self.align_out.send(report)?;
         self.align_out.flush()?;
-        let ev = start.event(cfg.initial.align);
+        let ev = start.event(mode);
         tracing::info!(t_s = ev.t_s, "aligned: {}", ev.detail);
         self.sequence_offset = a.published;
         self.node = node;
@@ -346,7 +334,7 @@ fn receive_up_to<T: runtime::Message>(
 ) -> Result<usize, runtime::PortError> {
     let Some(newest) = horizon else { return input.drain(f) };
     let mut n = 0;
-    while latest.is_none_or(|l| l <= newest.saturating_add(1)) {
+    while latest.is_none_or(|l| pipeline::merge::due_ns(l, newest)) {
         let Some(m) = input.receive()? else { break };
         if !m.header().has(Header::END_OF_STREAM) {
             latest = Some(m.header().sensor_time_ns);
@@ -417,15 +405,8 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
         resumed = true;
     }
     // A restarted integrator resumes its saved solution instead of re-aligning.
-    let aligning = match Aligner::new(&nav_cfg).map_err(|e| crate::BadConfig(e.into()))? {
-        Some(aligner) if !resumed => Some(Aligning {
-            aligner,
-            cfg: nav_cfg,
-            gnss: VecDeque::new(),
-            log: Vec::new(),
-            published: 0,
-            reported: None,
-        }),
+    let aligning = match AlignmentStage::new(&nav_cfg).map_err(|e| crate::BadConfig(e.into()))? {
+        Some(stage) if !resumed => Some(Aligning { stage, published: 0, reported: None }),
         _ => None,
     };
     let mut it = Integrator {
@@ -518,7 +499,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                                 } else {
                                     it.gnss.latest_ns = Some(g.header.sensor_time_ns);
                                     if let Some(a) = it.aligning.as_mut() {
-                                        a.gnss.push_back(g);
+                                        a.stage.push_gnss(g);
                                     } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
                                         tracing::warn!(
                                             t_ns = g.header.sensor_time_ns,
@@ -538,7 +519,7 @@ pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
                                     it.log.latest_ns = Some(l.header.sensor_time_ns);
                                     if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log)
                                     {
-                                        a.log.push(l);
+                                        a.stage.push_log(l);
                                     } else if filter_on && sensors.log && !it.node.push_log(l) {
                                         tracing::warn!(
                                             t_ns = l.header.sensor_time_ns,
