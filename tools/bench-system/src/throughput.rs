@@ -59,7 +59,7 @@ fn lockstep(rec: &Path, out: &Path, command: &DaemonCommand) -> anyhow::Result<R
     let nav_toml = rec.join("nav.toml");
     let cfg = pipeline::RunConfig::from_file(&nav_toml)?;
     let streams = recording::binary::open_sensor_streams(rec, None)?;
-    let with_filter = cfg.filter.enabled && (streams.gnss.is_some() || streams.log.is_some());
+    let with_filter = cfg.filter_on(streams.gnss.is_some(), streams.log.is_some());
     drop(streams);
     let load = common::loadavg();
     let t = Instant::now();

@@ -26,7 +26,7 @@ pub fn run_daemons(
 ) -> anyhow::Result<SystemRunSummary> {
     let cfg = RunConfig::from_file(nav_toml)?;
     let streams = recording::binary::open_sensor_streams(rec, None)?;
-    let with_filter = cfg.filter.enabled && (streams.gnss.is_some() || streams.log.is_some());
+    let with_filter = cfg.filter_on(streams.gnss.is_some(), streams.log.is_some());
     drop(streams);
     let mut sink = super::run::FileOutputs::create(out, with_filter)?;
     let exe = std::env::current_exe()?;

@@ -251,3 +251,178 @@ impl Navigator {
         self.chain().map(NodeChain::supervisor)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The driver's rules on a ship at rest, whose IMU increments are exact
+    //! (Earth rate and gravity in ship axes, shared-types conventions: ENU, x
+    //! starboard, y bow, z up, heading clockwise from north).
+    use super::*;
+    use crate::MemorySink;
+    use crate::merge::merge_rows;
+    use recording::{GnssRow, LogRow};
+    use shared_types::earth::{OMEGA_E, gravity};
+
+    const LAT_DEG: f64 = 59.9;
+    const HEADING_DEG: f64 = 30.0;
+    const RATE_HZ: f64 = 100.0;
+
+    /// The increments of `n` samples at rest, level, at `HEADING_DEG`.
+    fn at_rest(n: usize) -> Vec<ImuRow> {
+        let (lat, psi) = (LAT_DEG.to_radians(), HEADING_DEG.to_radians());
+        // Ship axes in ENU: starboard (cos ψ, −sin ψ, 0), bow (sin ψ, cos ψ, 0), up.
+        let w_n = [0.0, OMEGA_E * lat.cos(), OMEGA_E * lat.sin()];
+        let w_b = [psi.cos() * w_n[0] - psi.sin() * w_n[1], psi.sin() * w_n[0] + psi.cos() * w_n[1], w_n[2]];
+        let dt = 1.0 / RATE_HZ;
+        let g = gravity(lat, 0.0);
+        (0..n)
+            .map(|k| ImuRow {
+                t_s: k as f64 / RATE_HZ,
+                dtheta_rad: if k == 0 { [0.0; 3] } else { w_b.map(|w| w * dt) },
+                dv_mps: if k == 0 { [0.0; 3] } else { [0.0, 0.0, g * dt] },
+            })
+            .collect()
+    }
+
+    fn fix(t_s: f64) -> GnssRow {
+        GnssRow {
+            t_s,
+            lat_deg: LAT_DEG,
+            lon_deg: 30.0,
+            h_m: 0.0,
+            v_enu_mps: [0.0; 3],
+            sigma_pos_m: Some(3.0),
+            sigma_vel_mps: Some(0.1),
+        }
+    }
+
+    fn log(t_s: f64) -> LogRow {
+        LogRow { t_s, v_long_mps: 0.0, v_trans_mps: Some(0.0) }
+    }
+
+    fn config(align: &str) -> RunConfig {
+        let text = format!(
+            "[initial]\nalign = \"{align}\"\nlat_deg = {LAT_DEG}\nlon_deg = 30.0\nh_m = 0.0\n\
+             heading_deg = {HEADING_DEG}\npitch_deg = 0.0\nroll_deg = 0.0\nve_mps = 0.0\nvn_mps = 0.0\nvu_mps = 0.0\n\
+             [output]\nnav_rate_hz = 100.0\n"
+        );
+        RunConfig::from_toml_str(&text, "test nav.toml").expect("valid nav.toml")
+    }
+
+    /// Rows in the simulator's order: each instant's IMU row first, then its
+    /// measurements (the order the driver's held row exists for).
+    fn push_in_sim_order(nav: &mut Navigator, imu: &[ImuRow], gnss: &[GnssRow], sink: &mut MemorySink) {
+        let mut g = gnss.iter().peekable();
+        for r in imu {
+            nav.push_imu(*r, sink).expect("sample");
+            while let Some(f) = g.next_if(|f| f.t_s <= r.t_s) {
+                nav.push(SensorRow::Gnss(*f), sink).expect("fix");
+            }
+        }
+        nav.finish(sink).expect("finish");
+    }
+
+    #[test]
+    fn measurements_after_their_instants_imu_row_give_the_run_of_the_time_merge() {
+        // Expected: bit-identical outputs and the same epochs, because each fix is
+        // queued before its IMU row is processed in both orders (10 fixes at 1 Hz,
+        // one on each whole second, 0..=9 s).
+        let imu = at_rest(1001);
+        let gnss: Vec<GnssRow> = (0..10).map(|k| fix(f64::from(k))).collect();
+        let mut merged = MemorySink::default();
+        let mut a = Navigator::new(config("given"), true, false).expect("navigator");
+        a.run(&mut merge_rows(&imu, Some(&gnss), None), &mut merged).expect("run");
+        let mut pushed = MemorySink::default();
+        let mut b = Navigator::new(config("given"), true, false).expect("navigator");
+        push_in_sim_order(&mut b, &imu, &gnss, &mut pushed);
+        assert_eq!(a.counters().gnss_fixes, 10);
+        assert_eq!(b.counters().gnss_fixes, 10);
+        assert_eq!(a.counters().filter_epochs, b.counters().filter_epochs);
+        assert_eq!(merged.nav.len(), 1001);
+        assert_eq!(merged.nav.len(), pushed.nav.len());
+        for (x, y) in merged.nav.iter().zip(&pushed.nav) {
+            assert_eq!(format!("{:?}", x.row), format!("{:?}", y.row));
+        }
+    }
+
+    #[test]
+    fn the_filter_runs_with_gnss_or_log_and_enabled_only() {
+        for (gnss, log, enabled, on) in [
+            (false, false, true, false),
+            (true, false, true, true),
+            (false, true, true, true),
+            (true, true, false, false),
+        ] {
+            let mut cfg = config("given");
+            cfg.filter.enabled = enabled;
+            assert_eq!(cfg.filter_on(gnss, log), on, "gnss {gnss} log {log} enabled {enabled}");
+            let nav = Navigator::new(cfg, gnss, log).expect("navigator");
+            assert_eq!(nav.has_filter(), on);
+            assert_eq!(nav.estimator().is_some(), on);
+        }
+    }
+
+    #[test]
+    fn a_bad_row_stops_the_run_after_every_row_before_it() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("imu.csv line {0}: not a number")]
+        struct Bad(usize);
+        let imu = at_rest(200);
+        let rows: Vec<Result<ImuRow, Bad>> =
+            imu.iter().enumerate().map(|(k, r)| if k == 150 { Err(Bad(k + 2)) } else { Ok(*r) }).collect();
+        let mut src = crate::TimeMerge::new(
+            rows,
+            None::<std::vec::IntoIter<Result<GnssRow, Bad>>>,
+            None::<std::vec::IntoIter<Result<LogRow, Bad>>>,
+        );
+        let mut nav = Navigator::new(config("given"), false, false).expect("navigator");
+        let mut sink = MemorySink::default();
+        let err = nav.run(&mut src, &mut sink).expect_err("the bad row stops the run");
+        assert_eq!(err.to_string(), "imu.csv line 152: not a number");
+        // Rows 0..150 (the held row 149 included) are navigated and written.
+        assert_eq!(sink.nav.len(), 150);
+        assert_eq!(nav.time(), Some(1.49));
+    }
+
+    #[test]
+    fn an_alignment_that_does_not_finish_is_an_error_naming_the_phase() {
+        let imu = at_rest(300);
+        let mut nav = Navigator::new(config("quay"), false, false).expect("navigator");
+        let mut sink = MemorySink::default();
+        let err = nav.run(&mut merge_rows(&imu, None, None), &mut sink).expect_err("3 s cannot align");
+        assert!(matches!(err, RunError::Align(AlignPhaseError::NotFinished { .. })), "{err}");
+        assert!(sink.nav.is_empty(), "no navigation row while aligning");
+        assert!(nav.integrator().is_none());
+    }
+
+    #[test]
+    fn the_quay_alignment_hands_over_at_its_sample_with_the_unused_measurements() {
+        // 20 min at rest: the quay alignment finishes (docs/alignment.md: a few
+        // minutes for the paper's IMU on exact data). A log sample before the
+        // alignment ends is unusable (older than the navigation's first sample);
+        // a fix after it is used by the navigation.
+        let imu = at_rest(20 * 60 * 100 + 1);
+        let logs = [log(1.0), log(1199.0)];
+        let gnss = [fix(1199.5)];
+        let mut nav = Navigator::new(config("quay"), true, true).expect("navigator");
+        let mut sink = MemorySink::default();
+        nav.run(&mut merge_rows(&imu, Some(&gnss), Some(&logs)), &mut sink).expect("aligns and runs");
+        let aligned: Vec<_> = sink.events.iter().filter(|e| e.kind == "aligned").collect();
+        assert_eq!(aligned.len(), 1, "{:?}", sink.events);
+        let t_aligned = aligned[0].t_s;
+        assert!(aligned[0].detail.starts_with("Quay "), "{}", aligned[0].detail);
+        assert!(t_aligned > 1.0 && t_aligned < 1199.0, "aligned at {t_aligned} s");
+        // The first navigation row is the aligned sample.
+        assert_eq!(sink.nav.first().map(|o| o.row.t_s), Some(t_aligned));
+        // The aligned heading: the increments are exact, so the alignment's
+        // estimate is the true 30° up to rounding (measured 9e-11° at 420 s, with
+        // the alignment's σ 0.18°); 1e-6° leaves room for other float orders.
+        let h = sink.nav[0].row.heading_deg;
+        eprintln!("aligned at {t_aligned} s: {}; first row heading {h}°", aligned[0].detail);
+        assert!((h - HEADING_DEG).abs() < 1e-6, "heading {h}");
+        let c = nav.counters();
+        assert_eq!(nav.skipped_before_start(), 1, "the log sample at 1 s");
+        assert_eq!(c.log_samples, 2);
+        assert_eq!(c.gnss_fixes, 1);
+    }
+}
