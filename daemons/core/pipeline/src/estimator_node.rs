@@ -7,7 +7,7 @@ use estimator::state::{ATT, BIAS, CUR, DRIFT, POS, VEL};
 use estimator::{EstimationMask, Estimator, Measurement, UpdateOutcome};
 use nalgebra::Vector3;
 use shared_types::messages::{
-    AidingMode, Correction, Estimates, FilterEpoch, Header, LogSpeed, ManeuverState,
+    AidingMode, Correction, Estimates, FilterEpoch, GnssFix, Header, LogSpeed, ManeuverState,
 };
 use supervisor::{GnssStatus, Mode as PlanMode, Plan, Schedule, ScheduleEvent, TurnEvent};
 
@@ -329,12 +329,13 @@ impl EstimatorNode {
         r
     }
 
-    /// One filter epoch.
+    /// One filter epoch: prediction over the interval, the monitors and the
+    /// schedule's plan, the measurement updates the plan allows, full-state
+    /// feedback.
     pub fn on_epoch(&mut self, req: &FilterEpoch) -> Result<EpochResult, NavError> {
         let req = &self.with_outstanding(req);
         let t = req.t_s;
         let mut events = Vec::new();
-        let fcfg = self.fcfg;
         let mean_snap = NavSnapshot {
             t,
             lat: req.lat,
@@ -350,18 +351,40 @@ impl EstimatorNode {
         // heading by K̇/2: 0.09 m/s of transverse log speed in a 1°/s turn).
         let snap =
             NavSnapshot { c_b_n: from_row_major(&req.c_b_n), f_n: Vector3::from(req.f_n), ..mean_snap };
+        self.predict(req, &mean_snap, &mut events);
         let gnss = req.gnss();
-        let log = req.log();
-        if let Some(g) = gnss {
+        let gnss_ok = match gnss {
+            Some(g) if self.icfg.enabled => self.check_gnss(t, g, &snap, &mut events),
+            _ => true,
+        };
+        let (plan, gnss_status) = self.plan_epoch(t, &mut events)?;
+        let mask = EstimationMask {
+            gyro_drift: plan.mask.gyro_drift,
+            accel_bias: plan.mask.accel_bias,
+            current: plan.mask.current,
+        };
+        let (log_meas, log_present) = self.log_measurement_checked(req, &snap, &mut events);
+        let measurements = self.measurements(req, plan.mode, gnss.filter(|_| gnss_ok), log_meas, &snap);
+        for (m, scale) in measurements.iter().flatten() {
+            self.update(t, m, *scale, &snap, &mask, &mut events);
+        }
+        let (correction, estimates) = self.feedback(req, &plan, &mask, gnss_status, log_present, &mut events);
+        Ok(EpochResult { correction, estimates, events })
+    }
+
+    /// Count the epoch's measurements and predict the covariance over its interval.
+    fn predict(&mut self, req: &FilterEpoch, mean_snap: &NavSnapshot, events: &mut Vec<Event>) {
+        let t = req.t_s;
+        if let Some(g) = req.gnss() {
             self.counters.gnss_fixes += 1;
             self.last_gnss_t = Some(time_s(&g.header));
         }
-        if log.is_some() {
+        if req.log().is_some() {
             self.counters.log_samples += 1;
             self.last_log_t = Some(t);
         }
         if req.dt_s > 0.0
-            && let Err(e) = self.estimator.predict(req.dt_s, &mean_snap)
+            && let Err(e) = self.estimator.predict(req.dt_s, mean_snap)
         {
             events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
         }
@@ -371,12 +394,13 @@ impl EstimatorNode {
             self.schedule.set_origin(req.t_s - req.dt_s);
         }
         self.counters.epochs += 1;
-        let gnss_ok = match gnss {
-            Some(g) if self.icfg.enabled => self.check_gnss(t, g, &snap, &mut events),
-            _ => true,
-        };
+    }
+
+    /// The schedule's plan at `t` (method.md "Estimation schedule") from the GNSS
+    /// status and the turn events since the last epoch.
+    fn plan_epoch(&mut self, t: f64, events: &mut Vec<Event>) -> Result<(Plan, GnssStatus), NavError> {
         let gnss_available =
-            self.have_gnss && self.last_gnss_t.is_some_and(|tg| t - tg <= fcfg.gnss_timeout_s);
+            self.have_gnss && self.last_gnss_t.is_some_and(|tg| t - tg <= self.fcfg.gnss_timeout_s);
         let gnss_status = match (gnss_available, self.gnss_integrity.trusted()) {
             (false, _) => GnssStatus::Lost,
             (true, false) => GnssStatus::Untrusted,
@@ -392,24 +416,30 @@ impl EstimatorNode {
             let (kind, detail) = describe_schedule_event(&ev);
             events.push(Event { t_s: t, kind, detail });
         }
-        let mask = EstimationMask {
-            gyro_drift: plan.mask.gyro_drift,
-            accel_bias: plan.mask.accel_bias,
-            current: plan.mask.current,
-        };
-        let h_ref = self.h_ref;
+        Ok((plan, gnss_status))
+    }
+
+    /// The log measurement of the epoch if the log monitor lets it through, and
+    /// whether the log is present (a loss and its end are events; the first
+    /// sample is not a regained log).
+    fn log_measurement_checked(
+        &mut self,
+        req: &FilterEpoch,
+        snap: &NavSnapshot,
+        events: &mut Vec<Event>,
+    ) -> (Option<(Measurement, f64)>, bool) {
+        let t = req.t_s;
+        let fcfg = self.fcfg;
+        let log = req.log();
         let turning = self.maneuver.is_some_and(|m| {
             m.in_turn() || m.sideslip_rate.abs() > fcfg.sideslip_rate_threshold_dps.to_radians()
         });
         let log_meas = log.map(|l| log_measurement(l, &fcfg, turning));
         let log_ok = match (log, log_meas) {
-            (Some(l), Some((m, scale))) if self.icfg.enabled => {
-                self.check_log(t, l, &m, scale, &snap, &mut events)
-            }
+            (Some(l), Some((m, scale))) if self.icfg.enabled => self.check_log(t, l, &m, scale, snap, events),
             _ => true,
         };
         let log_present = self.last_log_t.is_some_and(|tl| t - tl <= self.icfg.log_timeout_s);
-        // The first sample is not a regained log: only a loss and its end are events.
         if log_present != self.log_present && (!log_present || self.log_was_lost) {
             self.log_was_lost = !log_present;
             events.push(Event {
@@ -419,20 +449,34 @@ impl EstimatorNode {
             });
         }
         self.log_present = log_present;
-        let log_meas = log_meas.filter(|_| log_ok);
+        (log_meas.filter(|_| log_ok), log_present)
+    }
+
+    /// The updates the plan allows at this epoch, in order: GNSS position, GNSS
+    /// velocity, log, height (method.md eq. 3, 4).
+    fn measurements(
+        &self,
+        req: &FilterEpoch,
+        mode: PlanMode,
+        gnss: Option<&GnssFix>,
+        log_meas: Option<(Measurement, f64)>,
+        snap: &NavSnapshot,
+    ) -> [Option<(Measurement, f64)>; 4] {
+        let t = req.t_s;
+        let h_ref = self.h_ref;
         let mut measurements: [Option<(Measurement, f64)>; 4] = [None, None, None, None];
-        match plan.mode {
+        match mode {
             PlanMode::Observation => {
-                if let Some(g) = gnss.filter(|_| gnss_ok) {
+                if let Some(g) = gnss {
                     // A fix older than the nav time by up to one IMU interval: moved
                     // forward along its own velocity (gnss_measurements).
-                    let (pos, vel) = gnss_measurements(g, time_s(&g.header), t, &snap);
+                    let (pos, vel) = gnss_measurements(g, time_s(&g.header), t, snap);
                     measurements[0] = Some((pos, 1.0));
                     measurements[1] = Some((vel, 1.0));
                 }
                 // GNSS minus log is the current: learning it now hands the autonomous
                 // phase a known current instead of its prior σ.
-                if fcfg.log_in_observation {
+                if self.fcfg.log_in_observation {
                     measurements[2] = log_meas;
                 }
             }
@@ -441,40 +485,64 @@ impl EstimatorNode {
                 measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
             }
         }
-        if gnss.is_none() && log.is_none() {
+        if req.gnss().is_none() && req.log().is_none() {
             // A periodic epoch in a gap: keep the vertical channel referenced.
             measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
         }
-        for (m, scale) in measurements.iter().flatten() {
-            let outcome = self.estimator.update_scaled(m, &snap, &mask, *scale);
-            if let UpdateOutcome::Accepted { nis, .. } | UpdateOutcome::Rejected { nis, .. } = outcome {
-                let n = &mut self.counters.nis[kind_index(m.kind())];
-                n.sum += nis;
-                n.count += 1;
-                n.dof_sum += m.dof() as u64;
-            }
-            match outcome {
-                UpdateOutcome::Accepted { .. } => {}
-                UpdateOutcome::Rejected { nis, threshold } => {
-                    self.counters.gate_rejections += 1;
-                    events.push(Event {
-                        t_s: t,
-                        kind: "gate_rejected",
-                        detail: format!("{} nis={nis:.1} threshold={threshold:.1}", kind_name(m.kind())),
-                    });
-                }
-                UpdateOutcome::Skipped(r) => events.push(Event {
+        measurements
+    }
+
+    /// One measurement update through its χ² gate; NIS counted, rejections events.
+    fn update(
+        &mut self,
+        t: f64,
+        m: &Measurement,
+        scale: f64,
+        snap: &NavSnapshot,
+        mask: &EstimationMask,
+        events: &mut Vec<Event>,
+    ) {
+        let outcome = self.estimator.update_scaled(m, snap, mask, scale);
+        if let UpdateOutcome::Accepted { nis, .. } | UpdateOutcome::Rejected { nis, .. } = outcome {
+            let n = &mut self.counters.nis[kind_index(m.kind())];
+            n.sum += nis;
+            n.count += 1;
+            n.dof_sum += m.dof() as u64;
+        }
+        match outcome {
+            UpdateOutcome::Accepted { .. } => {}
+            UpdateOutcome::Rejected { nis, threshold } => {
+                self.counters.gate_rejections += 1;
+                events.push(Event {
                     t_s: t,
-                    kind: "measurement_skipped",
-                    detail: format!("{} {r:?}", kind_name(m.kind())),
-                }),
-                UpdateOutcome::Failed(e) => {
-                    events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
-                }
+                    kind: "gate_rejected",
+                    detail: format!("{} nis={nis:.1} threshold={threshold:.1}", kind_name(m.kind())),
+                });
+            }
+            UpdateOutcome::Skipped(r) => events.push(Event {
+                t_s: t,
+                kind: "measurement_skipped",
+                detail: format!("{} {r:?}", kind_name(m.kind())),
+            }),
+            UpdateOutcome::Failed(e) => {
+                events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
             }
         }
-        // Full-state feedback (method.md): the integrator takes the navigation
-        // errors and the sensor errors; the filter's estimate restarts from zero.
+    }
+
+    /// Full-state feedback (method.md): the integrator takes the navigation
+    /// errors and the sensor errors; the filter's estimate restarts from zero.
+    /// The aiding mode of the correction follows the plan and the log's state.
+    fn feedback(
+        &mut self,
+        req: &FilterEpoch,
+        plan: &Plan,
+        mask: &EstimationMask,
+        gnss_status: GnssStatus,
+        log_present: bool,
+        events: &mut Vec<Event>,
+    ) -> (Correction, Estimates) {
+        let t = req.t_s;
         let c = self.estimator.take_correction();
         let drift: [f64; 3] = (Vector3::from(req.gyro_drift_b) + c.gyro_drift_b).into();
         let bias: [f64; 3] = (Vector3::from(req.accel_bias_b) + c.accel_bias_b).into();
@@ -524,7 +592,7 @@ impl EstimatorNode {
         let estimates = self.estimates_now(req.header.sensor_time_ns, drift, bias, aiding);
         self.outstanding.push_back(correction);
         self.sequence += 1;
-        Ok(EpochResult { correction, estimates, events })
+        (correction, estimates)
     }
 }
 
