@@ -142,12 +142,16 @@ impl Drop for Daemons {
     }
 }
 
+/// The config of daemon `name`: each daemon's file has only its own keys.
 fn config(work: &Path, name: &str, nav_toml: &Path, prefix: &str, extra: &str) -> PathBuf {
-    let mut t =
-        format!("timing = \"realtime\"\nstall_timeout_s = 5.0\nnav = {:?}\n", nav_toml.display().to_string());
-    t += &format!(
-        "[sensors]\ngnss = true\nlog = true\n[ipc]\nprefix = {prefix:?}\n[log]\nlevel = \"info\"\njournald = \"off\"\n"
-    );
+    let mut t = "timing = \"realtime\"\nstall_timeout_s = 5.0\n".to_string();
+    if matches!(name, "sinsd-integrator" | "sinsd-estimator" | "sinsd-supervisor") {
+        t += &format!("nav = {:?}\n", nav_toml.display().to_string());
+    }
+    if matches!(name, "sinsd-integrator" | "sinsd-estimator") {
+        t += "[sensors]\ngnss = true\nlog = true\n";
+    }
+    t += &format!("[ipc]\nprefix = {prefix:?}\n[log]\nlevel = \"info\"\njournald = \"off\"\n");
     t += extra;
     let p = work.join(format!("{name}.toml"));
     std::fs::write(&p, t).expect("config");

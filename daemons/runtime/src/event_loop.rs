@@ -102,6 +102,14 @@ pub enum LoopError {
     /// Consuming an input's notifications failed.
     #[error(transparent)]
     Port(#[from] PortError),
+    /// Lockstep start-up: inputs without a publisher after the handshake's timeout.
+    #[error("lockstep: no publisher on {missing} after {after:?}")]
+    Handshake {
+        /// The services without a publisher.
+        missing: String,
+        /// How long the daemon waited.
+        after: Duration,
+    },
 }
 
 fn ws_err<E: std::fmt::Debug>(what: &'static str) -> impl FnOnce(E) -> LoopError {

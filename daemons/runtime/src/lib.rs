@@ -13,6 +13,11 @@
 //!   to a WaitSet;
 //! * [`event_loop`]: the blocking WaitSet loop (inputs, stall deadline, tick,
 //!   signals, watchdog pings only while inputs flow);
+//! * [`daemon`]: a daemon's whole life over that loop, written once: the
+//!   [`Node`] trait a daemon implements (`on_input`, `on_tick`, `on_stall`,
+//!   `on_reload`, `finish`) and [`Daemon::serve`], which owns handshake, READY,
+//!   tick, stall, reload, health, watchdog, signals and shutdown;
+//! * [`timing`]: real time or lockstep, and what each means for ports and loop;
 //! * [`systemd`]: `sd_notify` READY / WATCHDOG / STOPPING / STATUS;
 //! * [`health`]: the periodic `Health` report;
 //! * [`clock`]: CLOCK_MONOTONIC nanoseconds for message headers.
@@ -22,6 +27,7 @@
 
 pub mod clock;
 pub mod config;
+pub mod daemon;
 pub mod event_loop;
 pub mod health;
 pub mod logging;
@@ -30,11 +36,13 @@ pub mod node;
 pub mod port;
 pub mod signals;
 pub mod systemd;
+pub mod timing;
 
 /// The iceoryx2 service type of all sinsd ports (inter-process, single-threaded ports).
 pub type Svc = iceoryx2::service::ipc::Service;
 
-pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, load_toml};
+pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, Owner, load_toml};
+pub use daemon::{Cx, Daemon, Inputs, Node, Schedule, StartError, Totals};
 pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake, WatchdogInputs};
 pub use health::HealthReporter;
 pub use logging::LogError;
@@ -43,3 +51,4 @@ pub use node::{Cleanup, NodeError, create_node, remove_global_segment};
 pub use port::{Delivery, PortConfig, PortError, Publisher, Subscriber};
 pub use signals::{Requests, SignalError, Signals};
 pub use systemd::{Systemd, WatchdogGate};
+pub use timing::Timing;

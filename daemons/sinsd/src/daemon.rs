@@ -1,16 +1,17 @@
-//! What every sinsd daemon does around its node: arguments, config, logging, the
-//! iceoryx2 node (after dead-node cleanup), signals, health reports, readiness and,
-//! in lockstep, the start-up handshake.
+//! What every sinsd daemon does around its node: arguments, its own config file,
+//! logging, then the runtime's [`runtime::Daemon`] (iceoryx2 node, signals,
+//! health) and its loop; exit status 0 on a clean stop, 2 on a bad
+//! configuration (the systemd units' `RestartPreventExitStatus=2`), 1 otherwise.
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use clap::Parser;
-use iceoryx2::prelude::Node;
-use runtime::{CommonArgs, HealthReporter, Input, PortConfig, Publisher, Signals, Svc, Systemd, create_node};
-use shared_types::messages::Health;
+use iceoryx2::prelude::Node as IoxNode;
+use runtime::{CommonArgs, Exit, Node, PortConfig, Schedule, Svc, Timing};
 
-use crate::config::{DaemonConfig, Timing};
+use crate::config::{self, DaemonConfig};
 
 #[derive(Debug, Parser)]
 #[command(version, about = "a sinsd daemon (see docs/daemons.md)")]
@@ -25,77 +26,64 @@ struct Args {
 #[error("{0:#}")]
 pub struct BadConfig(pub anyhow::Error);
 
-/// The common state of a running daemon.
+/// A daemon's entry point: run daemon `name` with these arguments to its exit status.
+pub type Body = fn(&'static str, &CommonArgs) -> ExitCode;
+
+/// A running daemon: its config and the runtime's process parts.
 #[derive(Debug)]
-pub struct Daemon {
+pub struct Daemon<C> {
     /// Daemon name (`sinsd-integrator`).
     pub name: &'static str,
-    /// The parsed config file.
-    pub cfg: DaemonConfig,
-    /// The iceoryx2 node.
-    pub node: Node<Svc>,
-    /// Stop / reload requests.
-    pub signals: Signals,
-    /// sd_notify.
-    pub systemd: Systemd,
-    /// Health counters and their periodic report.
-    pub reporter: Reporter,
+    /// The parsed and checked config file.
+    pub cfg: C,
+    /// Where it was read from (paths in it are relative to its directory).
+    pub file: PathBuf,
+    /// iceoryx2 node, signals, systemd, health.
+    pub rt: runtime::Daemon,
 }
 
-/// The health counters and their 1 Hz publisher (a field of its own so that a
-/// loop callback can update it while the loop borrows the signals).
-#[derive(Debug)]
-pub struct Reporter {
-    /// The counters.
-    pub health: HealthReporter,
-    out: Publisher<Health>,
-    last: Instant,
-}
-
-impl Reporter {
-    /// Publish a health report if a second has passed (call on every loop tick).
-    pub fn tick(&mut self) {
-        if self.last.elapsed() >= Duration::from_secs(1) {
-            self.publish();
-        }
-    }
-
-    /// Publish a health report now.
-    pub fn publish(&mut self) {
-        self.last = Instant::now();
-        if let Err(e) = self.health.publish(&self.out) {
-            tracing::warn!("health report: {e}");
-        }
-    }
-}
-
-/// Run `body` as daemon `name`: exit status 0 on a clean stop, 2 on a bad
-/// configuration, 1 on any other error (logged).
-pub fn main(name: &'static str, body: impl FnOnce(&mut Daemon) -> anyhow::Result<()>) -> ExitCode {
+/// The `main` of a daemon binary: parse `--config`, run `body`.
+pub fn main(name: &'static str, body: Body) -> ExitCode {
     let args = Args::parse();
-    main_with(name, &args.common, body)
+    body(name, &args.common)
 }
 
 /// [`main`] with the arguments already parsed (`sinsctl daemon NAME --config F`).
-pub fn main_with(
+pub fn main_with(name: &'static str, args: &CommonArgs, body: Body) -> ExitCode {
+    body(name, args)
+}
+
+/// The body of daemon `name` (for multi-call use), or `None`.
+#[must_use]
+pub fn body(name: &str) -> Option<Body> {
+    Some(match name {
+        "sinsd-imu" => crate::ingest::body::<crate::ingest::Imu>,
+        "sinsd-gnss" => crate::ingest::body::<crate::ingest::Gnss>,
+        "sinsd-log" => crate::ingest::body::<crate::ingest::Log>,
+        "sinsd-integrator" => crate::run::integrator::body,
+        "sinsd-estimator" => crate::run::estimator::body,
+        "sinsd-supervisor" => crate::run::supervisor::body,
+        "sinsd-nmea-out" => crate::nmea_out::body,
+        _ => return None,
+    })
+}
+
+/// Run daemon `name` with config type `C`: load and check the file, start, then
+/// `start` builds the node and serves it; stop with a last health report.
+pub fn launch<C: DaemonConfig>(
     name: &'static str,
     args: &CommonArgs,
-    body: impl FnOnce(&mut Daemon) -> anyhow::Result<()>,
+    start: fn(&mut Daemon<C>) -> anyhow::Result<()>,
 ) -> ExitCode {
-    let mut d = match Daemon::start(name, args) {
+    let mut d = match Daemon::<C>::open(name, &args.config) {
         Ok(d) => d,
         Err(e) => {
             eprintln!("{name}: {e:#}");
-            return if e.is::<BadConfig>() { ExitCode::from(2) } else { ExitCode::FAILURE };
+            return status(&e);
         }
     };
-    let result = body(&mut d);
-    d.systemd.stopping();
-    d.reporter.health.set_flag(Health::STOPPING, true);
-    if let Err(e) = &result {
-        d.reporter.health.error(1, &format!("{e:#}"));
-    }
-    d.reporter.publish();
+    let result = start(&mut d);
+    d.rt.stop(result.as_ref().err().map(|e| format!("{e:#}")).as_deref());
     match result {
         Ok(()) => {
             tracing::info!("stopped");
@@ -104,137 +92,74 @@ pub fn main_with(
         Err(e) => {
             tracing::error!("{e:#}");
             eprintln!("{name}: {e:#}");
-            if e.is::<BadConfig>() { ExitCode::from(2) } else { ExitCode::FAILURE }
+            status(&e)
         }
     }
 }
 
-/// The body of daemon `name` (for multi-call use), or `None`.
-#[must_use]
-pub fn body(name: &str) -> Option<fn(&mut Daemon) -> anyhow::Result<()>> {
-    Some(match name {
-        "sinsd-imu" => crate::ingest::run::<crate::ingest::Imu>,
-        "sinsd-gnss" => crate::ingest::run::<crate::ingest::Gnss>,
-        "sinsd-log" => crate::ingest::run::<crate::ingest::Log>,
-        "sinsd-integrator" => crate::run::integrator::run,
-        "sinsd-estimator" => crate::run::estimator::run,
-        "sinsd-supervisor" => crate::run::supervisor::run,
-        _ => return None,
-    })
+fn status(e: &anyhow::Error) -> ExitCode {
+    if e.is::<BadConfig>() { ExitCode::from(2) } else { ExitCode::FAILURE }
 }
 
-impl Daemon {
-    fn start(name: &'static str, args: &CommonArgs) -> anyhow::Result<Self> {
-        let cfg = DaemonConfig::load(&args.config).map_err(|e| BadConfig(e.into()))?;
-        runtime::logging::init(&cfg.log, name).map_err(|e| BadConfig(e.into()))?;
-        let iox = cfg.ipc.iceoryx2(&args.config).map_err(|e| BadConfig(e.into()))?;
+impl<C: DaemonConfig> Daemon<C> {
+    fn open(name: &'static str, file: &Path) -> anyhow::Result<Self> {
+        let cfg: C = config::load(name, file).map_err(|e| BadConfig(e.into()))?;
+        let common = cfg.common();
+        runtime::logging::init(common.log, name).map_err(|e| BadConfig(e.into()))?;
+        let iox = common.ipc.iceoryx2(file).map_err(|e| BadConfig(e.into()))?;
         tracing::info!(
-            config = %args.config.display(),
+            config = %file.display(),
             root = %iox.global.root_path(),
             prefix = %iox.global.prefix,
-            timing = ?cfg.timing,
+            timing = ?common.timing,
             "starting"
         );
-        let (node, cleanup) = create_node(name, &iox)?;
-        if cleanup.removed > 0 || cleanup.failed > 0 {
-            tracing::warn!(removed = cleanup.removed, failed = cleanup.failed, "dead nodes cleaned up");
-        }
-        let signals = Signals::register()?;
-        let health_out = Publisher::<Health>::create(&node, &PortConfig::realtime())?;
-        Ok(Self {
-            name,
-            reporter: Reporter { health: HealthReporter::new(name)?, out: health_out, last: Instant::now() },
-            cfg,
-            node,
-            signals,
-            systemd: Systemd::from_env(),
-        })
+        let rt = runtime::Daemon::start(name, &iox)?;
+        Ok(Self { name, cfg, file: file.to_path_buf(), rt })
+    }
+
+    /// The iceoryx2 node, to create ports on.
+    #[must_use]
+    pub fn node(&self) -> &IoxNode<Svc> {
+        self.rt.node()
+    }
+
+    /// Pacing.
+    #[must_use]
+    pub fn timing(&self) -> Timing {
+        self.cfg.common().timing
     }
 
     /// Lockstep?
     #[must_use]
     pub fn lockstep(&self) -> bool {
-        self.cfg.timing == Timing::Lockstep
-    }
-
-    /// The loop tick: health reports and the safety net for samples that arrived
-    /// without a wake-up (runtime `EventLoop`). Every lockstep publisher notifies
-    /// before its daemon waits, so the net is for a lost wake-up only, and 10 ms
-    /// bounds what one costs a replay that runs flat out. A 1 ms tick woke each of
-    /// the six lockstep daemons 1000 times a second, ≈ 50 µs of CPU each time
-    /// (docs/benchmarks.md), about a third of one of the two cores.
-    #[must_use]
-    pub fn tick_period(&self) -> Duration {
-        match self.cfg.timing {
-            // Health goes out once a second (every 1.0–1.25 s); each tick is a
-            // wake-up, 30–65 µs of CPU on the target VM (docs/benchmarks.md).
-            Timing::Realtime => Duration::from_millis(250),
-            Timing::Lockstep => Duration::from_millis(10),
-        }
-    }
-
-    /// The state file, in real time only (a lockstep replay is reproducible from
-    /// its configuration alone).
-    #[must_use]
-    pub fn state_file(&self) -> Option<std::path::PathBuf> {
-        match self.cfg.timing {
-            Timing::Realtime => self.cfg.state_file.as_ref().map(|p| self.cfg.resolve(p)),
-            Timing::Lockstep => None,
-        }
-    }
-
-    /// How long the loop polls before it blocks (runtime `LoopOptions::spin`):
-    /// lockstep only, where every filter epoch is a round trip through three
-    /// processes; real time blocks at once (the CPU budget is 2 % of a core).
-    #[must_use]
-    pub fn spin(&self) -> Option<Duration> {
-        match self.cfg.timing {
-            Timing::Realtime => None,
-            Timing::Lockstep => Some(Duration::from_micros(300)),
-        }
+        self.timing().lockstep()
     }
 
     /// The port settings of the data topics for this timing mode.
     #[must_use]
     pub fn ports(&self) -> PortConfig {
-        match self.cfg.timing {
-            Timing::Realtime => PortConfig::realtime(),
-            Timing::Lockstep => PortConfig::lockstep(),
-        }
+        self.timing().ports()
     }
 
-    /// In lockstep, wait until every input has a publisher and connect to it, so
-    /// that back-pressure holds from the first message (runtime `Subscriber::connect`).
-    /// Returns `false` if a stop signal came first. In real time, connect to what
-    /// exists and return at once (late publishers are picked up on receive).
-    pub fn handshake(&self, inputs: &[&dyn Input]) -> anyhow::Result<bool> {
-        let deadline = Instant::now() + Duration::from_secs(60);
-        loop {
-            let mut missing = Vec::new();
-            for i in inputs {
-                if i.publishers() > 0 {
-                    i.connect()?;
-                } else {
-                    missing.push(i.service());
-                }
-            }
-            if missing.is_empty() || !self.lockstep() {
-                return Ok(true);
-            }
-            if self.signals.take().stop {
-                return Ok(false);
-            }
-            if Instant::now() > deadline {
-                anyhow::bail!("lockstep: no publisher on {} after 60 s", missing.join(", "));
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
+    /// A path of the config file, relative to the file's directory.
+    #[must_use]
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        config::resolve(&self.file, p)
     }
 
-    /// Report readiness: sd_notify READY and a first health message.
-    pub fn ready(&mut self, status: &str) {
-        self.systemd.ready(status);
-        tracing::info!("{status}");
-        self.reporter.publish();
+    /// A [`BadConfig`] naming the config file.
+    pub fn bad_config(&self, what: impl std::fmt::Display) -> anyhow::Error {
+        BadConfig(anyhow::anyhow!("{}: {what}", self.file.display())).into()
+    }
+
+    /// Serve `node` in the runtime's loop until it stops or a stop signal arrives.
+    pub fn serve<'p, N: Node<'p, Error = anyhow::Error>>(&mut self, node: &mut N) -> anyhow::Result<Exit> {
+        let common = self.cfg.common();
+        let schedule = Schedule {
+            timing: common.timing,
+            stall_timeout: Duration::from_secs_f64(common.stall_timeout_s),
+        };
+        self.rt.serve(node, schedule)
     }
 }

@@ -1,27 +1,38 @@
 //! The ingest daemons (`sinsd-imu`, `sinsd-gnss`, `sinsd-log`): a [`Source`] of
 //! messages, the checks every sample passes ([`Checker`]), and the publisher.
 //!
-//! A source is a small trait so that real sensor interfaces (serial, UDP, NMEA;
-//! a later issue) plug in beside the two of today: a recording directory
-//! ([`RecordingSource`], paced at real time, N× or as fast as possible) and the
-//! injection service that `sinsctl replay` feeds ([`InjectSource`]), and NMEA 0183
-//! from UDP, TCP, serial or a logged file ([`nmea::NmeaSource`], docs/nmea.md).
+//! A source is a small trait so that each interface plugs in the same way: a
+//! recording directory ([`RecordingSource`], paced at real time, N× or as fast as
+//! possible), the injection service that `sinsctl replay` feeds
+//! ([`InjectSource`]), NMEA 0183 from UDP, TCP, serial or a logged file
+//! ([`nmea::NmeaSource`], docs/nmea.md) and binary IMU frames
+//! ([`imu_frame::FrameSource`], docs/imu-frame.md). The injection service is an
+//! iceoryx2 input the loop waits on; the others pace themselves
+//! (`runtime::Inputs::Paced`).
 
 pub mod imu_frame;
 pub mod nmea;
 pub mod transport;
 
 use std::path::Path;
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use recording::binary::open_sensor_streams;
-use runtime::{EventLoop, Flow, Input, LoopOptions, Message, Publisher, Subscriber, Wake, WatchdogInputs};
+use runtime::{
+    CommonArgs, ConfigError, Cx, Exit, Flow, Inputs, Message, Publisher, Subscriber, Timing, Totals,
+    WatchdogInputs,
+};
+use serde::de::DeserializeOwned;
 use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 use shared_types::services::{INJECT_GNSS, INJECT_IMU, INJECT_LOG, Topic};
 
-use crate::config::{FrameTransport, ImuFrameSourceConfig, NmeaSourceConfig, NmeaTransport, SourceConfig};
-use crate::daemon::{BadConfig, Daemon};
+use crate::config::{
+    self, FrameTransport, ImuFrameSourceConfig, ImuSource, MeasurementSource, NmeaSourceConfig,
+    NmeaTransport, RecordingSource as RecordingConfig,
+};
+use crate::daemon::{BadConfig, Daemon, launch};
 
 /// What a source has now.
 #[derive(Debug)]
@@ -38,38 +49,47 @@ pub enum Poll<M> {
 pub trait Source<M> {
     /// The next message, without blocking.
     fn poll(&mut self) -> anyhow::Result<Poll<M>>;
-    /// The iceoryx2 input to wait on, for sources fed by another process.
-    fn input(&self) -> Option<&dyn Input> {
-        None
-    }
     /// Log what the source counted (at the end of the run).
     fn report(&self) {}
 }
 
-/// One sensor stream: its message, its injection topic, how to read it from a
-/// recording and what makes a sample unusable.
-pub trait Stream: 'static {
+/// One sensor stream: its message, its `[source]`, its injection topic, how to
+/// read it from a recording and what makes a sample unusable.
+pub trait Stream: std::fmt::Debug + 'static {
     /// The message.
     type Msg: Message + Default + StampDt;
+    /// The `[source]` table of this stream's daemon.
+    type Source: DeserializeOwned + std::fmt::Debug + Clone;
     /// `imu`, `gnss`, `log`.
     const NAME: &'static str;
     /// Where `sinsctl replay` publishes it.
     const INJECT: Topic;
+    /// A steady stream (the IMU's 100 Hz): only while it flows is the systemd
+    /// watchdog fed. GNSS and log may rightly fall silent for hours (an outage):
+    /// their daemons feed it while alive, and report the silence in `Health`.
+    const STEADY: bool;
     /// The stream's messages in a recording (`None`: the recording has none).
-    fn read(dir: &Path) -> anyhow::Result<Option<Box<dyn Iterator<Item = anyhow::Result<Self::Msg>>>>>;
+    fn read(dir: &Path) -> anyhow::Result<Option<Messages<Self::Msg>>>;
     /// Every number that must be finite is.
     fn finite(m: &Self::Msg) -> bool;
-    /// An NMEA source of this stream (`None`: the stream has no NMEA sentences).
-    fn nmea(_transport: transport::Transport, _cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<Self::Msg>>> {
-        None
-    }
-    /// A binary IMU frame source of this stream (`None`: not the IMU stream).
-    fn frames(
-        _transport: transport::Transport,
-        _cfg: &ImuFrameSourceConfig,
-    ) -> Option<Box<dyn Source<Self::Msg>>> {
-        None
-    }
+    /// Check the `[source]` of a config file (`file`, for errors).
+    fn check_source(src: &Self::Source, timing: Timing, file: &Path) -> Result<(), ConfigError>;
+    /// What kind of source `src` is.
+    fn kind(src: &Self::Source) -> Kind<'_>;
+    /// Open a live source ([`Kind::Live`]): the source and what it reads, for the
+    /// status (paths relative to the config file `file`).
+    fn live(src: &Self::Source, file: &Path) -> anyhow::Result<Live<Self::Msg>>;
+}
+
+/// The kinds of source every stream has, and its live one.
+#[derive(Debug, Clone, Copy)]
+pub enum Kind<'a> {
+    /// The injection service of `sinsctl replay`.
+    Inject,
+    /// A recording directory.
+    Recording(&'a RecordingConfig),
+    /// A sensor interface (NMEA, binary IMU frames).
+    Live,
 }
 
 /// The IMU stream.
@@ -82,12 +102,17 @@ pub struct Gnss;
 #[derive(Debug)]
 pub struct Log;
 
+/// A recording's messages of one stream.
 type Messages<M> = Box<dyn Iterator<Item = anyhow::Result<M>>>;
+/// A live source and what it reads (for the status).
+type Live<M> = (Box<dyn Source<M>>, String);
 
 impl Stream for Imu {
     type Msg = ImuSample;
+    type Source = ImuSource;
     const NAME: &'static str = "imu";
     const INJECT: Topic = INJECT_IMU;
+    const STEADY: bool = true;
     fn read(dir: &Path) -> anyhow::Result<Option<Messages<ImuSample>>> {
         let s = open_sensor_streams(dir, None)?;
         let mut previous = None;
@@ -105,15 +130,30 @@ impl Stream for Imu {
     fn finite(_: &ImuSample) -> bool {
         true
     }
-    fn frames(t: transport::Transport, cfg: &ImuFrameSourceConfig) -> Option<Box<dyn Source<ImuSample>>> {
-        Some(Box::new(imu_frame::FrameSource::new(t, cfg.latency_s, cfg.max_slew_ppm)))
+    fn check_source(src: &ImuSource, timing: Timing, file: &Path) -> Result<(), ConfigError> {
+        src.check(timing, file)
+    }
+    fn kind(src: &ImuSource) -> Kind<'_> {
+        match src {
+            ImuSource::Inject => Kind::Inject,
+            ImuSource::Recording(r) => Kind::Recording(r),
+            ImuSource::ImuFrame(_) => Kind::Live,
+        }
+    }
+    fn live(src: &ImuSource, _file: &Path) -> anyhow::Result<Live<ImuSample>> {
+        let ImuSource::ImuFrame(cfg) = src else { anyhow::bail!("not a live source") };
+        let t = open_frame_transport(cfg)?;
+        let what = format!("binary IMU frames over {}", format!("{:?}", cfg.transport).to_lowercase());
+        Ok((Box::new(imu_frame::FrameSource::new(t, cfg.latency_s, cfg.max_slew_ppm)), what))
     }
 }
 
 impl Stream for Gnss {
     type Msg = GnssFix;
+    type Source = MeasurementSource;
     const NAME: &'static str = "gnss";
     const INJECT: Topic = INJECT_GNSS;
+    const STEADY: bool = false;
     fn read(dir: &Path) -> anyhow::Result<Option<Messages<GnssFix>>> {
         let s = open_sensor_streams(dir, None)?;
         Ok(s.gnss.map(|g| Box::new(g.map(|r| Ok(pipeline::convert::gnss_fix(&r?)))) as Messages<GnssFix>))
@@ -122,15 +162,23 @@ impl Stream for Gnss {
         // A NaN v_U is "not given" (NMEA has none; docs/nmea.md "Vertical velocity").
         [m.lat, m.lon, m.h, m.v_n[0], m.v_n[1]].iter().all(|v| v.is_finite()) && !m.v_n[2].is_infinite()
     }
-    fn nmea(t: transport::Transport, cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<GnssFix>>> {
-        Some(Box::new(nmea::NmeaSource::<GnssFix>::new(t, cfg.latency_s, cfg.stale_after_s)))
+    fn check_source(src: &MeasurementSource, timing: Timing, file: &Path) -> Result<(), ConfigError> {
+        src.check(timing, file, true)
+    }
+    fn kind(src: &MeasurementSource) -> Kind<'_> {
+        measurement_kind(src)
+    }
+    fn live(src: &MeasurementSource, file: &Path) -> anyhow::Result<Live<GnssFix>> {
+        nmea_source::<GnssFix>(src, file)
     }
 }
 
 impl Stream for Log {
     type Msg = LogSpeed;
+    type Source = MeasurementSource;
     const NAME: &'static str = "log";
     const INJECT: Topic = INJECT_LOG;
+    const STEADY: bool = false;
     fn read(dir: &Path) -> anyhow::Result<Option<Messages<LogSpeed>>> {
         let s = open_sensor_streams(dir, None)?;
         Ok(s.log.map(|l| Box::new(l.map(|r| Ok(pipeline::convert::log_speed(&r?)))) as Messages<LogSpeed>))
@@ -138,9 +186,34 @@ impl Stream for Log {
     fn finite(m: &LogSpeed) -> bool {
         m.v_long.is_finite()
     }
-    fn nmea(t: transport::Transport, cfg: &NmeaSourceConfig) -> Option<Box<dyn Source<LogSpeed>>> {
-        Some(Box::new(nmea::NmeaSource::<LogSpeed>::new(t, cfg.latency_s, cfg.stale_after_s)))
+    fn check_source(src: &MeasurementSource, timing: Timing, file: &Path) -> Result<(), ConfigError> {
+        src.check(timing, file, false)
     }
+    fn kind(src: &MeasurementSource) -> Kind<'_> {
+        measurement_kind(src)
+    }
+    fn live(src: &MeasurementSource, file: &Path) -> anyhow::Result<Live<LogSpeed>> {
+        nmea_source::<LogSpeed>(src, file)
+    }
+}
+
+fn measurement_kind(src: &MeasurementSource) -> Kind<'_> {
+    match src {
+        MeasurementSource::Inject => Kind::Inject,
+        MeasurementSource::Recording(r) => Kind::Recording(r),
+        MeasurementSource::Nmea(_) => Kind::Live,
+    }
+}
+
+/// The NMEA source of a GNSS or log daemon.
+fn nmea_source<M: nmea::FromNmea + 'static>(src: &MeasurementSource, file: &Path) -> anyhow::Result<Live<M>>
+where
+    nmea::NmeaSource<M>: Source<M>,
+{
+    let MeasurementSource::Nmea(cfg) = src else { anyhow::bail!("not a live source") };
+    let t = open_transport(file, cfg)?;
+    let what = format!("NMEA over {}", format!("{:?}", cfg.transport).to_lowercase());
+    Ok((Box::new(nmea::NmeaSource::<M>::new(t, cfg.latency_s, cfg.stale_after_s())), what))
 }
 
 /// A recording directory, paced.
@@ -207,9 +280,6 @@ impl<M: Message> Source<M> for InjectSource<'_, M> {
             Some(m) => Poll::Ready(m),
             None => Poll::Wait(None),
         })
-    }
-    fn input(&self) -> Option<&dyn Input> {
-        Some(self.input)
     }
 }
 
@@ -291,12 +361,23 @@ impl StampDt for LogSpeed {
 struct Pump<'a, M: Message> {
     checker: Checker,
     out: &'a Publisher<M>,
+    /// Messages the source delivered (published or dropped by the checks).
+    delivered: u64,
     ended: bool,
     last_warning: Option<Instant>,
 }
 
+/// What the source had.
+enum Pumped {
+    /// Nothing more now: wait, until the instant if given.
+    Wait(Option<Instant>),
+    /// The stream ended.
+    End,
+}
+
 impl<M: Message + StampDt + Default> Pump<'_, M> {
     fn publish<S: Stream<Msg = M>>(&mut self, mut m: M) -> anyhow::Result<()> {
+        self.delivered += 1;
         match self.checker.check::<S>(&m) {
             Ok(dt) => {
                 m.stamp_dt(dt);
@@ -320,13 +401,19 @@ impl<M: Message + StampDt + Default> Pump<'_, M> {
         Ok(())
     }
 
-    /// Everything the source has now; `true` once it ended.
-    fn pump<S: Stream<Msg = M>>(&mut self, src: &mut dyn Source<M>) -> anyhow::Result<()> {
+    /// Everything the source has now.
+    fn pump<S: Stream<Msg = M>>(&mut self, src: &mut dyn Source<M>) -> anyhow::Result<Pumped> {
         loop {
             match src.poll()? {
                 Poll::Ready(m) => self.publish::<S>(m)?,
-                Poll::Wait(_) => return Ok(self.out.flush()?),
-                Poll::End => return self.end(),
+                Poll::Wait(until) => {
+                    self.out.flush()?;
+                    return Ok(Pumped::Wait(until));
+                }
+                Poll::End => {
+                    self.end()?;
+                    return Ok(Pumped::End);
+                }
             }
         }
     }
@@ -343,154 +430,140 @@ impl<M: Message + StampDt + Default> Pump<'_, M> {
     }
 }
 
-/// The ingest daemon of stream `S`.
-pub fn run<S: Stream>(d: &mut Daemon) -> anyhow::Result<()>
-where
-    S::Msg: StampDt + Default,
-{
-    let source_cfg = d.cfg.source.clone().ok_or_else(|| {
-        BadConfig(anyhow::anyhow!(
-            "{}: the [source] table is required for sinsd-{}",
-            d.cfg.path.display(),
-            S::NAME
-        ))
-    })?;
-    let out = Publisher::<S::Msg>::create(&d.node, &d.ports())?;
-    let mut pump = Pump { checker: Checker::default(), out: &out, ended: false, last_warning: None };
-    match &source_cfg {
-        SourceConfig::Inject => {
-            let input = Subscriber::<S::Msg>::create_on(&d.node, &d.ports(), S::INJECT)?;
-            if !d.handshake(&[&input])? {
-                return Ok(());
+/// The entry point of the ingest daemon of stream `S`.
+pub fn body<S: Stream>(name: &'static str, args: &CommonArgs) -> ExitCode {
+    launch(name, args, start::<S>)
+}
+
+/// Open the source and serve it.
+fn start<S: Stream>(d: &mut Daemon<config::Ingest<S>>) -> anyhow::Result<()> {
+    let out = Publisher::<S::Msg>::create(d.node(), &d.ports())?;
+    let inject = match S::kind(&d.cfg.source) {
+        Kind::Inject => Some(Subscriber::<S::Msg>::create_on(d.node(), &d.ports(), S::INJECT)?),
+        Kind::Recording(_) | Kind::Live => None,
+    };
+    let (source, status, wait_for_consumer): (Box<dyn Source<S::Msg> + '_>, String, bool) =
+        match (S::kind(&d.cfg.source), &inject) {
+            (Kind::Inject, Some(input)) => (
+                Box::new(InjectSource::new(input)),
+                format!("publishing {} from the injection service {}", S::NAME, S::INJECT.service),
+                false,
+            ),
+            (Kind::Recording(r), _) => {
+                let dir = d.resolve(&r.dir);
+                let messages = S::read(&dir)
+                    .with_context(|| format!("{} stream of recording {}", S::NAME, dir.display()))?;
+                let status = format!("publishing {} from {}", S::NAME, dir.display());
+                (Box::new(RecordingSource::new(messages, r.speed)), status, d.lockstep())
             }
-            d.ready(&format!("publishing {} from the injection service {}", S::NAME, S::INJECT.service));
-            event_driven::<S>(d, &input, &mut pump)?;
-        }
-        SourceConfig::Recording { dir, speed } => {
-            let dir = d.cfg.resolve(dir);
-            let messages = S::read(&dir)
-                .with_context(|| format!("{} stream of recording {}", S::NAME, dir.display()))?;
-            let mut source = RecordingSource::new(messages, *speed);
-            if d.lockstep() {
-                // A publisher cannot see whether its consumer has connected its end
-                // (runtime Publisher::send): wait for one, then give it time to.
-                while out.subscribers() == 0 {
-                    if d.signals.take().stop {
-                        return Ok(());
-                    }
-                    std::thread::sleep(Duration::from_millis(10));
-                }
-                std::thread::sleep(Duration::from_millis(500));
+            _ => {
+                let (source, what) = S::live(&d.cfg.source, &d.file).map_err(BadConfig)?;
+                (source, format!("publishing {} from {what}", S::NAME), false)
             }
-            d.ready(&format!("publishing {} from {}", S::NAME, dir.display()));
-            paced::<S>(d, &mut source, &mut pump)?;
-        }
-        SourceConfig::Nmea(cfg) => {
-            if d.lockstep() {
-                return Err(BadConfig(anyhow::anyhow!(
-                    "{}: an NMEA source is live input: it needs timing = \"realtime\"",
-                    d.cfg.path.display()
-                ))
-                .into());
-            }
-            let t = open_transport(d, cfg).map_err(BadConfig)?;
-            let what = format!("{:?}", cfg.transport).to_lowercase();
-            let Some(mut source) = S::nmea(t, cfg) else {
-                return Err(BadConfig(anyhow::anyhow!(
-                    "{}: sinsd-{} has no NMEA sentences (only sinsd-gnss and sinsd-log)",
-                    d.cfg.path.display(),
-                    S::NAME
-                ))
-                .into());
-            };
-            d.ready(&format!("publishing {} from NMEA over {what}", S::NAME));
-            paced::<S>(d, source.as_mut(), &mut pump)?;
-            source.report();
-        }
-        SourceConfig::ImuFrame(cfg) => {
-            if d.lockstep() {
-                return Err(BadConfig(anyhow::anyhow!(
-                    "{}: an IMU frame source is live input: it needs timing = \"realtime\"",
-                    d.cfg.path.display()
-                ))
-                .into());
-            }
-            let t = open_frame_transport(cfg).map_err(BadConfig)?;
-            let what = format!("{:?}", cfg.transport).to_lowercase();
-            let Some(mut source) = S::frames(t, cfg) else {
-                return Err(BadConfig(anyhow::anyhow!(
-                    "{}: sinsd-{} reads no IMU frames (only sinsd-imu does)",
-                    d.cfg.path.display(),
-                    S::NAME
-                ))
-                .into());
-            };
-            d.ready(&format!("publishing {} from binary IMU frames over {what}", S::NAME));
-            paced::<S>(d, source.as_mut(), &mut pump)?;
-            source.report();
-        }
-    }
-    tracing::info!(
-        published = out.sent(),
-        dropped_non_finite = pump.checker.non_finite,
-        dropped_time = pump.checker.time_not_increasing,
-        gaps = pump.checker.gaps,
-        "{} stream done",
-        S::NAME
-    );
+        };
+    let mut node = Ingest::<S> {
+        source,
+        inject: inject.as_ref(),
+        pump: Pump { checker: Checker::default(), out: &out, delivered: 0, ended: false, last_warning: None },
+        lockstep: d.lockstep(),
+        wait_for_consumer,
+        due: None,
+        status,
+    };
+    d.serve(&mut node)?;
     Ok(())
 }
 
-fn event_driven<S: Stream>(
-    d: &mut Daemon,
-    input: &Subscriber<S::Msg>,
-    pump: &mut Pump<'_, S::Msg>,
-) -> anyhow::Result<()>
-where
-    S::Msg: StampDt + Default,
-{
-    let ev = EventLoop::new(LoopOptions {
-        tick: Some(d.tick_period()),
-        spin: d.spin(),
-        // GNSS and log may rightly fall silent for hours (an outage): only the IMU
-        // stream keeps the watchdog fed; staleness of the others is in Health.
-        watchdog: if S::NAME == "imu" { WatchdogInputs::Any } else { WatchdogInputs::Liveness },
-        ..LoopOptions::default()
-    })?;
-    let lockstep = d.lockstep();
-    let mut source = InjectSource::new(input);
-    let mut error = None;
-    let inputs: [&dyn Input; 1] = [input];
-    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
-    let mut counted = (0_u64, 0_u64);
-    ev.run(&inputs, Some(signals), systemd, |wake| match wake {
-        Wake::Input(_) => match pump.pump::<S>(&mut source) {
-            Ok(()) if pump.ended && lockstep => Flow::Stop,
-            Ok(()) => Flow::Continue,
-            Err(e) => {
-                error = Some(e);
-                Flow::Stop
-            }
-        },
-        Wake::Tick => {
-            reporter.health.set_drops(pump.checker.dropped() + input.drops());
-            let (received, sent) = (input.received(), pump.out.sent());
-            reporter.health.inputs(received - counted.0);
-            reporter.health.outputs(sent - counted.1);
-            counted = (received, sent);
-            reporter.tick();
-            if let Err(e) = input.connect() {
-                tracing::warn!("{e}");
-            }
-            Flow::Continue
-        }
-        Wake::Stalled(_) | Wake::Reload => Flow::Continue,
-    })?;
-    error.map_or(Ok(()), Err)
+/// The node of an ingest daemon.
+struct Ingest<'p, S: Stream> {
+    source: Box<dyn Source<S::Msg> + 'p>,
+    /// The injection service, the one source the loop waits on.
+    inject: Option<&'p Subscriber<S::Msg>>,
+    pump: Pump<'p, S::Msg>,
+    lockstep: bool,
+    /// A lockstep recording waits for its consumer before the first sample.
+    wait_for_consumer: bool,
+    due: Option<Instant>,
+    status: String,
 }
 
-/// The transport of an NMEA source (paths relative to the config file).
-fn open_transport(d: &Daemon, cfg: &NmeaSourceConfig) -> anyhow::Result<transport::Transport> {
+impl<'p, S: Stream> runtime::Node<'p> for Ingest<'p, S> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'p> {
+        match self.inject {
+            Some(input) => Inputs::Ports(vec![input]),
+            None => Inputs::Paced,
+        }
+    }
+
+    fn main_inputs(&self) -> WatchdogInputs {
+        if S::STEADY { WatchdogInputs::Any } else { WatchdogInputs::Liveness }
+    }
+
+    fn status(&self) -> String {
+        self.status.clone()
+    }
+
+    /// A publisher cannot see whether its consumer has connected its end (runtime
+    /// `Publisher::send`): a lockstep recording waits for one, then gives it time to.
+    fn prepare(&mut self, cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        if self.wait_for_consumer {
+            while self.pump.out.subscribers() == 0 {
+                if cx.stop_requested() {
+                    return Ok(Flow::Stop);
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            std::thread::sleep(Duration::from_millis(500));
+        }
+        Ok(Flow::Continue)
+    }
+
+    /// Everything the source has now. The end of the stream stops a paced
+    /// source, and the injection service in lockstep (in real time a new replay
+    /// may follow).
+    fn on_input(&mut self, _input: usize, _cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        match self.pump.pump::<S>(self.source.as_mut())? {
+            Pumped::Wait(until) => {
+                self.due = until;
+                Ok(Flow::Continue)
+            }
+            Pumped::End if self.inject.is_none() || self.lockstep => Ok(Flow::Stop),
+            Pumped::End => Ok(Flow::Continue),
+        }
+    }
+
+    fn due(&self) -> Option<Instant> {
+        self.due
+    }
+
+    fn totals(&self) -> Totals {
+        Totals {
+            inputs: self.pump.delivered,
+            outputs: self.pump.out.sent(),
+            drops: self.pump.checker.dropped() + self.inject.map_or(0, Subscriber::drops),
+            gate_rejections: 0,
+        }
+    }
+
+    fn finish(&mut self, _exit: Exit, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        self.source.report();
+        let c = &self.pump.checker;
+        tracing::info!(
+            published = self.pump.out.sent(),
+            dropped_non_finite = c.non_finite,
+            dropped_time = c.time_not_increasing,
+            gaps = c.gaps,
+            "{} stream done",
+            S::NAME
+        );
+        Ok(())
+    }
+}
+
+/// The transport of an NMEA source (paths relative to the config file `file`).
+fn open_transport(file: &Path, cfg: &NmeaSourceConfig) -> anyhow::Result<transport::Transport> {
     use transport::Transport;
     let addr = || -> anyhow::Result<std::net::SocketAddr> {
         let a = cfg.address.as_deref().unwrap_or_default();
@@ -499,10 +572,10 @@ fn open_transport(d: &Daemon, cfg: &NmeaSourceConfig) -> anyhow::Result<transpor
     match cfg.transport {
         NmeaTransport::Udp => Transport::udp(addr()?, cfg.multicast, cfg.interface),
         NmeaTransport::Tcp => Ok(Transport::tcp(addr()?)),
-        NmeaTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud),
+        NmeaTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud()),
         NmeaTransport::File => {
-            let p = d.cfg.resolve(cfg.path.as_deref().unwrap_or(Path::new("")));
-            Transport::file(&p, cfg.speed)
+            let p = config::resolve(file, cfg.path.as_deref().unwrap_or(Path::new("")));
+            Transport::file(&p, cfg.speed())
         }
     }
 }
@@ -517,33 +590,6 @@ fn open_frame_transport(cfg: &ImuFrameSourceConfig) -> anyhow::Result<transport:
     match cfg.transport {
         FrameTransport::Udp => Transport::udp(addr()?, cfg.multicast, cfg.interface),
         FrameTransport::Tcp => Ok(Transport::tcp(addr()?)),
-        FrameTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud),
-    }
-}
-
-fn paced<S: Stream>(
-    d: &mut Daemon,
-    source: &mut dyn Source<S::Msg>,
-    pump: &mut Pump<'_, S::Msg>,
-) -> anyhow::Result<()>
-where
-    S::Msg: StampDt + Default,
-{
-    loop {
-        match source.poll()? {
-            Poll::Ready(m) => pump.publish::<S>(m)?,
-            Poll::Wait(until) => {
-                pump.out.flush()?;
-                let pause =
-                    until.map_or(Duration::from_millis(10), |u| u.saturating_duration_since(Instant::now()));
-                std::thread::sleep(pause.min(Duration::from_millis(100)));
-                if d.signals.take().stop {
-                    return Ok(());
-                }
-                d.systemd.watchdog();
-                d.reporter.tick();
-            }
-            Poll::End => return pump.end(),
-        }
+        FrameTransport::Serial => Transport::serial(cfg.device.as_deref().unwrap_or_default(), cfg.baud()),
     }
 }

@@ -1,6 +1,7 @@
-//! The six sinsd daemons (binaries in `src/bin/`), each a thin main over one node
-//! of the `pipeline` crate or over an ingest source, wired to iceoryx2 by the
-//! `runtime` crate. docs/daemons.md describes the processes, the messages between
+//! The sinsd daemons (binaries in `src/bin/`): each is a `runtime::Node` over one
+//! node of the `pipeline` crate, an ingest source or the NMEA output, served by
+//! the runtime's one loop (`runtime::Daemon::serve`), with its own config file
+//! ([`config`]). docs/daemons.md describes the processes, the messages between
 //! them and the two timing modes.
 
 pub mod config;
@@ -11,5 +12,5 @@ pub mod persist;
 pub mod run;
 pub mod system;
 
-pub use config::{DaemonConfig, SourceConfig, Timing};
+pub use config::{DaemonConfig, Timing};
 pub use daemon::{BadConfig, Daemon};

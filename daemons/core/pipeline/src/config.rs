@@ -392,6 +392,14 @@ pub struct RunConfig {
 impl RunConfig {
     /// Parse and check a `nav.toml` text; `path` names it in errors.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ConfigError> {
+        // One IMU mounting per run, `[imu]`'s: the filter library's own
+        // `mounting_c_b_o` would be overridden by it, so it is refused, not ignored.
+        let table = text.parse::<toml::Table>().ok();
+        if table.is_some_and(|t| t.get("estimator").and_then(|e| e.get("mounting_c_b_o")).is_some()) {
+            let message = "[estimator] mounting_c_b_o is not a key of nav.toml: the IMU mounting is \
+                           [imu] mounting_yaw_deg, mounting_pitch_deg, mounting_roll_deg (docs/nav-toml.md)";
+            return Err(ConfigError::Parse { path: path.into(), message: message.into() });
+        }
         let cfg: Self = toml::from_str(text)
             .map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
         cfg.validate(path)?;
@@ -559,7 +567,7 @@ impl RunConfig {
     }
 
     /// The estimator's configuration in SI, with the mounting of `[imu]` (one
-    /// mounting for the whole run: the `[estimator]` table's own is overridden).
+    /// mounting for the whole run: `[estimator] mounting_c_b_o` is refused in the file).
     pub fn estimator_config(&self) -> Result<estimator::EstimatorConfig, estimator::ConfigError> {
         let mut c = self.estimator.to_config()?;
         c.c_b_o = self.imu.mounting().c_b_o;

@@ -1,5 +1,5 @@
 //! `sinsd-estimator`: see `sinsd::run::estimator` (docs/daemons.md).
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-estimator", sinsd::run::estimator::run)
+    sinsd::daemon::main("sinsd-estimator", sinsd::run::estimator::body)
 }

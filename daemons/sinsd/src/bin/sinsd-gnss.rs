@@ -3,5 +3,5 @@
 //! and publishes it.
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-gnss", sinsd::ingest::run::<sinsd::ingest::Gnss>)
+    sinsd::daemon::main("sinsd-gnss", sinsd::ingest::body::<sinsd::ingest::Gnss>)
 }

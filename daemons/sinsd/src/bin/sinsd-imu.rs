@@ -3,5 +3,5 @@
 //! serial, UDP or TCP, docs/imu-frame.md), checks every sample and publishes it.
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-imu", sinsd::ingest::run::<sinsd::ingest::Imu>)
+    sinsd::daemon::main("sinsd-imu", sinsd::ingest::body::<sinsd::ingest::Imu>)
 }

@@ -3,5 +3,5 @@
 //! and publishes it.
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-log", sinsd::ingest::run::<sinsd::ingest::Log>)
+    sinsd::daemon::main("sinsd-log", sinsd::ingest::body::<sinsd::ingest::Log>)
 }

@@ -2,5 +2,5 @@
 //! radar, ECDIS and autopilots (HDT, THS, ROT, PASHR, PRDID, VTG, GGA; docs/nmea.md).
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-nmea-out", sinsd::nmea_out::run)
+    sinsd::daemon::main("sinsd-nmea-out", sinsd::nmea_out::body)
 }

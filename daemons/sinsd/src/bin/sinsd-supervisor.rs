@@ -1,5 +1,5 @@
 //! `sinsd-supervisor`: see `sinsd::run::supervisor` (docs/daemons.md).
 
 fn main() -> std::process::ExitCode {
-    sinsd::daemon::main("sinsd-supervisor", sinsd::run::supervisor::run)
+    sinsd::daemon::main("sinsd-supervisor", sinsd::run::supervisor::body)
 }

@@ -24,12 +24,18 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::net::{SocketAddr, UdpSocket};
 
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
 use anyhow::Context;
 use nmea0183::iec450::DatagramWriter;
 use nmea0183::{Decimals, Talker};
-use runtime::{EventLoop, Flow, Input, LoopOptions, Subscriber, Wake};
+use runtime::{CommonArgs, Cx, Exit, Flow, Inputs, Subscriber, Totals};
 use serde::Deserialize;
 use shared_types::messages::{Header, NavState};
+
+use crate::config;
+use crate::daemon::{BadConfig, Daemon, launch};
 
 use compose::{Kind, compose};
 
@@ -52,17 +58,13 @@ pub struct OutputConfig {
     /// Serial device.
     #[serde(default)]
     pub serial: Option<String>,
-    /// Serial baud rate.
-    #[serde(default = "default_baud")]
-    pub baud: u32,
+    /// Serial baud rate (default 38 400, IEC 61162-2).
+    #[serde(default)]
+    pub baud: Option<u32>,
 }
 
 fn default_talker() -> String {
     "IN".into()
-}
-
-fn default_baud() -> u32 {
-    38_400
 }
 
 /// The checked configuration.
@@ -75,6 +77,29 @@ pub struct Plan {
 }
 
 impl OutputConfig {
+    /// The serial baud rate.
+    #[must_use]
+    pub fn baud(&self) -> u32 {
+        self.baud.unwrap_or(38_400)
+    }
+
+    /// Keys that only apply with another one: without it they would be ignored.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if self.baud.is_some() && self.serial.is_none() {
+            return Err((
+                "output.baud",
+                "applies to the serial output: set output.serial or remove it".into(),
+            ));
+        }
+        if self.iec450_source.is_some() && self.udp.is_none() {
+            return Err((
+                "output.iec450_source",
+                "applies to the UDP output: set output.udp or remove it".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// Check names and rates; the error names the key.
     pub fn plan(&self) -> anyhow::Result<Plan> {
         let talker = Talker::new(&self.talker).with_context(|| {
@@ -137,9 +162,9 @@ impl Sinks {
         };
         let serial = match &c.serial {
             Some(dev) => Some(
-                serialport::new(dev, c.baud)
+                serialport::new(dev, c.baud())
                     .open()
-                    .with_context(|| format!("cannot open serial port {dev} at {} Bd", c.baud))?,
+                    .with_context(|| format!("cannot open serial port {dev} at {} Bd", c.baud()))?,
             ),
             None => None,
         };
@@ -205,68 +230,88 @@ impl Scheduler {
     }
 }
 
-/// The daemon body.
-pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
-    let cfg = d.cfg.output.clone().ok_or_else(|| {
-        crate::BadConfig(anyhow::anyhow!(
-            "{}: the [output] table is required for sinsd-nmea-out",
-            d.cfg.path.display()
-        ))
-    })?;
-    let plan = cfg.plan().map_err(|e| crate::BadConfig(e.context(d.cfg.path.display().to_string())))?;
-    let mut sinks = Sinks::open(&cfg).map_err(crate::BadConfig)?;
-    let mut sched = Scheduler::new(plan);
-    let input = Subscriber::<NavState>::create(&d.node, &d.ports())?;
-    if !d.handshake(&[&input])? {
-        return Ok(());
-    }
-    d.ready("writing NMEA");
-    let ev = EventLoop::new(LoopOptions {
-        tick: Some(d.tick_period()),
-        spin: d.spin(),
-        stall_timeout: Some(std::time::Duration::from_secs_f64(d.cfg.stall_timeout_s)),
-        ..LoopOptions::default()
-    })?;
-    let inputs: [&dyn Input; 1] = [&input];
-    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
-    let (mut batch, mut failures, mut counted) = (Vec::new(), 0_u64, 0_u64);
-    let mut last_warning: Option<std::time::Instant> = None;
-    ev.run(&inputs, Some(signals), systemd, |wake| {
-        match wake {
-            Wake::Input(_) => {
-                let r = input.drain(|nav| {
-                    if nav.header.has(Header::END_OF_STREAM) {
-                        return;
-                    }
-                    batch.clear();
-                    sched.due(&nav, &mut batch);
-                    if let Err(e) = sinks.send(&batch) {
-                        failures += 1;
-                        if last_warning.is_none_or(|w| w.elapsed() > std::time::Duration::from_secs(10)) {
-                            last_warning = Some(std::time::Instant::now());
-                            tracing::warn!(failures, "{e:#}");
-                        }
-                    }
-                });
-                if let Ok(n) = r {
-                    reporter.health.inputs(n as u64);
-                }
-                reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, false);
-            }
-            Wake::Stalled(_) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
-            Wake::Tick => {
-                reporter.health.outputs(sinks.sent - counted);
-                counted = sinks.sent;
-                reporter.health.set_drops(input.drops() + failures);
-                reporter.tick();
-                let _ = input.connect();
-            }
-            Wake::Reload => tracing::info!("SIGHUP: restart to change the output configuration"),
-        }
-        Flow::Continue
-    })?;
-    tracing::info!(sentences = sinks.sent, send_failures = failures, "sinsd-nmea-out done");
+/// The daemon's entry point.
+pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {
+    launch(name, args, start)
+}
+
+/// Check the plan, open the outputs and serve.
+fn start(d: &mut Daemon<config::NmeaOut>) -> anyhow::Result<()> {
+    let plan = d.cfg.output.plan().map_err(|e| BadConfig(e.context(d.file.display().to_string())))?;
+    let sinks = Sinks::open(&d.cfg.output).map_err(BadConfig)?;
+    let input = Subscriber::<NavState>::create(d.node(), &d.ports())?;
+    let mut out = NmeaOut {
+        input: &input,
+        sched: Scheduler::new(plan),
+        sinks,
+        batch: Vec::new(),
+        received: 0,
+        failures: 0,
+        last_warning: None,
+    };
+    d.serve(&mut out)?;
     Ok(())
+}
+
+/// The node: each navigation sample's due sentences to the sinks.
+struct NmeaOut<'p> {
+    input: &'p Subscriber<NavState>,
+    sched: Scheduler,
+    sinks: Sinks,
+    batch: Vec<String>,
+    received: u64,
+    failures: u64,
+    last_warning: Option<Instant>,
+}
+
+impl<'p> runtime::Node<'p> for NmeaOut<'p> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'p> {
+        Inputs::Ports(vec![self.input])
+    }
+
+    fn status(&self) -> String {
+        "writing NMEA".to_string()
+    }
+
+    fn on_input(&mut self, _input: usize, _cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        let n = self.input.drain(|nav| {
+            if nav.header.has(Header::END_OF_STREAM) {
+                return;
+            }
+            self.batch.clear();
+            self.sched.due(&nav, &mut self.batch);
+            if let Err(e) = self.sinks.send(&self.batch) {
+                // A failed send is counted, and logged once per 10 s: consumers
+                // come and go.
+                self.failures += 1;
+                if self.last_warning.is_none_or(|w| w.elapsed() > Duration::from_secs(10)) {
+                    self.last_warning = Some(Instant::now());
+                    tracing::warn!(failures = self.failures, "{e:#}");
+                }
+            }
+        });
+        // A receive error is not fatal here: the next wake-up reads again.
+        if let Ok(n) = n {
+            self.received += n as u64;
+        }
+        Ok(Flow::Continue)
+    }
+
+    fn totals(&self) -> Totals {
+        Totals {
+            inputs: self.received,
+            outputs: self.sinks.sent,
+            drops: self.input.drops() + self.failures,
+            gate_rejections: 0,
+        }
+    }
+
+    fn finish(&mut self, _exit: Exit, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        tracing::info!(sentences = self.sinks.sent, send_failures = self.failures, "sinsd-nmea-out done");
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -285,7 +330,7 @@ mod tests {
             udp: Some(rx.local_addr()?.to_string()),
             iec450_source: Some("HE0001".into()),
             serial: None,
-            baud: 38_400,
+            baud: None,
         };
         let mut sched = Scheduler::new(cfg.plan()?);
         let mut sinks = Sinks::open(&cfg)?;
@@ -323,8 +368,8 @@ mod tests {
     #[test]
     fn the_shipped_example_config_is_valid() -> anyhow::Result<()> {
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../deploy/config/nmea-out.toml");
-        let c = crate::DaemonConfig::load(&p)?;
-        let plan = c.output.context("[output]")?.plan()?;
+        let c: config::NmeaOut = config::load("sinsd-nmea-out", &p)?;
+        let plan = c.output.plan()?;
         assert_eq!(plan.talker.as_str(), "IN");
         // HDT at 50 Hz = every 20 ms; PRDID at 0 Hz is off.
         assert!(plan.schedule.contains(&(Kind::Hdt, 20_000_000)));
@@ -340,9 +385,15 @@ mod tests {
             udp: Some("127.0.0.1:1".into()),
             iec450_source: None,
             serial: None,
-            baud: 4800,
+            baud: None,
         };
-        assert!(base.plan().is_ok());
+        assert!(base.plan().is_ok() && base.check().is_ok());
+        let serial_baud = OutputConfig { baud: Some(4800), ..base.clone() };
+        assert_eq!(
+            serial_baud.check().map_err(|e| e.0),
+            Err("output.baud"),
+            "a baud rate without a serial line"
+        );
         for (c, key) in [
             (OutputConfig { talker: "in".into(), ..base.clone() }, "output.talker"),
             (

@@ -1,4 +1,4 @@
-//! The maneuver advisor inside `sinsd-supervisor` (issue 7, docs/advisor.md): a
+//! The maneuver advisor inside `sinsd-supervisor` (docs/advisor.md): a
 //! worker thread ranks the candidate turns from the estimator's latest
 //! `Covariance` and the ship's state, and the supervisor publishes the `Advice`.
 //!
@@ -49,15 +49,18 @@ impl Default for AdvisorConfig {
 }
 
 impl AdvisorConfig {
-    /// Check every key; the error names it.
-    pub fn validate(&self) -> anyhow::Result<()> {
+    /// Check every key (also with `enabled = false`: a value that is wrong now
+    /// is wrong when the advisor is switched on); the error names the key.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let checks = [
             ("advisor.turn_rate_dps", self.turn_rate_dps, 0.01, 10.0),
             ("advisor.yaw_rms_deg", self.yaw_rms_deg, 0.0, 10.0),
             ("advisor.horizon_h", self.horizon_h, 0.1, 24.0),
         ];
         for (key, v, lo, hi) in checks {
-            anyhow::ensure!(v.is_finite() && (lo..=hi).contains(&v), "{key} = {v} is outside [{lo}, {hi}]");
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err((key, format!("{v} is outside [{lo}, {hi}]")));
+            }
         }
         Ok(())
     }
@@ -87,7 +90,7 @@ pub struct Advisor {
 impl Advisor {
     /// Start the worker for the run configuration `nav_cfg`.
     pub fn start(cfg: &AdvisorConfig, nav_cfg: &pipeline::RunConfig) -> anyhow::Result<Self> {
-        cfg.validate()?;
+        cfg.validate().map_err(|(key, message)| anyhow::anyhow!("{key}: {message}"))?;
         let pc = PredictorConfig {
             horizon_s: (cfg.horizon_h * 3600.0 / 60.0).round() * 60.0,
             yaw_rms_rad: cfg.yaw_rms_deg.to_radians(),

@@ -16,193 +16,263 @@
 //! the aligned attitude's σ as its attitude prior — what `sinsctl run` does.
 
 use std::collections::VecDeque;
-use std::time::Duration;
+use std::process::ExitCode;
 
 use runtime::{
-    Delivery, EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs,
+    CommonArgs, Cx, Delivery, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals, WatchdogInputs,
 };
 use shared_types::messages::{
-    AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, Health,
-    ManeuverState,
+    AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, ManeuverState,
 };
+
+use crate::config;
+use crate::daemon::{BadConfig, Daemon, launch};
 
 /// Sensor time between two `Covariance` messages for the supervisor's maneuver
 /// advisor (docs/advisor.md): its advice looks hours ahead, a minute-old
 /// covariance is current enough, and 2.3 KB a minute costs nothing.
 pub const COVARIANCE_PERIOD_S: f64 = 60.0;
 
-/// The daemon body.
-pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
-    let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
+/// The daemon's entry point.
+pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {
+    launch(name, args, start)
+}
+
+/// Build the estimator from its config and serve it.
+fn start(d: &mut Daemon<config::Estimator>) -> anyhow::Result<()> {
+    let nav_cfg = config::nav_config(&d.file, &d.cfg.nav).map_err(BadConfig)?;
     let have_gnss = d.cfg.sensors.gnss;
-    let mut node =
-        Some(pipeline::EstimatorNode::new(&nav_cfg, have_gnss).map_err(|e| crate::BadConfig(e.into()))?);
-    let state_file = d.state_file();
+    let mut node = pipeline::EstimatorNode::new(&nav_cfg, have_gnss).map_err(|e| BadConfig(e.into()))?;
+    let state_file = d.cfg.state_file.as_deref().map(|f| d.resolve(f));
     let mut resumed = false;
-    if let (Some(f), Some(n)) = (&state_file, node.as_mut())
+    if let Some(f) = &state_file
         && let Some(state) = crate::persist::load::<pipeline::persist::EstimatorState>(f)
     {
-        n.restore(&state).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
+        node.restore(&state).map_err(|e| anyhow::anyhow!("{}: {e}", f.display()))?;
         tracing::info!(file = %f.display(), t_s = state.t_s, "resumed the estimate and covariance");
         resumed = true;
     }
     // Aligning first (and not resuming): the filter waits for the aligned state.
     let aligning = nav_cfg.initial.align != pipeline::config::AlignMode::Given && !resumed;
-    if aligning {
-        node = None;
+    let ports = Ports::open(d)?;
+    let mut est = Estimator {
+        node: (!aligning).then_some(node),
+        aligning,
+        filter_on: d.cfg.sensors.filter_on(&nav_cfg),
+        nav_cfg,
+        have_gnss,
+        lockstep: d.lockstep(),
+        state_file,
+        ports: &ports,
+        pending_epochs: VecDeque::new(),
+        pending_maneuvers: VecDeque::new(),
+        last_covariance_t: f64::NEG_INFINITY,
+        ended: false,
+        epochs_received: 0,
+        epochs_done: 0,
+    };
+    d.serve(&mut est)?;
+    Ok(())
+}
+
+/// The estimator's ports.
+struct Ports {
+    est_out: Publisher<Estimates>,
+    cov_out: Publisher<Covariance>,
+    corr_out: Publisher<Correction>,
+    epochs: Subscriber<FilterEpoch>,
+    maneuvers: Subscriber<ManeuverState>,
+    alignment: Subscriber<AlignmentState>,
+}
+
+impl Ports {
+    fn open(d: &Daemon<config::Estimator>) -> anyhow::Result<Self> {
+        let (node, ports) = (d.node(), d.ports());
+        Ok(Self {
+            est_out: Publisher::create(node, &ports)?,
+            // Advisory: safe overflow in both timing modes, as the supervisor's subscriber.
+            cov_out: Publisher::create(node, &PortConfig { delivery: Delivery::SafeOverflow, ..ports })?,
+            corr_out: Publisher::create(node, &ports)?,
+            epochs: Subscriber::create(node, &ports)?,
+            maneuvers: Subscriber::create(node, &ports)?,
+            alignment: Subscriber::create(node, &ports)?,
+        })
     }
-    let ports = d.ports();
-    let est_out = Publisher::<Estimates>::create(&d.node, &ports)?;
-    // Advisory: safe overflow in both timing modes, as the supervisor's subscriber.
-    let cov_out =
-        Publisher::<Covariance>::create(&d.node, &PortConfig { delivery: Delivery::SafeOverflow, ..ports })?;
-    let last_covariance_t = std::cell::Cell::new(f64::NEG_INFINITY);
-    let corr_out = Publisher::<Correction>::create(&d.node, &ports)?;
-    let epochs = Subscriber::<FilterEpoch>::create(&d.node, &ports)?;
-    let maneuvers = Subscriber::<ManeuverState>::create(&d.node, &ports)?;
-    let alignment = Subscriber::<AlignmentState>::create(&d.node, &ports)?;
-    if !d.handshake(&[&epochs, &maneuvers])? {
-        return Ok(());
+}
+
+struct Estimator<'p> {
+    /// The filter; `None` until the alignment has finished.
+    node: Option<pipeline::EstimatorNode>,
+    aligning: bool,
+    filter_on: bool,
+    nav_cfg: pipeline::RunConfig,
+    have_gnss: bool,
+    lockstep: bool,
+    state_file: Option<std::path::PathBuf>,
+    ports: &'p Ports,
+    pending_epochs: VecDeque<FilterEpoch>,
+    pending_maneuvers: VecDeque<ManeuverState>,
+    last_covariance_t: f64,
+    ended: bool,
+    epochs_received: u64,
+    epochs_done: u64,
+}
+
+impl<'p> runtime::Node<'p> for Estimator<'p> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'p> {
+        let p = self.ports;
+        if self.aligning {
+            Inputs::Ports(vec![&p.epochs, &p.maneuvers, &p.alignment])
+        } else {
+            Inputs::Ports(vec![&p.epochs, &p.maneuvers])
+        }
     }
-    d.ready("estimating");
-    let lockstep = d.lockstep();
-    let ev = EventLoop::new(LoopOptions {
-        tick: Some(d.tick_period()),
-        spin: d.spin(),
-        stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s.max(5.0))),
-        watchdog: WatchdogInputs::Only(0),
-        ..LoopOptions::default()
-    })?;
-    let inputs: Vec<&dyn Input> =
-        if aligning { vec![&epochs, &maneuvers, &alignment] } else { vec![&epochs, &maneuvers] };
-    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
-    let mut pending_epochs: VecDeque<FilterEpoch> = VecDeque::new();
-    let mut pending_maneuvers: VecDeque<ManeuverState> = VecDeque::new();
-    let mut error: Option<anyhow::Error> = None;
-    let mut ended = false;
-    let step = |node: &mut Option<pipeline::EstimatorNode>,
-                pending_epochs: &mut VecDeque<FilterEpoch>,
-                pending_maneuvers: &mut VecDeque<ManeuverState>,
-                reporter: &mut crate::daemon::Reporter|
-     -> anyhow::Result<bool> {
-        while let Some(req) = pending_epochs.front().copied() {
-            if req.header.has(Header::END_OF_STREAM) {
-                let mut e = Estimates::default();
-                e.header.set(Header::END_OF_STREAM, true);
-                est_out.send(e)?;
-                let mut c = Correction::default();
-                c.header.set(Header::END_OF_STREAM, true);
-                corr_out.send(c)?;
-                pending_epochs.pop_front();
-                return Ok(true);
+
+    /// The alignment state is published once per phase: it may never come.
+    fn handshake(&self) -> Vec<&'p dyn Input> {
+        vec![&self.ports.epochs, &self.ports.maneuvers]
+    }
+
+    /// The filter epochs (the maneuver states follow the navigation stream).
+    fn main_inputs(&self) -> WatchdogInputs {
+        WatchdogInputs::Only(0)
+    }
+
+    fn status(&self) -> String {
+        if self.filter_on { "estimating" } else { "idle: the filter is off ([filter] or [sensors])" }
+            .to_string()
+    }
+
+    fn on_input(&mut self, _input: usize, _cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        // The alignment first: its aligned state precedes the first epoch.
+        self.receive_alignment()?;
+        self.receive()?;
+        self.step()?;
+        self.ports.est_out.flush()?;
+        self.ports.corr_out.flush()?;
+        Ok(if self.ended && self.lockstep { Flow::Stop } else { Flow::Continue })
+    }
+
+    fn totals(&self) -> Totals {
+        let p = self.ports;
+        Totals {
+            inputs: self.epochs_received,
+            outputs: self.epochs_done,
+            drops: p.epochs.drops() + p.maneuvers.drops(),
+            gate_rejections: self.node.as_ref().map_or(0, |n| n.counters().gate_rejections),
+        }
+    }
+}
+
+impl Estimator<'_> {
+    /// The aligned state starts the filter.
+    fn receive_alignment(&mut self) -> anyhow::Result<()> {
+        let mut started = None;
+        self.ports.alignment.drain(|a| {
+            if self.node.is_none() && started.is_none() && a.phase() == Ok(AlignmentPhase::Aligned) {
+                started = Some(self.start_aligned(&a));
             }
-            let Some(node) = node.as_mut() else {
+        })?;
+        if let Some(n) = started {
+            self.node = Some(n?);
+        }
+        Ok(())
+    }
+
+    /// The filter from the aligned state, with the aligned attitude's σ as its prior.
+    fn start_aligned(&self, a: &AlignmentState) -> anyhow::Result<pipeline::EstimatorNode> {
+        let mut cfg = self.nav_cfg.clone();
+        cfg.estimator.initial_attitude_sigma_deg =
+            [a.sigma_level_n[0].to_degrees(), a.sigma_level_n[1].to_degrees(), a.sigma_heading.to_degrees()];
+        let started = pipeline::EstimatorNode::new(&cfg, self.have_gnss)
+            .and_then(|mut n| n.take_over(a.gyro_drift_b, a.accel_bias_b, &a.covariance).map(|()| n))
+            .map_err(|e| anyhow::anyhow!("aligned start: {e}"))?;
+        tracing::info!(sigma_heading_deg = a.sigma_heading.to_degrees(), "aligned: the filter starts");
+        Ok(started)
+    }
+
+    /// Queue the maneuver states, then the epochs.
+    fn receive(&mut self) -> anyhow::Result<()> {
+        let p = self.ports;
+        p.maneuvers.drain(|m| {
+            if !m.header.has(Header::END_OF_STREAM) {
+                self.pending_maneuvers.push_back(m);
+            }
+        })?;
+        let n = p.epochs.drain(|e| self.pending_epochs.push_back(e))?;
+        self.epochs_received += n as u64;
+        Ok(())
+    }
+
+    /// Run the epochs that can run now (lockstep: each after its own sample's
+    /// maneuver state).
+    fn step(&mut self) -> anyhow::Result<()> {
+        while let Some(req) = self.pending_epochs.front().copied() {
+            if req.header.has(Header::END_OF_STREAM) {
+                self.pending_epochs.pop_front();
+                self.end_of_stream()?;
+                return Ok(());
+            }
+            let Some(node) = self.node.as_mut() else {
                 // Cannot happen in order (the aligned state is published before the
                 // first epoch and drained first); reported, not silently absorbed.
-                pending_epochs.pop_front();
+                self.pending_epochs.pop_front();
                 tracing::warn!(t_s = req.t_s, "filter epoch before the alignment finished: skipped");
                 continue;
             };
-            while let Some(m) = pending_maneuvers.front().copied() {
+            while let Some(m) = self.pending_maneuvers.front().copied() {
                 if m.nav_sequence > req.nav_sequence {
                     break;
                 }
-                pending_maneuvers.pop_front();
+                self.pending_maneuvers.pop_front();
                 node.on_maneuver(&m);
             }
-            if lockstep && node.maneuver_sequence() != Some(req.nav_sequence) {
-                return Ok(false);
+            if self.lockstep && node.maneuver_sequence() != Some(req.nav_sequence) {
+                return Ok(());
             }
-            pending_epochs.pop_front();
-            let r = node.on_epoch(&req)?;
-            for ev in &r.events {
-                tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
-            }
-            // Estimates first: a recorder that sees the integrator's next sample
-            // must already have the estimates of this epoch (docs/daemons.md).
-            est_out.send_keep_sequence(r.estimates)?;
-            corr_out.send_keep_sequence(r.correction)?;
-            if req.t_s - last_covariance_t.get() >= COVARIANCE_PERIOD_S {
-                last_covariance_t.set(req.t_s);
-                cov_out.send(covariance_message(node, &r.estimates))?;
-                cov_out.flush()?;
-            }
-            if let Some(f) = &state_file {
-                crate::persist::save(f, &node.save(req.t_s))?;
-            }
-            reporter.health.outputs(1);
-            reporter.health.set_gate_rejections(node.counters().gate_rejections);
+            self.pending_epochs.pop_front();
+            self.epoch(&req)?;
         }
-        Ok(false)
-    };
-    ev.run(&inputs, Some(signals), systemd, |wake| {
-        match wake {
-            Wake::Input(_) => {
-                // The alignment first: its aligned state precedes the first epoch.
-                let aligned = alignment.drain(|a| {
-                    if node.is_none() && a.phase() == Ok(AlignmentPhase::Aligned) {
-                        let mut cfg = nav_cfg.clone();
-                        cfg.estimator.initial_attitude_sigma_deg = [
-                            a.sigma_level_n[0].to_degrees(),
-                            a.sigma_level_n[1].to_degrees(),
-                            a.sigma_heading.to_degrees(),
-                        ];
-                        let started = pipeline::EstimatorNode::new(&cfg, have_gnss).and_then(|mut n| {
-                            n.take_over(a.gyro_drift_b, a.accel_bias_b, &a.covariance).map(|()| n)
-                        });
-                        match started {
-                            Ok(n) => {
-                                tracing::info!(
-                                    sigma_heading_deg = a.sigma_heading.to_degrees(),
-                                    "aligned: the filter starts"
-                                );
-                                node = Some(n);
-                            }
-                            Err(e) => error = Some(anyhow::anyhow!("aligned start: {e}")),
-                        }
-                    }
-                });
-                if let Err(e) = aligned {
-                    error = Some(e.into());
-                }
-                let drained = maneuvers
-                    .drain(|m| {
-                        if !m.header.has(Header::END_OF_STREAM) {
-                            pending_maneuvers.push_back(m);
-                        }
-                    })
-                    .and_then(|_| epochs.drain(|e| pending_epochs.push_back(e)));
-                match drained {
-                    Ok(n) => reporter.health.inputs(n as u64),
-                    Err(e) => error = Some(e.into()),
-                }
-                let stepped = step(&mut node, &mut pending_epochs, &mut pending_maneuvers, reporter)
-                    .and_then(|end| {
-                        est_out.flush()?;
-                        corr_out.flush()?;
-                        Ok(end)
-                    });
-                match stepped {
-                    Ok(true) => ended = true,
-                    Ok(false) => {}
-                    Err(e) => error = Some(e),
-                }
-                reporter.health.set_flag(Health::INPUT_STALE, false);
-            }
-            Wake::Stalled(_) => reporter.health.set_flag(Health::INPUT_STALE, true),
-            Wake::Tick => {
-                reporter.health.set_drops(epochs.drops() + maneuvers.drops());
-                reporter.tick();
-                let _ = epochs.connect();
-                let _ = maneuvers.connect();
-            }
-            Wake::Reload => {
-                tracing::info!("SIGHUP: the filter keeps its configuration (restart to change it)")
-            }
+        Ok(())
+    }
+
+    /// One epoch: estimates, correction, now and then the covariance, the state file.
+    fn epoch(&mut self, req: &FilterEpoch) -> anyhow::Result<()> {
+        let Some(node) = self.node.as_mut() else { return Ok(()) };
+        let p = self.ports;
+        let r = node.on_epoch(req)?;
+        for ev in &r.events {
+            tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
         }
-        if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
-    })?;
-    error.map_or(Ok(()), Err)
+        // Estimates first: a recorder that sees the integrator's next sample
+        // must already have the estimates of this epoch (docs/daemons.md).
+        p.est_out.send_keep_sequence(r.estimates)?;
+        p.corr_out.send_keep_sequence(r.correction)?;
+        if req.t_s - self.last_covariance_t >= COVARIANCE_PERIOD_S {
+            self.last_covariance_t = req.t_s;
+            p.cov_out.send(covariance_message(node, &r.estimates))?;
+            p.cov_out.flush()?;
+        }
+        if let Some(f) = &self.state_file {
+            crate::persist::save(f, &node.save(req.t_s))?;
+        }
+        self.epochs_done += 1;
+        Ok(())
+    }
+
+    /// The epochs ended: so do the estimates and corrections.
+    fn end_of_stream(&mut self) -> anyhow::Result<()> {
+        let mut e = Estimates::default();
+        e.header.set(Header::END_OF_STREAM, true);
+        self.ports.est_out.send(e)?;
+        let mut c = Correction::default();
+        c.header.set(Header::END_OF_STREAM, true);
+        self.ports.corr_out.send(c)?;
+        self.ended = true;
+        Ok(())
+    }
 }
 
 /// The advisor's view of the filter after an epoch: covariance, window, aiding.

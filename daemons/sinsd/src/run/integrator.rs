@@ -17,14 +17,112 @@
 //! state (its `NavState` sequence continues the aligning ones).
 
 use std::collections::VecDeque;
-use std::time::Duration;
+use std::path::PathBuf;
+use std::process::ExitCode;
 
 use pipeline::alignment_phase::AlignmentPhase as Aligner;
-use runtime::{EventLoop, Flow, Input, LoopOptions, Publisher, Subscriber, Wake, WatchdogInputs};
+use runtime::{CommonArgs, Cx, Flow, Input, Inputs, Publisher, Subscriber, Totals, WatchdogInputs};
 use shared_types::messages::{
-    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, Health, ImuSample, LogSpeed,
-    NavMode, NavState,
+    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, ImuSample, LogSpeed, NavMode,
+    NavState,
 };
+
+use crate::config::{self, Sensors};
+use crate::daemon::{BadConfig, Daemon, launch};
+
+/// Real time: `NavState`s per notification of the sparse event service (the
+/// supervisor's wake-ups: 10 Hz at 100 Hz).
+pub const NAV_SPARSE_EVERY: u32 = 10;
+
+/// Most IMU samples the lockstep integrator holds before integrating them (41 s
+/// at 100 Hz; the measurements it receives reach one past the newest).
+const LOCKSTEP_IMU_QUEUE: usize = 4096;
+
+/// The daemon's entry point.
+pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {
+    launch(name, args, start)
+}
+
+/// Build the integrator from its config and serve it.
+fn start(d: &mut Daemon<config::Integrator>) -> anyhow::Result<()> {
+    let nav_cfg = config::nav_config(&d.file, &d.cfg.nav).map_err(BadConfig)?;
+    let sensors = d.cfg.sensors;
+    let filter_on = sensors.filter_on(&nav_cfg);
+    let initial_sigma = if filter_on {
+        Some(pipeline::EstimatorNode::initial_sigma(&nav_cfg).map_err(|e| BadConfig(e.into()))?)
+    } else {
+        None
+    };
+    let ports = Ports::open(d)?;
+    let mut node = pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma);
+    let state_file = d.cfg.state_file.as_deref().map(|f| d.resolve(f));
+    let resumed = resume(&mut node, state_file.as_ref());
+    // A restarted integrator resumes its saved solution instead of re-aligning.
+    let aligning = match Aligner::new(&nav_cfg).map_err(|e| BadConfig(e.into()))? {
+        Some(aligner) if !resumed => Some(Aligning {
+            aligner,
+            cfg: nav_cfg,
+            gnss: VecDeque::new(),
+            log: Vec::new(),
+            published: 0,
+            reported: None,
+        }),
+        _ => None,
+    };
+    let mut it = Integrator::new(&ports, node, aligning, filter_on, sensors, d.lockstep(), state_file);
+    d.serve(&mut it)?;
+    Ok(())
+}
+
+/// Resume the saved solution, if there is one; `true` if resumed.
+fn resume(node: &mut pipeline::IntegratorNode, state_file: Option<&PathBuf>) -> bool {
+    let Some(f) = state_file else { return false };
+    let Some(state) = crate::persist::load::<pipeline::persist::IntegratorState>(f) else { return false };
+    tracing::warn!(
+        file = %f.display(),
+        t_s = state.t_s,
+        "resuming from the saved solution: published as not valid (mode Aligning) until re-aligned"
+    );
+    node.resume_from(state);
+    true
+}
+
+/// The integrator's ports (the node borrows them; the loop holds their listeners).
+struct Ports {
+    nav_out: Publisher<NavState>,
+    epoch_out: Publisher<FilterEpoch>,
+    align_out: Publisher<AlignmentState>,
+    imu_in: Subscriber<ImuSample>,
+    gnss_in: Subscriber<GnssFix>,
+    log_in: Subscriber<LogSpeed>,
+    corr_in: Subscriber<Correction>,
+}
+
+impl Ports {
+    fn open(d: &Daemon<config::Integrator>) -> anyhow::Result<Self> {
+        let (node, ports) = (d.node(), d.ports());
+        // Real time: the supervisor is woken once per 10 samples (sparse notifier),
+        // attitude consumers per sample.
+        let nav_out = if d.lockstep() {
+            Publisher::<NavState>::create(node, &ports)?
+        } else {
+            Publisher::<NavState>::create(node, &ports)?.with_sparse_notifier(
+                node,
+                &ports,
+                NAV_SPARSE_EVERY,
+            )?
+        };
+        Ok(Self {
+            nav_out,
+            epoch_out: Publisher::create(node, &ports)?,
+            align_out: Publisher::create(node, &ports)?,
+            imu_in: Subscriber::create(node, &ports)?,
+            gnss_in: Subscriber::create(node, &ports)?,
+            log_in: Subscriber::create(node, &ports)?,
+            corr_in: Subscriber::create(node, &ports)?,
+        })
+    }
+}
 
 /// What the integrator knows of a measurement stream.
 #[derive(Debug, Default, Clone, Copy)]
@@ -66,9 +164,12 @@ struct Integrator<'a> {
     sequence_offset: u64,
     filter_on: bool,
     have_gnss: bool,
+    have_log: bool,
     lockstep: bool,
     imu: VecDeque<ImuSample>,
     imu_ended: bool,
+    /// IMU samples received (the health report's input rate).
+    imu_received: u64,
     gnss: Watermark,
     log: Watermark,
     waiting: Option<FilterEpoch>,
@@ -80,11 +181,188 @@ struct Integrator<'a> {
     nav_out: &'a Publisher<NavState>,
     epoch_out: &'a Publisher<FilterEpoch>,
     align_out: &'a Publisher<AlignmentState>,
-    state_file: Option<std::path::PathBuf>,
+    imu_in: &'a Subscriber<ImuSample>,
+    gnss_in: &'a Subscriber<GnssFix>,
+    log_in: &'a Subscriber<LogSpeed>,
+    corr_in: &'a Subscriber<Correction>,
+    state_file: Option<PathBuf>,
     last_saved_ns: Option<i64>,
 }
 
-impl Integrator<'_> {
+impl<'a> runtime::Node<'a> for Integrator<'a> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'a> {
+        Inputs::Ports(vec![self.imu_in, self.corr_in, self.gnss_in, self.log_in])
+    }
+
+    /// The IMU, and with the filter the corrections and the measurements the ship has.
+    fn handshake(&self) -> Vec<&'a dyn Input> {
+        let mut wait_for: Vec<&'a dyn Input> = vec![self.imu_in];
+        if self.filter_on {
+            wait_for.push(self.corr_in);
+            if self.have_gnss {
+                wait_for.push(self.gnss_in);
+            }
+            if self.have_log {
+                wait_for.push(self.log_in);
+            }
+        }
+        wait_for
+    }
+
+    /// The IMU stream (corrections, fixes and log samples come at 1 Hz or not at all).
+    fn main_inputs(&self) -> WatchdogInputs {
+        WatchdogInputs::Only(0)
+    }
+
+    fn status(&self) -> String {
+        if self.filter_on { "integrating, filter epochs on" } else { "integrating free inertial" }.to_string()
+    }
+
+    /// Every input at every wake-up, in both timing modes. Reading only the woken
+    /// input in real time failed the 30x real-time test twice (heading 80 σ, then
+    /// 1565 σ from batch; docs/benchmarks.md, "Daemon performance, 2026-12-20");
+    /// the cause is not found yet.
+    fn on_input(&mut self, _input: usize, _cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        self.receive_and_integrate()?;
+        Ok(if self.done && self.lockstep { Flow::Stop } else { Flow::Continue })
+    }
+
+    fn totals(&self) -> Totals {
+        Totals {
+            inputs: self.imu_received,
+            outputs: self.nav_out.sent(),
+            drops: self.imu_in.drops() + self.gnss_in.drops() + self.log_in.drops() + self.corr_in.drops(),
+            gate_rejections: 0,
+        }
+    }
+}
+
+impl<'a> Integrator<'a> {
+    fn new(
+        ports: &'a Ports,
+        node: pipeline::IntegratorNode,
+        aligning: Option<Aligning>,
+        filter_on: bool,
+        sensors: Sensors,
+        lockstep: bool,
+        state_file: Option<PathBuf>,
+    ) -> Self {
+        Self {
+            node,
+            aligning,
+            sequence_offset: 0,
+            filter_on,
+            have_gnss: sensors.gnss,
+            have_log: sensors.log,
+            lockstep,
+            imu: VecDeque::new(),
+            imu_ended: false,
+            imu_received: 0,
+            gnss: Watermark { ended: !(filter_on && sensors.gnss), ..Watermark::default() },
+            log: Watermark { ended: !(filter_on && sensors.log), ..Watermark::default() },
+            waiting: None,
+            in_sample: false,
+            done: false,
+            rejected_imu: 0,
+            refused_log: RefusedLog::default(),
+            nav_out: &ports.nav_out,
+            epoch_out: &ports.epoch_out,
+            align_out: &ports.align_out,
+            imu_in: &ports.imu_in,
+            gnss_in: &ports.gnss_in,
+            log_in: &ports.log_in,
+            corr_in: &ports.corr_in,
+            state_file,
+            last_saved_ns: None,
+        }
+    }
+
+    /// Corrections first (they unblock a held epoch), then the IMU, then the
+    /// measurements (they move the watermarks); all before integrating.
+    ///
+    /// Lockstep: at most [`LOCKSTEP_IMU_QUEUE`] samples held here, and the
+    /// measurements only as far as they need (to one past the newest), so neither
+    /// this queue nor the node's (`MAX_QUEUED_MEASUREMENTS`, the oldest dropped)
+    /// grows while a fast replay runs ahead (a 2 h lockstep run lost the fixes past
+    /// 4096 and held the whole IMU stream); the rest waits in the subscribers,
+    /// back-pressure on the ingest daemons. Loop until nothing more can be
+    /// received (the integration waits for a correction, a measurement or the IMU).
+    fn receive_and_integrate(&mut self) -> anyhow::Result<()> {
+        self.apply_corrections()?;
+        loop {
+            let got_imu = self.receive_imu()?;
+            let horizon = (self.lockstep && !self.imu_ended)
+                .then(|| self.imu.back().map_or(i64::MIN, |s| s.header.sensor_time_ns));
+            let got_gnss = self.receive_gnss(horizon)?;
+            let got_log = self.receive_log(horizon)?;
+            self.imu_received += got_imu as u64;
+            self.integrate()?;
+            if !self.lockstep || got_imu + got_gnss + got_log == 0 {
+                break;
+            }
+        }
+        self.nav_out.flush()?;
+        self.epoch_out.flush()?;
+        self.align_out.flush()?;
+        Ok(())
+    }
+
+    fn apply_corrections(&mut self) -> anyhow::Result<()> {
+        let mut corrections = Vec::new();
+        self.corr_in.drain(|c| corrections.push(c))?;
+        for c in &corrections {
+            self.on_correction(c)?;
+        }
+        Ok(())
+    }
+
+    fn receive_imu(&mut self) -> anyhow::Result<usize> {
+        let room = if self.lockstep { LOCKSTEP_IMU_QUEUE.saturating_sub(self.imu.len()) } else { usize::MAX };
+        let input = self.imu_in;
+        Ok(receive_n(input, room, |s| {
+            if s.header.has(Header::END_OF_STREAM) {
+                self.imu_ended = true;
+            } else {
+                self.imu.push_back(s);
+            }
+        })?)
+    }
+
+    fn receive_gnss(&mut self, horizon: Option<i64>) -> anyhow::Result<usize> {
+        let input = self.gnss_in;
+        Ok(receive_up_to(input, horizon, self.gnss.latest_ns, |g| {
+            if g.header.has(Header::END_OF_STREAM) {
+                self.gnss.ended = true;
+                return;
+            }
+            self.gnss.latest_ns = Some(g.header.sensor_time_ns);
+            if let Some(a) = self.aligning.as_mut() {
+                a.gnss.push_back(g);
+            } else if self.filter_on && self.have_gnss && !self.node.push_gnss(g) {
+                tracing::warn!(t_ns = g.header.sensor_time_ns, "GNSS fix out of order, skipped");
+            }
+        })?)
+    }
+
+    fn receive_log(&mut self, horizon: Option<i64>) -> anyhow::Result<usize> {
+        let input = self.log_in;
+        let use_log = self.filter_on && self.have_log;
+        Ok(receive_up_to(input, horizon, self.log.latest_ns, |l| {
+            if l.header.has(Header::END_OF_STREAM) {
+                self.log.ended = true;
+                return;
+            }
+            self.log.latest_ns = Some(l.header.sensor_time_ns);
+            if let Some(a) = self.aligning.as_mut().filter(|_| use_log) {
+                a.log.push(l);
+            } else if use_log && !self.node.push_log(l) {
+                tracing::warn!(t_ns = l.header.sensor_time_ns, "log sample out of order, skipped");
+            }
+        })?)
+    }
+
     fn on_correction(&mut self, c: &Correction) -> anyhow::Result<()> {
         if c.header.has(Header::END_OF_STREAM) {
             return Ok(());
@@ -107,28 +385,20 @@ impl Integrator<'_> {
         Ok(())
     }
 
-    /// Integrate what can be integrated now.
-    fn run(&mut self) -> anyhow::Result<()> {
-        loop {
-            if self.waiting.is_some() || self.done {
-                return Ok(());
-            }
+    /// Integrate what can be integrated now: the epochs due at the last sample,
+    /// then the queued samples, until an epoch's correction or a measurement is
+    /// awaited (lockstep) or the queue is empty.
+    fn integrate(&mut self) -> anyhow::Result<()> {
+        while self.waiting.is_none() && !self.done {
             if self.in_sample {
-                match self.node.next_epoch() {
-                    Some(mut e) => {
-                        e.nav_sequence = e.nav_sequence.wrapping_add(self.sequence_offset);
-                        self.epoch_out.send_keep_sequence(e)?;
-                        if self.lockstep {
-                            self.waiting = Some(e);
-                        }
-                        continue;
-                    }
-                    None => self.in_sample = false,
+                if self.publish_next_epoch()? {
+                    continue;
                 }
+                self.in_sample = false;
             }
             let Some(s) = self.imu.front().copied() else {
                 if self.imu_ended {
-                    self.finish()?;
+                    self.end_of_stream()?;
                 }
                 return Ok(());
             };
@@ -140,41 +410,65 @@ impl Integrator<'_> {
             if self.aligning.is_some() && !self.align(&s)? {
                 continue;
             }
-            let result = self.node.on_imu(&s);
-            // The node's IMU fault events (gaps bridged, long gaps, unusable
-            // samples, restarts: docs/faults-imu.md), logged as the estimator logs
-            // its mode and integrity events; one per fault, not per sample.
-            for ev in self.node.take_events() {
-                tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
+            self.navigate(&s)?;
+        }
+        Ok(())
+    }
+
+    /// The next filter epoch due at the current sample, published; `false` if none.
+    fn publish_next_epoch(&mut self) -> anyhow::Result<bool> {
+        let Some(mut e) = self.node.next_epoch() else { return Ok(false) };
+        e.nav_sequence = e.nav_sequence.wrapping_add(self.sequence_offset);
+        self.epoch_out.send_keep_sequence(e)?;
+        if self.lockstep {
+            self.waiting = Some(e);
+        }
+        Ok(true)
+    }
+
+    /// One sample through the navigation node: its `NavState`, or a refusal.
+    fn navigate(&mut self, s: &ImuSample) -> anyhow::Result<()> {
+        let t = s.header.sensor_time_ns;
+        let result = self.node.on_imu(s);
+        // The node's IMU fault events (gaps bridged, long gaps, unusable samples,
+        // restarts: docs/faults-imu.md), logged as the estimator logs its mode and
+        // integrity events; one per fault, not per sample.
+        for ev in self.node.take_events() {
+            tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
+        }
+        match result {
+            Ok(mut nav) => {
+                nav.header.sequence = nav.header.sequence.wrapping_add(self.sequence_offset);
+                self.nav_out.send_keep_sequence(nav)?;
+                self.in_sample = true;
+                self.save_state(t)?;
             }
-            match result {
-                Ok(mut nav) => {
-                    nav.header.sequence = nav.header.sequence.wrapping_add(self.sequence_offset);
-                    self.nav_out.send_keep_sequence(nav)?;
-                    self.in_sample = true;
-                    // Once a second of sensor time: the state a restart resumes from.
-                    if let Some(f) = &self.state_file
-                        && self.last_saved_ns.is_none_or(|l| t.saturating_sub(l) >= 1_000_000_000)
-                        && let Some(state) = self.node.save()
-                    {
-                        self.last_saved_ns = Some(t);
-                        crate::persist::save(f, &state)?;
-                    }
-                }
-                Err(e) => {
-                    // The state is kept; the sample is lost (and reported).
-                    self.rejected_imu += 1;
-                    if let Some(suppressed) = self.refused_log.admit(t) {
-                        tracing::warn!(
-                            t_ns = t,
-                            refused = self.rejected_imu,
-                            suppressed,
-                            "IMU sample refused: {e}"
-                        );
-                    }
+            Err(e) => {
+                // The state is kept; the sample is lost (and reported).
+                self.rejected_imu += 1;
+                if let Some(suppressed) = self.refused_log.admit(t) {
+                    tracing::warn!(
+                        t_ns = t,
+                        refused = self.rejected_imu,
+                        suppressed,
+                        "IMU sample refused: {e}"
+                    );
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Once a second of sensor time: the state a restart resumes from.
+    fn save_state(&mut self, t: i64) -> anyhow::Result<()> {
+        if let Some(f) = &self.state_file
+            && self.last_saved_ns.is_none_or(|l| t.saturating_sub(l) >= 1_000_000_000)
+            && let Some(state) = self.node.save()
+        {
+            self.last_saved_ns = Some(t);
+            crate::persist::save(f, &state)?;
+        }
+        Ok(())
     }
 
     /// One sample to the alignment; `true` when aligned at it (the navigation
@@ -278,7 +572,8 @@ impl Integrator<'_> {
         Ok(true)
     }
 
-    fn finish(&mut self) -> anyhow::Result<()> {
+    /// The IMU stream ended: tell the consumers (a lockstep system then stops).
+    fn end_of_stream(&mut self) -> anyhow::Result<()> {
         self.done = true;
         let mut n = NavState::default();
         n.header.set(Header::END_OF_STREAM, true);
@@ -314,10 +609,6 @@ impl RefusedLog {
         }
     }
 }
-
-/// Most IMU samples the lockstep integrator holds before integrating them (41 s
-/// at 100 Hz; the measurements it receives reach one past the newest).
-const LOCKSTEP_IMU_QUEUE: usize = 4096;
 
 /// Receive at most `max` messages.
 fn receive_n<T: runtime::Message>(
@@ -355,236 +646,4 @@ fn receive_up_to<T: runtime::Message>(
         n += 1;
     }
     Ok(n)
-}
-
-/// Real time: `NavState`s per notification of the sparse event service (the
-/// supervisor's wake-ups: 10 Hz at 100 Hz).
-pub const NAV_SPARSE_EVERY: u32 = 10;
-
-/// The daemon body.
-pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
-    let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
-    let filter_on = d.cfg.filter_on(&nav_cfg);
-    let initial_sigma = if filter_on {
-        Some(pipeline::EstimatorNode::initial_sigma(&nav_cfg).map_err(|e| crate::BadConfig(e.into()))?)
-    } else {
-        None
-    };
-    let ports = d.ports();
-    // Real time: the supervisor is woken once per 10 samples (sparse notifier),
-    // attitude consumers per sample.
-    let nav_out = if d.lockstep() {
-        Publisher::<NavState>::create(&d.node, &ports)?
-    } else {
-        Publisher::<NavState>::create(&d.node, &ports)?.with_sparse_notifier(
-            &d.node,
-            &ports,
-            NAV_SPARSE_EVERY,
-        )?
-    };
-    let epoch_out = Publisher::<FilterEpoch>::create(&d.node, &ports)?;
-    let align_out = Publisher::<AlignmentState>::create(&d.node, &ports)?;
-    let imu_in = Subscriber::<ImuSample>::create(&d.node, &ports)?;
-    let gnss_in = Subscriber::<GnssFix>::create(&d.node, &ports)?;
-    let log_in = Subscriber::<LogSpeed>::create(&d.node, &ports)?;
-    let corr_in = Subscriber::<Correction>::create(&d.node, &ports)?;
-    let sensors = d.cfg.sensors;
-    let mut wait_for: Vec<&dyn Input> = vec![&imu_in];
-    if filter_on {
-        wait_for.push(&corr_in);
-        if sensors.gnss {
-            wait_for.push(&gnss_in);
-        }
-        if sensors.log {
-            wait_for.push(&log_in);
-        }
-    }
-    if !d.handshake(&wait_for)? {
-        return Ok(());
-    }
-    let mut node = pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma);
-    let state_file = d.state_file();
-    let mut resumed = false;
-    if let Some(f) = &state_file
-        && let Some(state) = crate::persist::load::<pipeline::persist::IntegratorState>(f)
-    {
-        tracing::warn!(
-            file = %f.display(),
-            t_s = state.t_s,
-            "resuming from the saved solution: published as not valid (mode Aligning) until re-aligned"
-        );
-        node.resume_from(state);
-        resumed = true;
-    }
-    // A restarted integrator resumes its saved solution instead of re-aligning.
-    let aligning = match Aligner::new(&nav_cfg).map_err(|e| crate::BadConfig(e.into()))? {
-        Some(aligner) if !resumed => Some(Aligning {
-            aligner,
-            cfg: nav_cfg,
-            gnss: VecDeque::new(),
-            log: Vec::new(),
-            published: 0,
-            reported: None,
-        }),
-        _ => None,
-    };
-    let mut it = Integrator {
-        node,
-        aligning,
-        sequence_offset: 0,
-        filter_on,
-        have_gnss: sensors.gnss,
-        align_out: &align_out,
-        state_file,
-        last_saved_ns: None,
-        lockstep: d.lockstep(),
-        imu: VecDeque::new(),
-        imu_ended: false,
-        gnss: Watermark { ended: !(filter_on && sensors.gnss), ..Watermark::default() },
-        log: Watermark { ended: !(filter_on && sensors.log), ..Watermark::default() },
-        waiting: None,
-        in_sample: false,
-        done: false,
-        rejected_imu: 0,
-        refused_log: RefusedLog::default(),
-        nav_out: &nav_out,
-        epoch_out: &epoch_out,
-    };
-    d.ready(if filter_on { "integrating, filter epochs on" } else { "integrating free inertial" });
-    let ev = EventLoop::new(LoopOptions {
-        tick: Some(d.tick_period()),
-        spin: d.spin(),
-        stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
-        watchdog: WatchdogInputs::Only(0),
-        ..LoopOptions::default()
-    })?;
-    let inputs: [&dyn Input; 4] = [&imu_in, &corr_in, &gnss_in, &log_in];
-    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
-    let lockstep = d.cfg.timing == crate::Timing::Lockstep;
-    let mut nav_counted = 0_u64;
-    let mut error: Option<anyhow::Error> = None;
-    ev.run(&inputs, Some(signals), systemd, |wake| {
-        match wake {
-            Wake::Input(_) => {
-                // Every input at every wake-up, in both timing modes. Reading only
-                // the woken input in real time failed the 30x real-time test twice
-                // (heading 80 σ, then 1565 σ from batch; docs/benchmarks.md,
-                // "Daemon performance, 2026-12-20"); the cause is not found yet.
-                let drain = |_: usize| true;
-                let r = (|| -> anyhow::Result<()> {
-                    // Corrections first (they unblock a held epoch), then the IMU,
-                    // then the measurements (they move the watermarks); all before
-                    // integrating.
-                    let mut corrections = Vec::new();
-                    if drain(1) {
-                        corr_in.drain(|c| corrections.push(c))?;
-                    }
-                    for c in &corrections {
-                        it.on_correction(c)?;
-                    }
-                    // Lockstep: at most LOCKSTEP_IMU_QUEUE samples held here, and
-                    // the measurements only as far as they need (to one past the
-                    // newest), so neither this queue nor the node's
-                    // (MAX_QUEUED_MEASUREMENTS, the oldest dropped) grows while a
-                    // fast replay runs ahead (a 2 h lockstep run lost the fixes
-                    // past 4096 and held the whole IMU stream); the rest waits in
-                    // the subscribers, back-pressure on the ingest daemons. Loop
-                    // until nothing more can be received (the integration waits
-                    // for a correction, a measurement or the IMU).
-                    let mut n = 0_usize;
-                    loop {
-                        let imu_room = if lockstep {
-                            LOCKSTEP_IMU_QUEUE.saturating_sub(it.imu.len())
-                        } else {
-                            usize::MAX
-                        };
-                        let got_imu = if drain(0) {
-                            receive_n(&imu_in, imu_room, |s| {
-                                if s.header.has(Header::END_OF_STREAM) {
-                                    it.imu_ended = true;
-                                } else {
-                                    it.imu.push_back(s);
-                                }
-                            })?
-                        } else {
-                            0
-                        };
-                        let horizon = (lockstep && !it.imu_ended)
-                            .then(|| it.imu.back().map_or(i64::MIN, |s| s.header.sensor_time_ns));
-                        let got_gnss = if drain(2) {
-                            receive_up_to(&gnss_in, horizon, it.gnss.latest_ns, |g| {
-                                if g.header.has(Header::END_OF_STREAM) {
-                                    it.gnss.ended = true;
-                                } else {
-                                    it.gnss.latest_ns = Some(g.header.sensor_time_ns);
-                                    if let Some(a) = it.aligning.as_mut() {
-                                        a.gnss.push_back(g);
-                                    } else if filter_on && sensors.gnss && !it.node.push_gnss(g) {
-                                        tracing::warn!(
-                                            t_ns = g.header.sensor_time_ns,
-                                            "GNSS fix out of order, skipped"
-                                        );
-                                    }
-                                }
-                            })?
-                        } else {
-                            0
-                        };
-                        let got_log = if drain(3) {
-                            receive_up_to(&log_in, horizon, it.log.latest_ns, |l| {
-                                if l.header.has(Header::END_OF_STREAM) {
-                                    it.log.ended = true;
-                                } else {
-                                    it.log.latest_ns = Some(l.header.sensor_time_ns);
-                                    if let Some(a) = it.aligning.as_mut().filter(|_| filter_on && sensors.log)
-                                    {
-                                        a.log.push(l);
-                                    } else if filter_on && sensors.log && !it.node.push_log(l) {
-                                        tracing::warn!(
-                                            t_ns = l.header.sensor_time_ns,
-                                            "log sample out of order, skipped"
-                                        );
-                                    }
-                                }
-                            })?
-                        } else {
-                            0
-                        };
-                        n += got_imu;
-                        it.run()?;
-                        if !lockstep || got_imu + got_gnss + got_log == 0 {
-                            break;
-                        }
-                    }
-                    reporter.health.inputs(n as u64);
-                    nav_out.flush()?;
-                    epoch_out.flush()?;
-                    align_out.flush()?;
-                    Ok(())
-                })();
-                if let Err(e) = r {
-                    error = Some(e);
-                }
-                reporter.health.set_flag(Health::INPUT_STALE, false);
-            }
-            Wake::Stalled(_) => reporter.health.set_flag(Health::INPUT_STALE, true),
-            Wake::Tick => {
-                let sent = nav_out.sent();
-                reporter.health.outputs(sent - nav_counted);
-                nav_counted = sent;
-                reporter
-                    .health
-                    .set_drops(imu_in.drops() + gnss_in.drops() + log_in.drops() + corr_in.drops());
-                reporter.tick();
-                for i in &inputs {
-                    let _ = i.connect();
-                }
-            }
-            Wake::Reload => {
-                tracing::info!("SIGHUP: the integrator keeps its configuration (restart to change it)")
-            }
-        }
-        if error.is_some() || (it.done && lockstep) { Flow::Stop } else { Flow::Continue }
-    })?;
-    error.map_or(Ok(()), Err)
 }

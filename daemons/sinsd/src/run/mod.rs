@@ -1,6 +1,6 @@
-//! The bodies of the integrator, estimator and supervisor daemons (their mains in
-//! `src/bin/` are one line; `sinsctl daemon NAME` runs the same bodies when the
-//! binaries are not installed beside it).
+//! The integrator, estimator and supervisor daemons as `runtime::Node`s (their
+//! mains in `src/bin/` are one line; `sinsctl daemon NAME` runs the same bodies
+//! when the binaries are not installed beside it).
 
 pub mod advisor;
 pub mod estimator;

@@ -1,6 +1,6 @@
 //! `sinsd-supervisor`: the turn detector on every navigation sample
 //! (pipeline::SupervisorNode, method.md "Maneuver flag"), publishing one
-//! `ManeuverState` per `NavState`.
+//! `ManeuverState` per `NavState`, and the maneuver advisor (docs/advisor.md).
 //!
 //! Real time: woken once per 10 `NavState`s (runtime `Subscriber::create_sparse`
 //! on the integrator's sparse notifier), not per sample: the detector smooths the
@@ -9,154 +9,220 @@
 //! cost ≈ 0.5 % of a core (docs/benchmarks.md). Lockstep: woken per batch of 64
 //! and at each epoch, as fast as the replay runs.
 
+use std::process::ExitCode;
 use std::time::Duration;
 
 use runtime::{
-    Delivery, EventLoop, Flow, Input, LoopOptions, PortConfig, Publisher, Subscriber, Wake, WatchdogInputs,
+    CommonArgs, Cx, Delivery, Exit, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals,
+    WatchdogInputs,
 };
 use shared_types::messages::{Advice, Covariance, Header, ManeuverState, NavMode, NavState};
 
-/// The daemon body.
-pub fn run(d: &mut crate::Daemon) -> anyhow::Result<()> {
-    let nav_cfg = d.cfg.nav_config().map_err(crate::BadConfig)?;
-    let mut node =
-        pipeline::SupervisorNode::new(nav_cfg.maneuver, nav_cfg.filter.sideslip_lag_time_constant_s)
-            .map_err(|e| crate::BadConfig(e.into()))?;
-    let ports = d.ports();
-    // One notification per batch read (the flush after each drain), not per
-    // message: the estimator wakes once per batch.
-    let out = Publisher::<ManeuverState>::create(&d.node, &PortConfig { notify_every: u32::MAX, ..ports })?;
-    let input = if d.lockstep() {
-        Subscriber::<NavState>::create(&d.node, &ports)?
-    } else {
-        Subscriber::<NavState>::create_sparse(&d.node, &ports)?
-    };
-    // The covariance subscriber exists only with the advisor: one that is never
-    // drained would, in lockstep (back-pressure), block the estimator after 256
-    // covariances.
-    let advisor_ports = if d.cfg.advisor.enabled {
-        // Advisory topics never hold the replay back: safe overflow in both
-        // timing modes (the estimator's covariance publisher agrees).
-        let advisory = PortConfig { delivery: Delivery::SafeOverflow, ..ports };
-        Some((
-            Subscriber::<Covariance>::create(&d.node, &advisory)?,
-            Publisher::<Advice>::create(&d.node, &advisory)?,
-        ))
+use super::advisor::Advisor;
+use crate::config;
+use crate::daemon::{BadConfig, Daemon, launch};
+
+/// How long a lockstep supervisor waits for the advice still being computed when
+/// the stream ends (one advice costs ≈ 0.6 s of CPU).
+const ADVICE_AT_END: Duration = Duration::from_secs(30);
+
+/// The daemon's entry point.
+pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {
+    launch(name, args, start)
+}
+
+/// Build the detector (and the advisor) from the config and serve them.
+fn start(d: &mut Daemon<config::Supervisor>) -> anyhow::Result<()> {
+    let nav_cfg = config::nav_config(&d.file, &d.cfg.nav).map_err(BadConfig)?;
+    let node = pipeline::SupervisorNode::new(nav_cfg.maneuver, nav_cfg.filter.sideslip_lag_time_constant_s)
+        .map_err(|e| BadConfig(e.into()))?;
+    let ports = Ports::open(d)?;
+    let advisor = if d.cfg.advisor.enabled {
+        Some(Advisor::start(&d.cfg.advisor, &nav_cfg).map_err(BadConfig)?)
     } else {
         None
     };
-    let mut advisor = if d.cfg.advisor.enabled {
-        Some(super::advisor::Advisor::start(&d.cfg.advisor, &nav_cfg).map_err(crate::BadConfig)?)
-    } else {
-        None
+    let mut sup = Supervisor {
+        node,
+        ports: &ports,
+        advisor,
+        lockstep: d.lockstep(),
+        last_nav: None,
+        last_man: None,
+        ended: false,
+        received: 0,
     };
-    let mut last_nav: Option<NavState> = None;
-    let mut last_man: Option<ManeuverState> = None;
-    if !d.handshake(&[&input])? {
-        return Ok(());
+    d.serve(&mut sup)?;
+    Ok(())
+}
+
+/// The supervisor's ports.
+struct Ports {
+    out: Publisher<ManeuverState>,
+    input: Subscriber<NavState>,
+    /// The advisor's input and output (only with the advisor: a covariance
+    /// subscriber that is never drained would, in lockstep (back-pressure), block
+    /// the estimator after 256 covariances).
+    advisory: Option<(Subscriber<Covariance>, Publisher<Advice>)>,
+}
+
+impl Ports {
+    fn open(d: &Daemon<config::Supervisor>) -> anyhow::Result<Self> {
+        let (node, ports) = (d.node(), d.ports());
+        // One notification per batch read (the flush after each drain), not per
+        // message: the estimator wakes once per batch.
+        let out = Publisher::create(node, &PortConfig { notify_every: u32::MAX, ..ports })?;
+        let input = if d.lockstep() {
+            Subscriber::<NavState>::create(node, &ports)?
+        } else {
+            Subscriber::<NavState>::create_sparse(node, &ports)?
+        };
+        let advisory = if d.cfg.advisor.enabled {
+            // Advisory topics never hold the replay back: safe overflow in both
+            // timing modes (the estimator's covariance publisher agrees).
+            let advisory = PortConfig { delivery: Delivery::SafeOverflow, ..ports };
+            Some((Subscriber::create(node, &advisory)?, Publisher::create(node, &advisory)?))
+        } else {
+            None
+        };
+        Ok(Self { out, input, advisory })
     }
-    d.ready("detecting turns");
-    let lockstep = d.lockstep();
-    let ev = EventLoop::new(LoopOptions {
-        tick: Some(d.tick_period()),
-        spin: d.spin(),
-        stall_timeout: Some(Duration::from_secs_f64(d.cfg.stall_timeout_s)),
-        // The navigation stream is the one that must flow (covariances come once
-        // a minute of sensor time).
-        watchdog: WatchdogInputs::Only(0),
-        ..LoopOptions::default()
-    })?;
-    let inputs: Vec<&dyn Input> = match &advisor_ports {
-        Some((covariance_in, _)) => vec![&input, covariance_in],
-        None => vec![&input],
-    };
-    let (signals, systemd, reporter) = (&d.signals, &d.systemd, &mut d.reporter);
-    let mut error = None;
-    let mut ended = false;
-    let mut out_counted = 0_u64;
-    ev.run(&inputs, Some(signals), systemd, |wake| {
-        match wake {
-            Wake::Input(_) => {
-                let r = input.drain(|nav| {
-                    if ended {
-                        return;
-                    }
-                    if nav.header.has(Header::END_OF_STREAM) {
-                        ended = true;
-                        let mut m = ManeuverState::default();
-                        m.header.set(Header::END_OF_STREAM, true);
-                        m.header.sequence = u64::MAX;
-                        if let Err(e) = out.send(m) {
-                            error = Some(e.into());
-                        }
-                        return;
-                    }
-                    // Aligning, no attitude yet: nothing to detect (the navigation
-                    // starts after the alignment, as in `sinsctl run`; the recorder
-                    // writes no row for these samples).
-                    if nav.mode() == Ok(NavMode::Aligning) && !nav.attitude_rates[0].is_finite() {
-                        return;
-                    }
-                    match node.on_nav(&nav) {
-                        Ok((m, event)) => {
-                            last_nav = Some(nav);
-                            last_man = Some(m);
-                            if let Some(ev) = event {
-                                tracing::info!(?ev, "turn event");
-                            }
-                            if let Err(e) = out.send_keep_sequence(m) {
-                                error = Some(e.into());
-                            }
-                        }
-                        Err(e) => reporter.health.error(2, &e.to_string()),
-                    }
-                });
-                match r.and_then(|n| out.flush().map(|()| n)) {
-                    Ok(n) => reporter.health.inputs(n as u64),
-                    Err(e) => error = Some(e.into()),
-                }
-                if let (Some(a), Some((covariance_in, _))) = (advisor.as_mut(), &advisor_ports) {
-                    let drained = covariance_in.drain(|c| {
-                        if !c.header.has(Header::END_OF_STREAM) {
-                            a.on_covariance(&c);
-                        }
-                    });
-                    if let Err(e) = drained {
-                        error = Some(e.into());
-                    }
-                    a.maybe_request(last_nav.as_ref(), last_man.as_ref());
-                }
-                reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, false);
-            }
-            Wake::Stalled(0) => reporter.health.set_flag(shared_types::messages::Health::INPUT_STALE, true),
-            Wake::Stalled(_) => {}
-            Wake::Tick => {
-                reporter.health.outputs(out.sent() - out_counted);
-                out_counted = out.sent();
-                reporter.health.set_drops(input.drops());
-                reporter.tick();
-                let _ = input.connect();
-                // Hand the last Advice to a late joiner (`sinsctl status`).
-                if let Some((_, advice_out)) = &advisor_ports {
-                    let _ = advice_out.update_connections();
-                }
-            }
-            Wake::Reload => {
-                tracing::info!("SIGHUP: the detector keeps its configuration (restart to change it)")
-            }
+}
+
+struct Supervisor<'p> {
+    node: pipeline::SupervisorNode,
+    ports: &'p Ports,
+    advisor: Option<Advisor>,
+    lockstep: bool,
+    last_nav: Option<NavState>,
+    last_man: Option<ManeuverState>,
+    ended: bool,
+    received: u64,
+}
+
+impl<'p> runtime::Node<'p> for Supervisor<'p> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'p> {
+        let p = self.ports;
+        let mut inputs: Vec<&'p dyn Input> = vec![&p.input];
+        if let Some((covariance_in, _)) = &p.advisory {
+            inputs.push(covariance_in);
         }
-        if let (Some(a), Some((_, advice_out))) = (advisor.as_mut(), &advisor_ports) {
-            let mut done = a.results();
-            if ended && lockstep {
-                done.extend(a.finish(Duration::from_secs(30)));
-            }
-            for advice in done {
-                if let Err(e) = advice_out.send(advice).and_then(|_| advice_out.flush()) {
-                    error = Some(e.into());
+        Inputs::Ports(inputs)
+    }
+
+    /// Covariances come once a minute of sensor time, and only with the filter on.
+    fn handshake(&self) -> Vec<&'p dyn Input> {
+        vec![&self.ports.input]
+    }
+
+    /// The navigation stream (covariances come once a minute of sensor time).
+    fn main_inputs(&self) -> WatchdogInputs {
+        WatchdogInputs::Only(0)
+    }
+
+    fn status(&self) -> String {
+        "detecting turns".to_string()
+    }
+
+    fn on_input(&mut self, _input: usize, cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        self.detect(cx)?;
+        self.ports.out.flush()?;
+        if let (Some(a), Some((covariance_in, _))) = (self.advisor.as_mut(), &self.ports.advisory) {
+            covariance_in.drain(|c| {
+                if !c.header.has(Header::END_OF_STREAM) {
+                    a.on_covariance(&c);
                 }
-            }
+            })?;
+            a.maybe_request(self.last_nav.as_ref(), self.last_man.as_ref());
         }
-        if error.is_some() || (ended && lockstep) { Flow::Stop } else { Flow::Continue }
-    })?;
-    error.map_or(Ok(()), Err)
+        self.publish_advice(false)?;
+        Ok(if self.ended && self.lockstep { Flow::Stop } else { Flow::Continue })
+    }
+
+    fn on_tick(&mut self, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        // Hand the last Advice to a late joiner (`sinsctl status`).
+        if let Some((_, advice_out)) = &self.ports.advisory {
+            let _ = advice_out.update_connections();
+        }
+        self.publish_advice(false)
+    }
+
+    fn totals(&self) -> Totals {
+        Totals {
+            inputs: self.received,
+            outputs: self.ports.out.sent(),
+            drops: self.ports.input.drops(),
+            gate_rejections: 0,
+        }
+    }
+
+    /// The end of a lockstep replay: its last advice is published before the daemon stops.
+    fn finish(&mut self, _exit: Exit, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        if self.ended && self.lockstep { self.publish_advice(true) } else { Ok(()) }
+    }
+}
+
+impl Supervisor<'_> {
+    /// The turn detector on every queued navigation sample.
+    fn detect(&mut self, cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        let mut error = None;
+        let n = self.ports.input.drain(|nav| {
+            if self.ended || error.is_some() {
+                return;
+            }
+            if let Err(e) = self.on_nav(&nav, cx) {
+                error = Some(e);
+            }
+        })?;
+        self.received += n as u64;
+        error.map_or(Ok(()), Err)
+    }
+
+    fn on_nav(&mut self, nav: &NavState, cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        if nav.header.has(Header::END_OF_STREAM) {
+            self.ended = true;
+            let mut m = ManeuverState::default();
+            m.header.set(Header::END_OF_STREAM, true);
+            m.header.sequence = u64::MAX;
+            self.ports.out.send(m)?;
+            return Ok(());
+        }
+        // Aligning, no attitude yet: nothing to detect (the navigation starts
+        // after the alignment, as in `sinsctl run`; the recorder writes no row for
+        // these samples).
+        if nav.mode() == Ok(NavMode::Aligning) && !nav.attitude_rates[0].is_finite() {
+            return Ok(());
+        }
+        match self.node.on_nav(nav) {
+            Ok((m, event)) => {
+                self.last_nav = Some(*nav);
+                self.last_man = Some(m);
+                if let Some(ev) = event {
+                    tracing::info!(?ev, "turn event");
+                }
+                self.ports.out.send_keep_sequence(m)?;
+            }
+            Err(e) => cx.health.error(2, &e.to_string()),
+        }
+        Ok(())
+    }
+
+    /// Publish the advice the worker has finished (`at_end`: also what it is
+    /// still computing, waiting at most [`ADVICE_AT_END`]).
+    fn publish_advice(&mut self, at_end: bool) -> anyhow::Result<()> {
+        let (Some(a), Some((_, advice_out))) = (self.advisor.as_mut(), &self.ports.advisory) else {
+            return Ok(());
+        };
+        let mut done = a.results();
+        if at_end {
+            done.extend(a.finish(ADVICE_AT_END));
+        }
+        for advice in done {
+            advice_out.send(advice)?;
+            advice_out.flush()?;
+        }
+        Ok(())
+    }
 }

@@ -237,6 +237,8 @@ pub fn signal(pid: u32, sig: rustix::process::Signal) {
     }
 }
 
+/// The config of daemon `name` in this system: each daemon gets the keys it has
+/// (its config refuses the others).
 fn config_text(spec: &SystemSpec, name: &str) -> String {
     let timing = match spec.timing {
         Timing::Lockstep => "lockstep",
@@ -245,17 +247,19 @@ fn config_text(spec: &SystemSpec, name: &str) -> String {
     let mut t = format!(
         "# Written by sinsctl for one run (docs/daemons.md).\ntiming = \"{timing}\"\nstall_timeout_s = 5.0\n"
     );
-    if !matches!(name, "sinsd-imu" | "sinsd-gnss" | "sinsd-log") {
+    let navigation = matches!(name, "sinsd-integrator" | "sinsd-estimator" | "sinsd-supervisor");
+    let restartable = matches!(name, "sinsd-integrator" | "sinsd-estimator");
+    if navigation {
         t += &format!("nav = {:?}\n", spec.nav_toml.display().to_string());
     }
-    if matches!(name, "sinsd-integrator" | "sinsd-estimator") {
-        // Used in real time only (a lockstep replay ignores it).
+    // A lockstep replay starts from its configuration (its configs refuse a state file).
+    if restartable && spec.timing == Timing::Realtime {
         t += &format!("state_file = {:?}\n", spec.work.join(format!("{name}.state")).display().to_string());
     }
-    t += &format!(
-        "\n[sensors]\ngnss = {}\nlog = {}\n\n[ipc]\nprefix = {:?}\n\n[log]\nlevel = \"info\"\njournald = \"off\"\n",
-        spec.sensors.gnss, spec.sensors.log, spec.prefix
-    );
+    if restartable {
+        t += &format!("\n[sensors]\ngnss = {}\nlog = {}\n", spec.sensors.gnss, spec.sensors.log);
+    }
+    t += &format!("\n[ipc]\nprefix = {:?}\n\n[log]\nlevel = \"info\"\njournald = \"off\"\n", spec.prefix);
     if matches!(name, "sinsd-imu" | "sinsd-gnss" | "sinsd-log") {
         t += "\n[source]\nkind = \"inject\"\n";
     }

@@ -1,6 +1,6 @@
-//! Signals delivered with `signal_hook::low_level::raise` wake the event loop. A
-//! test binary of its own: signal handlers are process-wide and would stop the
-//! loops of other tests.
+//! Signals delivered with `signal_hook::low_level::raise` wake the event loop.
+//! Signal handlers are process-wide: this is the only test of the binary that
+//! registers them (see `main.rs`).
 
 use runtime::signals::Signals;
 use runtime::systemd::Systemd;

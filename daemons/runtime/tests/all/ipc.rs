@@ -1,7 +1,7 @@
 //! Ports and event loop through real iceoryx2 inter-process services (in one
 //! process, each test with its own prefix).
 
-mod common;
+use crate::common;
 
 use std::sync::mpsc;
 use std::time::Duration;

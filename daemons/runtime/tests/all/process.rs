@@ -3,7 +3,7 @@
 //! (which, the daemon being single-threaded, interrupts its `epoll_wait`: the EINTR
 //! path) with a last report flagged STOPPING. `cargo test` builds the example first.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::process::Command;
