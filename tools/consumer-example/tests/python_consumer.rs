@@ -1,10 +1,11 @@
 //! The Python twin (python/): its ctypes layout and layout hash against the Rust
-//! NavState (needs only `python3`), and, where iceoryx2's Python bindings of the pinned
-//! release are installed, the Python consumer against `--publish-test`.
+//! NavState, and the Python consumer, with iceoryx2's Python bindings of the pinned
+//! release, against `--publish-test`.
 //!
-//! Tests that lack their interpreter or package print why (`--nocapture` shows it) and
-//! pass: CI must not depend on PyPI. `PYTHON=/path/to/venv/bin/python` selects the
-//! interpreter (default `python3`).
+//! The interpreter: `$PYTHON`, else the venv that `.ci/python-venv` creates
+//! (`target/py-venv`, with the pinned iceoryx2), else `python3`. A test whose
+//! interpreter or package is missing fails and says how to install it: a test that
+//! passed without running would hide a broken Python twin.
 
 mod common;
 
@@ -15,8 +16,20 @@ use common::{Publisher, assert_clean_and_remove_global_segment, assert_plausible
 use shared_types::messages::{Header, NavState};
 use shared_types::services::layout_hash_text;
 
+/// What to do when the interpreter or its iceoryx2 is missing.
+const INSTALL: &str = "run `.ci/python-venv` (creates target/py-venv with the pinned iceoryx2) \
+                       or set PYTHON to an interpreter that has it";
+
+fn workspace_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
 fn python() -> String {
-    std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string())
+    if let Some(p) = std::env::var_os("PYTHON") {
+        return p.to_string_lossy().into_owned();
+    }
+    let venv = workspace_dir().join("target/py-venv/bin/python");
+    if venv.exists() { venv.display().to_string() } else { "python3".to_string() }
 }
 
 fn python_dir() -> PathBuf {
@@ -32,50 +45,37 @@ fn pinned_version() -> String {
         .expect("requirements.txt pins iceoryx2==<version>")
 }
 
-/// The interpreter, or `None` (with the reason printed) if it cannot run.
-fn plain_python() -> Option<String> {
+/// The interpreter; panics (the test fails) if it cannot run.
+fn plain_python() -> String {
     let py = python();
     match Command::new(&py).arg("--version").output() {
-        Ok(o) if o.status.success() => Some(py),
-        Ok(o) => {
-            eprintln!("skipped: `{py} --version` failed: {}", String::from_utf8_lossy(&o.stderr));
-            None
-        }
-        Err(e) => {
-            eprintln!("skipped: cannot run `{py}`: {e}");
-            None
-        }
+        Ok(o) if o.status.success() => py,
+        Ok(o) => panic!("`{py} --version` failed: {}; {INSTALL}", String::from_utf8_lossy(&o.stderr)),
+        Err(e) => panic!("cannot run `{py}`: {e}; {INSTALL}"),
     }
 }
 
-/// The interpreter if it imports iceoryx2 of the pinned release, else `None` with
-/// the reason printed.
-fn python_with_iceoryx2() -> Option<String> {
-    let py = plain_python()?;
+/// The interpreter, which must import iceoryx2 of the pinned release (else the
+/// test fails, saying which).
+fn python_with_iceoryx2() -> String {
+    let py = plain_python();
     let probe = "import importlib.metadata as m, iceoryx2; print(m.version('iceoryx2'))";
-    let out = match Command::new(&py).args(["-c", probe]).output() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("skipped: cannot run `{py}`: {e}");
-            return None;
-        }
-    };
-    if !out.status.success() {
-        eprintln!(
-            "skipped: `{py}` cannot import iceoryx2 (pip install -r tools/consumer-example/python/requirements.txt \
-             into a venv and set PYTHON to its python)"
-        );
-        return None;
-    }
+    let out = Command::new(&py)
+        .args(["-c", probe])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `{py}`: {e}; {INSTALL}"));
+    assert!(
+        out.status.success(),
+        "`{py}` cannot import iceoryx2 ({}); {INSTALL}",
+        String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or_default()
+    );
     let version = String::from_utf8_lossy(&out.stdout).trim().to_string();
     let pinned = pinned_version();
-    if version != pinned {
-        eprintln!(
-            "skipped: `{py}` has iceoryx2 {version}, requirements.txt pins {pinned} (other shared-memory names)"
-        );
-        return None;
-    }
-    Some(py)
+    assert_eq!(
+        version, pinned,
+        "`{py}` has iceoryx2 {version}, requirements.txt pins {pinned} (other shared-memory names); {INSTALL}"
+    );
+    py
 }
 
 fn python_consumer(py: &str, prefix: &str, args: &[&str]) -> std::process::Output {
@@ -88,7 +88,7 @@ fn python_consumer(py: &str, prefix: &str, args: &[&str]) -> std::process::Outpu
 fn requirements_pin_the_iceoryx2_release_of_cargo_lock() {
     // Shared-memory names embed the full iceoryx2 version: the Python bindings must be
     // exactly the release the daemons are built with.
-    let lock_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../Cargo.lock");
+    let lock_path = workspace_dir().join("Cargo.lock");
     let lock = std::fs::read_to_string(&lock_path).expect("read the workspace Cargo.lock");
     let rust = lock
         .split("[[package]]")
@@ -100,7 +100,7 @@ fn requirements_pin_the_iceoryx2_release_of_cargo_lock() {
 
 #[test]
 fn python_layout_strings_and_hash_are_the_rust_ones() {
-    let Some(py) = plain_python() else { return };
+    let py = plain_python();
     let mut cmd = Command::new(&py);
     cmd.current_dir(python_dir()).arg("nav_state.py");
     let out = run_limited(cmd, "nav_state.py");
@@ -113,7 +113,7 @@ fn python_layout_strings_and_hash_are_the_rust_ones() {
 
 #[test]
 fn python_layout_check_refuses_a_drifted_mirror() {
-    let Some(py) = plain_python() else { return };
+    let py = plain_python();
     // Swap two fields of the mirror: the offset table must catch it.
     let probe = "import ctypes, nav_state as n\n\
                  f = list(n.NavState._fields_); f[6], f[7] = f[7], f[6]\n\
@@ -129,7 +129,7 @@ fn python_layout_check_refuses_a_drifted_mirror() {
 
 #[test]
 fn python_consumer_receives_the_synthetic_attitude() {
-    let Some(py) = python_with_iceoryx2() else { return };
+    let py = python_with_iceoryx2();
     let prefix = common::unique_prefix("py");
     let publisher = Publisher::start(&prefix, &[]);
     let out = python_consumer(&py, &prefix, &["--count", "5"]);
@@ -146,7 +146,7 @@ fn python_consumer_receives_the_synthetic_attitude() {
 
 #[test]
 fn python_consumer_refuses_another_layout_hash_and_names_both() {
-    let Some(py) = python_with_iceoryx2() else { return };
+    let py = python_with_iceoryx2();
     let prefix = common::unique_prefix("pyhash");
     let publisher = Publisher::start(&prefix, &["--wrong-hash"]);
     let out = python_consumer(&py, &prefix, &["--count", "5"]);
@@ -165,7 +165,7 @@ fn python_consumer_refuses_another_layout_hash_and_names_both() {
 
 #[test]
 fn python_consumer_refuses_another_payload_type() {
-    let Some(py) = python_with_iceoryx2() else { return };
+    let py = python_with_iceoryx2();
     let prefix = common::unique_prefix("pytype");
     let publisher = Publisher::start(&prefix, &["--wrong-type"]);
     let out = python_consumer(&py, &prefix, &["--count", "5"]);
@@ -178,7 +178,7 @@ fn python_consumer_refuses_another_payload_type() {
 
 #[test]
 fn python_consumer_without_publisher_asks_whether_sinsd_runs() {
-    let Some(py) = python_with_iceoryx2() else { return };
+    let py = python_with_iceoryx2();
     let prefix = common::unique_prefix("pyabsent");
     let out = python_consumer(&py, &prefix, &["--count", "5"]);
     assert_eq!(out.status.code(), Some(1), "{}", show(&out));

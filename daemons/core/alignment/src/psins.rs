@@ -1,5 +1,5 @@
 //! Reader of PSINS compact text IMU files (Yan Gongmin's PSINS toolbox, e.g.
-//! `data/lasergyro.imu`; format in `/work/shared/data/psins-lasergyro/README.md`).
+//! `data/lasergyro.imu`; format in `tests/data/psins-lasergyro/README.md` of this crate).
 //!
 //! `%` lines are comments; then three header lines — `pitch roll yaw [deg] VE VN VU
 //! [m/s]`, `lat lon [deg] h [m] t0 [s] interval [ms] g [m/s²]`, `gf_x gf_y gf_z

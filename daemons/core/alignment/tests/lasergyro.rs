@@ -1,5 +1,5 @@
 //! Real data: PSINS `lasergyro.imu` (ring-laser-gyro IMU on a vehicle at rest with
-//! disturbance, 100 Hz, 1847 s, 34.246° N; /work/shared/data/psins-lasergyro/README.md).
+//! disturbance, 100 Hz, 1847 s, 34.246° N; tests/data/psins-lasergyro/README.md, with its licence).
 //!
 //! Sensor grade (assumed where the data cannot tell, docs/alignment.md): a
 //! navigation-grade RLG, gyro bias 0.01°/h (1σ) — the filter's estimate of the one
@@ -20,7 +20,8 @@ use shared_types::earth::OMEGA_E;
 use shared_types::units::{DEG, DEG_PER_HOUR};
 use std::path::Path;
 
-const FILE: &str = "/work/shared/data/psins-lasergyro/lasergyro.imu";
+/// In the repository, so that the test always runs: a missing file is a failure.
+const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/psins-lasergyro/lasergyro.imu");
 const T_CHECK_S: f64 = 600.0;
 
 /// Level from the mean specific force over a window (independent of the filter):
@@ -32,12 +33,7 @@ fn accelerometer_level(samples: &[ImuIncrement]) -> (f64, f64) {
 
 #[test]
 fn lasergyro_quay_alignment_matches_the_reference_heading() {
-    let path = Path::new(FILE);
-    if !path.exists() {
-        eprintln!("SKIPPED: {FILE} not found (the real-data alignment test needs the PSINS lasergyro file)");
-        return;
-    }
-    let data = psins::read(path).expect("read lasergyro.imu");
+    let data = psins::read(Path::new(FILE)).unwrap_or_else(|e| panic!("read {FILE}: {e}"));
     let h = data.header;
     let [lat, lon, hgt] = h.position;
     let mut cfg = QuayConfig::paper_imu(lat, lon, hgt);
