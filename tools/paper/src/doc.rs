@@ -130,7 +130,7 @@ pub fn document(
          * **NEES** at an epoch: attitude εᵀP⁻¹ε with ε = φ from the true vs computed C_o^n (report::nav_error, \
          conventions.rs) and P the filter's 3×3 ATT block (3 dof); horizontal drift, ε = drift error x, y, P the DRIFT \
          block's x, y 2×2 (2 dof). The average of N NEES of d dof lies with 95 % probability in \
-         [χ²₀.₀₂₅(Nd)/N, χ²₀.₉₇₅(Nd)/N] (Bar-Shalom et al. §5.4.2; Wilson–Hilferty quantiles, `chi2.rs`).\n\
+         [χ²₀.₀₂₅(Nd)/N, χ²₀.₉₇₅(Nd)/N] (Bar-Shalom et al. §5.4.2; Wilson–Hilferty quantiles, `pipeline::chi2`).\n\
          * **NIS**: the navigator's normalized innovation squared with the prior covariance per measurement kind \
          (`RunCounters.nis`), averaged over each run then over runs; bounds as for NEES with N = all updates (valid only \
          for white innovations).\n\

@@ -6,14 +6,12 @@
 //! * [`harness`]: one simulation driving several navigators, sampled at 1 Hz;
 //! * [`cases`]: the scenarios and navigator variants;
 //! * [`metrics`]: values, RMS, σ ratios, transient times of one run;
-//! * [`chi2`]: χ² bounds for the NEES/NIS tests;
 //! * [`montecarlo`]: NEES/NIS over seeds;
 //! * [`study`]: the whole study (threads, jobs);
 //! * [`figures`], [`doc`]: the PNG figures and the Markdown document;
 //! * [`palette`]: palette re-encoding of the committed PNGs.
 
 pub mod cases;
-pub mod chi2;
 pub mod discussion;
 pub mod doc;
 pub mod figures;

@@ -1,8 +1,8 @@
 //! Monte Carlo consistency statistics over seeds: the average NEES per epoch
 //! against the χ² bounds for N runs, and the mean NIS per measurement kind.
 
-use crate::chi2::mean_bounds_95;
 use crate::harness::RunResult;
+use pipeline::chi2::mean_bounds_95;
 
 /// Names of the measurement kinds, in `RunCounters::nis` order (sinsctl `kind_index`).
 pub const KIND_NAMES: [&str; 5] = [

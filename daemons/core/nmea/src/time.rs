@@ -1,5 +1,7 @@
 //! UTC time of day and date as sentences carry them.
 
+use shared_types::civil;
+
 /// Nanoseconds in a day.
 pub const NS_PER_DAY: u64 = 86_400 * 1_000_000_000;
 
@@ -101,15 +103,8 @@ impl UtcDate {
     /// A date if it exists in the proleptic Gregorian calendar.
     #[must_use]
     pub fn new(year: u16, month: u8, day: u8) -> Option<Self> {
-        let leap = (year.is_multiple_of(4) && !year.is_multiple_of(100)) || year.is_multiple_of(400);
-        let days = match month {
-            1 | 3 | 5 | 7 | 8 | 10 | 12 => 31,
-            4 | 6 | 9 | 11 => 30,
-            2 if leap => 29,
-            2 => 28,
-            _ => return None,
-        };
-        (day >= 1 && day <= days).then_some(Self { year, month, day })
+        let days = civil::days_in_month(i64::from(year), u32::from(month))?;
+        (day >= 1 && u32::from(day) <= days).then_some(Self { year, month, day })
     }
 
     /// RMC's `ddmmyy`. Two-digit years: 80..=99 → 1980–1999, 00..=79 → 2000–2079
@@ -125,16 +120,10 @@ impl UtcDate {
         Self::new(if yy >= 80 { 1900 + yy } else { 2000 + yy }, two(2), two(0))
     }
 
-    /// Days since 1970-01-01 (Howard Hinnant's `days_from_civil`).
+    /// Days since 1970-01-01.
     #[must_use]
     pub fn days_since_unix_epoch(&self) -> i64 {
-        let (m, d) = (i64::from(self.month), i64::from(self.day));
-        let y = i64::from(self.year) - i64::from(m <= 2);
-        let era = y.div_euclid(400);
-        let yoe = y - era * 400;
-        let doy = (153 * (m + if m > 2 { -3 } else { 9 }) + 2) / 5 + d - 1;
-        let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-        era * 146_097 + doe - 719_468
+        civil::days_from_civil(i64::from(self.year), u32::from(self.month), u32::from(self.day))
     }
 }
 

@@ -1,10 +1,18 @@
-//! χ² upper quantiles for the windowed integrity tests.
+//! χ² quantiles, the one implementation of the tree: the thresholds of the windowed
+//! integrity tests (this crate) and the NEES/NIS consistency bounds of the paper
+//! study (`mean_bounds_95`).
 //!
-//! `χ²_k(1 − α) ≈ k (1 − 2/(9k) + z √(2/(9k)))³` (Wilson & Hilferty 1931), z the
-//! standard normal (1 − α)-quantile by Acklam's rational approximation (relative
-//! error < 1.2e-9). The cube-root approximation is within 1 % of the table for
-//! k ≥ 30 down to α = 1e-8 (checked below against the exact quantiles of even k);
-//! the windows it serves have k ≥ 30.
+//! `χ²_k(p) ≈ k (1 − 2/(9k) + z_p √(2/(9k)))³` (Wilson & Hilferty 1931; Abramowitz
+//! & Stegun 26.4.17), z_p the standard normal p-quantile: for a tail probability α by
+//! Acklam's rational approximation (relative error < 1.2e-9), at the 2.5 % and
+//! 97.5 % points the exact [`Z_975`]. The cube-root approximation is within 1 % of
+//! the table for k ≥ 30 down to α = 1e-8 (checked below against the exact quantiles
+//! of even k), and at the 2.5 % and 97.5 % points within 1 % from k = 10 on and
+//! 0.1 % from k = 50 on (it is poor in the lower tail for k < 10: 16 % at k = 3).
+//! The integrity windows have k ≥ 30, the Monte Carlo bounds k = N·d ≥ 40.
+
+/// Standard normal 97.5 % point (two-sided 95 %).
+pub const Z_975: f64 = 1.959_963_984_540_054;
 
 /// Upper (1 − alpha) quantile of the standard normal distribution, 0 < alpha < 1.
 #[must_use]
@@ -54,12 +62,33 @@ pub fn normal_upper_quantile(alpha: f64) -> f64 {
     -lower
 }
 
+/// The quantile of χ²(k) at the standard normal quantile `z` (Wilson–Hilferty):
+/// z = Φ⁻¹(p) gives the p-quantile.
+#[must_use]
+pub fn chi2_quantile_at_z(k: f64, z: f64) -> f64 {
+    let c = 2.0 / (9.0 * k);
+    k * (1.0 - c + z * c.sqrt()).powi(3)
+}
+
 /// Upper (1 − alpha) quantile of χ²(k) (Wilson–Hilferty).
 #[must_use]
 pub fn chi2_upper_quantile(k: f64, alpha: f64) -> f64 {
-    let z = normal_upper_quantile(alpha);
-    let c = 2.0 / (9.0 * k);
-    k * (1.0 - c + z * c.sqrt()).powi(3)
+    chi2_quantile_at_z(k, normal_upper_quantile(alpha))
+}
+
+/// The p-quantile of χ²(k) for p = 2.5 % (`upper = false`) or 97.5 % (`upper = true`).
+#[must_use]
+pub fn chi2_quantile_95(k: f64, upper: bool) -> f64 {
+    chi2_quantile_at_z(k, if upper { Z_975 } else { -Z_975 })
+}
+
+/// The two-sided 95 % bounds of the average of `n` independent χ²(`dof`) values:
+/// `[χ²_{0.025}(n·dof)/n, χ²_{0.975}(n·dof)/n]` (Bar-Shalom, Li & Kirubarajan,
+/// "Estimation with Applications to Tracking and Navigation", §5.4.2).
+#[must_use]
+pub fn mean_bounds_95(n: f64, dof: f64) -> (f64, f64) {
+    let k = n * dof;
+    (chi2_quantile_95(k, false) / n, chi2_quantile_95(k, true) / n)
 }
 
 #[cfg(test)]
@@ -84,5 +113,38 @@ mod tests {
             let got = chi2_upper_quantile(k, alpha);
             assert!((got / q - 1.0).abs() < 0.01, "k {k} alpha {alpha}: {got} vs {q}");
         }
+    }
+
+    /// Table values of χ² quantiles at 2.5 % and 97.5 % (Abramowitz & Stegun table 26.8).
+    const TABLE_95: [(f64, f64, f64); 3] =
+        [(10.0, 3.247, 20.483), (50.0, 32.357, 71.420), (100.0, 74.222, 129.561)];
+
+    #[test]
+    fn wilson_hilferty_95_matches_the_table() {
+        for (k, lo, hi) in TABLE_95 {
+            let (a, b) = (chi2_quantile_95(k, false), chi2_quantile_95(k, true));
+            // 1 % at k = 10, 0.1 % from k = 50 on (the approximation's known accuracy).
+            let tol = if k < 20.0 { 0.01 } else { 0.001 };
+            assert!((a / lo - 1.0).abs() < tol, "k={k}: lower {a} vs {lo}");
+            assert!((b / hi - 1.0).abs() < tol, "k={k}: upper {b} vs {hi}");
+        }
+    }
+
+    #[test]
+    fn z_975_is_the_normal_quantile() {
+        // Acklam's approximation at alpha = 2.5 % agrees with the constant to its
+        // stated relative error (1.2e-9).
+        assert!((normal_upper_quantile(0.025) / Z_975 - 1.0).abs() < 1.2e-9);
+    }
+
+    #[test]
+    fn mean_bounds_bracket_the_dof_and_narrow_with_n() {
+        // 25 runs of 3 dof: k = 75; the mean of χ²(3) is 3, the bounds shrink as 1/√n.
+        let (lo, hi) = mean_bounds_95(25.0, 3.0);
+        assert!(lo < 3.0 && hi > 3.0);
+        let (lo2, hi2) = mean_bounds_95(100.0, 3.0);
+        assert!(lo2 > lo && hi2 < hi);
+        // Normal limit: half-width ≈ 1.96 √(2·3/n) = 0.96 for n = 25 (within 10 %).
+        assert!(((hi - lo) / 2.0 / 0.960 - 1.0).abs() < 0.1, "{lo} {hi}");
     }
 }
