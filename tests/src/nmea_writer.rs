@@ -70,6 +70,25 @@ pub fn gnss_lines(g: &GnssRow) -> [String; 3] {
     [line(&Sentence::Gga(gga), "GP"), line(&Sentence::Rmc(rmc), "GN"), line(&Sentence::Gst(gst), "GP")]
 }
 
+/// The GGA, RMC and GST lines of an epoch at `t_s` without a fix (GGA quality 0,
+/// RMC status V and mode N, GST without σ), as a receiver sends them before its
+/// first fix: not a reference, so neither the live source nor the import makes a
+/// fix of it.
+#[must_use]
+pub fn no_fix_lines(t_s: f64) -> [String; 3] {
+    let gga =
+        Gga { time: utc(t_s), quality: Some(GgaQuality::Invalid), satellites: Some(0), ..Gga::default() };
+    let rmc = Rmc {
+        time: utc(t_s),
+        valid: Some(false),
+        date: date(),
+        mode: Some(Mode::NotValid),
+        ..Rmc::default()
+    };
+    let gst = Gst { time: utc(t_s), ..Gst::default() };
+    [line(&Sentence::Gga(gga), "GP"), line(&Sentence::Rmc(rmc), "GN"), line(&Sentence::Gst(gst), "GP")]
+}
+
 /// The VBW line of a log row (water speeds, status A; a missing transverse
 /// speed is a null field).
 #[must_use]
