@@ -1,5 +1,5 @@
 //! Reader of PSINS compact text IMU files (Yan Gongmin's PSINS toolbox, e.g.
-//! `data/lasergyro.imu`, the real data of docs/alignment.md).
+//! `data/lasergyro.imu`; format in `tests/data/psins-lasergyro/README.md` of this crate).
 //!
 //! The format: `%` lines are comments; then three header lines — `pitch roll yaw
 //! [deg] VE VN VU [m/s]`, `lat lon [deg] h [m] t0 [s] interval [ms] g [m/s²]`,
