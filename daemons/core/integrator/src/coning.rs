@@ -30,7 +30,7 @@
 //! per step is then `≈ −β² x⁵/60`, `−β² x⁷/280` and `O(β² x⁹)` respectively
 //! (drift rate = residual / h), versus `−β² x³/12` with no compensation
 //! (the full expression, with the β⁴ terms of the exact rotation vector, is in
-//! `tests/coning.rs`).
+//! `tests/all/coning.rs`).
 //!
 //! Previous samples are used only when their interval equals the current one
 //! (relative difference ≤ [`SAME_DT_TOLERANCE`]): the coefficients assume uniform

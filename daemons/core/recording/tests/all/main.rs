@@ -1,0 +1,12 @@
+//! The recording formats' integration tests, one binary (helpers in `common`).
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod binary_fuzz;
+mod binary_malformed;
+mod binary_roundtrip;
+mod fuzz;
+mod malformed;
+mod recording_dir;
+mod roundtrip;

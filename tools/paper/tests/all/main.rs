@@ -1,0 +1,4 @@
+//! The paper tool's integration tests, one binary.
+
+mod chunking;
+mod turn_contrast;

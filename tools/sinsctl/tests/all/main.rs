@@ -1,0 +1,4 @@
+//! The sinsctl binary's tests, one binary.
+
+mod exit_codes;
+mod system_commands;
