@@ -1,5 +1,7 @@
-//! What a sinsd daemon's `main` looks like with the runtime: subscribe to the IMU
-//! samples, report health at 1 Hz, reload on SIGHUP, exit cleanly on SIGTERM.
+//! What a sinsd daemon looks like with the runtime: a [`Node`] (here: count the
+//! IMU samples and report the latest one's time) served by [`Daemon::serve`],
+//! which owns the rest: health at 1 Hz, the stale flag, SIGHUP, SIGTERM, the
+//! systemd watchdog and the last report when it stops.
 //! Run: `cargo run -p runtime --example daemon -- --config daemon.toml` with a file
 //! holding e.g. `stall_timeout_s = 0.5` (and optionally `[ipc]` / `[log]`).
 
@@ -7,10 +9,9 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Parser;
-use runtime::event_loop::Input;
-use runtime::{CommonArgs, EventLoop, Exit, Flow, HealthReporter, IpcConfig, LogConfig, LoopOptions};
-use runtime::{PortConfig, Publisher, Signals, Subscriber, Systemd, Wake, create_node, load_toml};
-use shared_types::messages::{Health, ImuSample};
+use runtime::{CommonArgs, Cx, Daemon, Exit, Flow, Inputs, IpcConfig, LogConfig, Node, Schedule, Totals};
+use runtime::{PortConfig, Subscriber, Timing, load_toml};
+use shared_types::messages::ImuSample;
 
 #[derive(Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,49 +30,47 @@ struct Args {
     common: CommonArgs,
 }
 
+/// The node: its port lives outside it, the loop waits on the port's listener.
+struct Example<'p> {
+    imu: &'p Subscriber<ImuSample>,
+    received: u64,
+}
+
+impl<'p> Node<'p> for Example<'p> {
+    type Error = anyhow::Error;
+
+    fn inputs(&self) -> Inputs<'p> {
+        Inputs::Ports(vec![self.imu])
+    }
+
+    fn status(&self) -> String {
+        "waiting for IMU samples".to_string()
+    }
+
+    fn on_input(&mut self, _input: usize, cx: &mut Cx<'_>) -> anyhow::Result<Flow> {
+        let n = self.imu.drain(|s| cx.health.set_latest_input_time(s.header.sensor_time_ns))?;
+        self.received += n as u64;
+        Ok(Flow::Continue)
+    }
+
+    fn totals(&self) -> Totals {
+        Totals { inputs: self.received, drops: self.imu.drops(), ..Totals::default() }
+    }
+}
+
 fn run() -> anyhow::Result<Exit> {
     let args = Args::parse();
     let cfg: DaemonToml = load_toml(&args.common.config)?;
     runtime::logging::init(&cfg.log, "sinsd-example")?;
-    let (node, _cleanup) = create_node("sinsd-example", &cfg.ipc.iceoryx2(&args.common.config)?)?;
-    let signals = Signals::register()?;
-    let imu = Subscriber::<ImuSample>::create(&node, &PortConfig::realtime())?;
-    let health_out = Publisher::<Health>::create(&node, &PortConfig::realtime())?;
-    let mut health = HealthReporter::new("sinsd-example")?;
-    let systemd = Systemd::from_env();
-    systemd.ready("waiting for IMU samples");
-
-    let stall = Duration::try_from_secs_f64(cfg.stall_timeout_s)?;
-    let ev = EventLoop::new(LoopOptions {
-        stall_timeout: Some(stall),
-        tick: Some(Duration::from_secs(1)),
-        ..LoopOptions::default()
-    })?;
-    let inputs: [&dyn Input; 1] = [&imu];
-    let exit = ev.run(&inputs, Some(&signals), &systemd, |wake| {
-        match wake {
-            Wake::Input(_) => match imu.drain(|s| health.set_latest_input_time(s.header.sensor_time_ns)) {
-                Ok(n) => {
-                    health.inputs(n as u64);
-                    health.set_flag(Health::INPUT_STALE, false);
-                }
-                Err(e) => health.error(1, &e.to_string()),
-            },
-            Wake::Stalled(_) => health.set_flag(Health::INPUT_STALE, true),
-            Wake::Reload => tracing::info!("nothing to reload in this example"),
-            Wake::Tick => {
-                health.set_drops(imu.drops());
-                if let Err(e) = health.publish(&health_out) {
-                    tracing::warn!("{e}");
-                }
-            }
-        }
-        Flow::Continue
-    })?;
-    systemd.stopping();
-    health.set_flag(Health::STOPPING, true);
-    health.publish(&health_out)?;
-    Ok(exit)
+    let mut daemon = Daemon::start("sinsd-example", &cfg.ipc.iceoryx2(&args.common.config)?)?;
+    let imu = Subscriber::<ImuSample>::create(daemon.node(), &PortConfig::realtime())?;
+    let schedule = Schedule {
+        timing: Timing::Realtime,
+        stall_timeout: Duration::try_from_secs_f64(cfg.stall_timeout_s)?,
+    };
+    let exit = daemon.serve(&mut Example { imu: &imu, received: 0 }, schedule);
+    daemon.stop(exit.as_ref().err().map(|e| format!("{e:#}")).as_deref());
+    exit
 }
 
 fn main() -> ExitCode {
