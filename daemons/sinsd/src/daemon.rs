@@ -148,11 +148,6 @@ impl<C: DaemonConfig> Daemon<C> {
         config::resolve(&self.file, p)
     }
 
-    /// A [`BadConfig`] naming the config file.
-    pub fn bad_config(&self, what: impl std::fmt::Display) -> anyhow::Error {
-        BadConfig(anyhow::anyhow!("{}: {what}", self.file.display())).into()
-    }
-
     /// Serve `node` in the runtime's loop until it stops or a stop signal arrives.
     pub fn serve<'p, N: Node<'p, Error = anyhow::Error>>(&mut self, node: &mut N) -> anyhow::Result<Exit> {
         let common = self.cfg.common();

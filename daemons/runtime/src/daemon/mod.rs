@@ -18,6 +18,7 @@ mod dispatch;
 pub mod node;
 mod paced;
 mod report;
+mod waitset;
 
 use std::time::{Duration, Instant};
 
@@ -26,7 +27,7 @@ use iceoryx2::prelude::Node as IoxNode;
 use shared_types::messages::{Health, TextTooLong};
 
 use crate::Svc;
-use crate::event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions};
+use crate::event_loop::{Exit, Flow, Input, LoopError};
 use crate::health::HealthReporter;
 use crate::node::{NodeError, create_node};
 use crate::port::{PortConfig, PortError, Publisher};
@@ -114,33 +115,14 @@ impl Daemon {
             Inputs::Ports(v) => Some(v),
             Inputs::Paced => None,
         };
-        let main = node.main_inputs();
         let mut parts = Parts {
             report: &mut self.report,
             signals: &self.signals,
             inputs: inputs.as_deref().unwrap_or_default(),
-            main,
+            main: node.main_inputs(),
         };
-        let exit = match &inputs {
-            Some(v) => {
-                let ev = EventLoop::new(LoopOptions {
-                    stall_timeout: Some(schedule.stall_timeout),
-                    tick: Some(schedule.timing.tick()),
-                    watchdog: main,
-                    spin: schedule.timing.spin(),
-                })?;
-                let mut error = None;
-                let exit = ev.run(v, Some(&self.signals), &self.systemd, |wake| {
-                    parts.dispatch(node, wake).unwrap_or_else(|e| {
-                        error = Some(e);
-                        Flow::Stop
-                    })
-                })?;
-                if let Some(e) = error {
-                    return Err(e);
-                }
-                exit
-            }
+        let exit = match inputs {
+            Some(_) => waitset::run(node, &mut parts, &self.systemd, schedule)?,
             None => paced::run(node, &mut parts, &self.systemd, schedule)?,
         };
         node.finish(exit, &mut Cx { health: &mut self.report.health, signals: &self.signals })?;
