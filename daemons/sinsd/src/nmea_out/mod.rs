@@ -292,9 +292,11 @@ impl<'p> runtime::Node<'p> for NmeaOut<'p> {
                 }
             }
         });
-        // A receive error is not fatal here: the next wake-up reads again.
-        if let Ok(n) = n {
-            self.received += n as u64;
+        // A receive error is not fatal to an output-only daemon: logged, and the
+        // next wake-up reads again.
+        match n {
+            Ok(n) => self.received += n as u64,
+            Err(e) => tracing::warn!("{e}"),
         }
         Ok(Flow::Continue)
     }
