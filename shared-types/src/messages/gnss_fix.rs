@@ -26,9 +26,12 @@ raw_enum! {
 }
 
 /// A GNSS solution at `header.sensor_time_ns` (the time of the measurement
-/// epoch, on the recording's clock). `header.flags` has no bits defined yet.
+/// epoch, on the recording's clock). `header.flags`: [`GnssFix::NO_HEIGHT`]
+/// (the receiver gave no height: `h` is NaN, the filter uses its height
+/// reference), [`GnssFix::NO_VELOCITY`] (no speed and course: `v_n` is NaN, the
+/// update is position only). v2: these flags (docs/nmea.md, issue 16).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.GnssFix.v1"))]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.GnssFix.v2"))]
 #[repr(C)]
 pub struct GnssFix {
     /// Common header.
@@ -73,9 +76,32 @@ message_layout!(GnssFix, size = 136, align = 8, chain = Header, {
 
 impl GnssFix {
     /// iceoryx2 type name of this payload.
-    pub const TYPE_NAME: &'static str = "sinsd.GnssFix.v1";
+    pub const TYPE_NAME: &'static str = "sinsd.GnssFix.v2";
     /// `satellites` value for "not reported".
     pub const SATELLITES_UNKNOWN: u8 = u8::MAX;
+    /// `header.flags` bit: no height in this fix (`h` NaN).
+    pub const NO_HEIGHT: u32 = 1 << 0;
+    /// `header.flags` bit: no horizontal velocity in this fix (`v_n` NaN).
+    pub const NO_VELOCITY: u32 = 1 << 1;
+
+    /// `true` when the fix has a height (flag clear and `h` finite).
+    #[must_use]
+    pub fn has_height(&self) -> bool {
+        self.header.flags & Self::NO_HEIGHT == 0 && self.h.is_finite()
+    }
+
+    /// `true` when the fix has a horizontal velocity (flag clear, `v_E`, `v_N` finite).
+    #[must_use]
+    pub fn has_velocity(&self) -> bool {
+        self.header.flags & Self::NO_VELOCITY == 0 && self.v_n[0].is_finite() && self.v_n[1].is_finite()
+    }
+
+    /// Set the two flags from the values (NaN height / NaN horizontal velocity).
+    pub fn mark_missing(&mut self) {
+        let set = |f: &mut u32, bit: u32, on: bool| if on { *f |= bit } else { *f &= !bit };
+        set(&mut self.header.flags, Self::NO_HEIGHT, !self.h.is_finite());
+        set(&mut self.header.flags, Self::NO_VELOCITY, !(self.v_n[0].is_finite() && self.v_n[1].is_finite()));
+    }
 
     /// The fix quality, or [`InvalidEnum`] if the raw byte is unknown.
     pub fn fix_quality(&self) -> Result<FixQuality, InvalidEnum> {
@@ -88,7 +114,7 @@ impl GnssFix {
     }
 
     /// `true` if the quality is a satellite fix (autonomous or better) and the
-    /// position is finite.
+    /// horizontal position is finite (the height may be absent: [`GnssFix::has_height`]).
     #[must_use]
     pub fn has_position(&self) -> bool {
         matches!(
@@ -99,7 +125,6 @@ impl GnssFix {
                 | FixQuality::RtkFixed)
         ) && self.lat.is_finite()
             && self.lon.is_finite()
-            && self.h.is_finite()
     }
 }
 

@@ -5,16 +5,25 @@
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, ErrorKind};
-use crate::frame::{parse_frame, sentence_start};
+use crate::frame::{ReadOptions, parse_frame_with, sentence_starts};
 use crate::iec450;
 use crate::sentence::{Decoded, Sentence};
 use crate::splitter::{LineSplitter, Piece};
 
-/// Decode one line (no line end) that starts with `$` or a tag block.
+/// Decode one line (no line end) that starts with `$` or a tag block, with the
+/// default [`ReadOptions`].
 pub fn decode_line(line: &[u8]) -> Result<Decoded, Error> {
-    let frame = parse_frame(line)?;
+    decode_line_with(line, &ReadOptions::default()).map(|(d, _)| d)
+}
+
+/// Decode one line with `opts`; also returns whether it was long / had no checksum.
+pub fn decode_line_with(line: &[u8], opts: &ReadOptions) -> Result<(Decoded, (bool, bool)), Error> {
+    let frame = parse_frame_with(line, opts)?;
     let sentence = Sentence::from_frame(&frame)?;
-    Ok(Decoded { talker: frame.address.talker, tags: frame.tags, sentence })
+    Ok((
+        Decoded { talker: frame.address.talker, tags: frame.tags, sentence },
+        (frame.long, frame.checksum_missing),
+    ))
 }
 
 /// Sentences decoded and failures by kind.
@@ -24,6 +33,10 @@ pub struct Counters {
     pub sentences: u64,
     /// Failures, indexed by [`ErrorKind::index`].
     pub errors: [u64; ErrorKind::COUNT],
+    /// Sentences decoded that were longer than the standard's 80 characters.
+    pub long_sentences: u64,
+    /// Sentences decoded without a checksum ([`ReadOptions::accept_missing_checksum`]).
+    pub missing_checksum: u64,
 }
 
 impl Counters {
@@ -53,13 +66,20 @@ impl Counters {
 pub struct Decoder {
     splitter: LineSplitter,
     counters: Counters,
+    opts: ReadOptions,
 }
 
 impl Decoder {
-    /// A new decoder.
+    /// A new decoder with the default [`ReadOptions`].
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A new decoder reading with `opts`.
+    #[must_use]
+    pub fn with_options(opts: ReadOptions) -> Self {
+        Self { opts, ..Self::default() }
     }
 
     /// What it has counted.
@@ -70,8 +90,8 @@ impl Decoder {
 
     /// Stream bytes (serial, TCP, plain UDP): lines may span calls.
     pub fn feed(&mut self, bytes: &[u8], mut on: impl FnMut(Result<Decoded, Error>)) {
-        let counters = &mut self.counters;
-        self.splitter.feed(bytes, |p| line(p, counters, &mut on));
+        let (counters, opts) = (&mut self.counters, &self.opts);
+        self.splitter.feed(bytes, |p| line(p, opts, counters, &mut on));
     }
 
     /// One UDP datagram. With the IEC 61162-450 header it is self-contained (a line
@@ -79,7 +99,7 @@ impl Decoder {
     /// the datagram continues the stream (sentences split across datagrams join).
     pub fn datagram(&mut self, datagram: &[u8], mut on: impl FnMut(Result<Decoded, Error>)) {
         let (is_450, payload) = iec450::strip_header(datagram);
-        let counters = &mut self.counters;
+        let (counters, opts) = (&mut self.counters, &self.opts);
         if is_450 {
             if self.splitter.pending() > 0 {
                 // Counted as a truncated line: the datagram that should have ended it never came.
@@ -88,47 +108,68 @@ impl Decoder {
                 on(e);
             }
             self.splitter.reset();
-            self.splitter.feed(payload, |p| line(p, counters, &mut on));
-            self.splitter.finish(|p| line(p, counters, &mut on));
+            self.splitter.feed(payload, |p| line(p, opts, counters, &mut on));
+            self.splitter.finish(|p| line(p, opts, counters, &mut on));
         } else {
-            self.splitter.feed(payload, |p| line(p, counters, &mut on));
+            self.splitter.feed(payload, |p| line(p, opts, counters, &mut on));
         }
     }
 
     /// One complete line (no line end), e.g. from a file read line by line.
     pub fn line(&mut self, bytes: &[u8], mut on: impl FnMut(Result<Decoded, Error>)) {
-        line(Piece::Line(bytes), &mut self.counters, &mut on);
+        line(Piece::Line(bytes), &self.opts, &mut self.counters, &mut on);
     }
 
     /// End of stream: decode a last line without line end.
     pub fn finish(&mut self, mut on: impl FnMut(Result<Decoded, Error>)) {
-        let counters = &mut self.counters;
-        self.splitter.finish(|p| line(p, counters, &mut on));
+        let (counters, opts) = (&mut self.counters, &self.opts);
+        self.splitter.finish(|p| line(p, opts, counters, &mut on));
     }
 }
 
-fn line(p: Piece<'_>, counters: &mut Counters, on: &mut impl FnMut(Result<Decoded, Error>)) {
+fn line(
+    p: Piece<'_>,
+    opts: &ReadOptions,
+    counters: &mut Counters,
+    on: &mut impl FnMut(Result<Decoded, Error>),
+) {
     let bytes = match p {
         Piece::Line([]) => return,
         Piece::Line(l) => l,
         Piece::Overlong(n) => {
-            let e = Err(Error::TooLong(n));
+            let e = Err(Error::TooLong { len: n, max: crate::splitter::MAX_LINE });
             counters.count(&e);
             return on(e);
         }
     };
-    let r = match sentence_start(bytes) {
-        None => Err(Error::NoStart),
-        Some(0) => decode_line(bytes),
-        Some(start) => {
-            let g = Err(Error::Garbage(start));
-            counters.count(&g);
-            on(g);
-            decode_line(&bytes[start..])
-        }
+    let mut emit = |r: Result<Decoded, Error>, counters: &mut Counters| {
+        counters.count(&r);
+        on(r);
     };
-    counters.count(&r);
-    on(r);
+    // Each `$`/`!` starts a sentence (both are reserved): sentences whose line end
+    // was lost are each decoded; bytes before the first start, and a piece cut off
+    // by the next start before its checksum, are garbage.
+    let starts: Vec<usize> = sentence_starts(bytes).collect();
+    let Some(&first) = starts.first() else { return emit(Err(Error::NoStart), counters) };
+    if first > 0 {
+        emit(Err(Error::Garbage(first)), counters);
+    }
+    for (i, &start) in starts.iter().enumerate() {
+        let end = starts.get(i + 1).copied().unwrap_or(bytes.len());
+        let piece = &bytes[start..end];
+        let last = i + 1 == starts.len();
+        if !last && !piece.contains(&b'*') {
+            // Cut off by the next sentence: never accepted without its checksum.
+            emit(Err(Error::Garbage(piece.len())), counters);
+            continue;
+        }
+        let r = decode_line_with(piece, opts).map(|(d, (long, no_sum))| {
+            counters.long_sentences += u64::from(long);
+            counters.missing_checksum += u64::from(no_sum);
+            d
+        });
+        emit(r, counters);
+    }
 }
 
 /// Rate limit for logging malformed input: at most one message per kind per

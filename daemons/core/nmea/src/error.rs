@@ -18,10 +18,17 @@ pub enum Error {
     /// No `$` start delimiter at all.
     #[error("no `$` start delimiter")]
     NoStart,
-    /// The sentence from `$` to the checksum is longer than 80 characters (82 with
-    /// `<CR><LF>`, IEC 61162-1 §7.3.1), or the line overflowed the splitter.
-    #[error("sentence of {0} characters is longer than the 82 allowed (80 + CR LF)")]
-    TooLong(usize),
+    /// The sentence from `$` to the checksum is longer than the reader's limit
+    /// (`max`, [`crate::frame::ReadOptions::max_len`]) or, when writing, than the
+    /// standard's 80 (82 with `<CR><LF>`, IEC 61162-1 §7.3.1); or the line
+    /// overflowed the splitter. Lengths count from `$` to the last checksum digit.
+    #[error("sentence of {len} characters ($ to checksum) is longer than the {max} allowed")]
+    TooLong {
+        /// Its length.
+        len: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A byte outside printable ASCII (0x20..=0x7E) inside the sentence.
     #[error("byte 0x{byte:02X} at position {pos} is not printable ASCII")]
     NotPrintable {
@@ -168,7 +175,7 @@ impl Error {
             Error::Empty => ErrorKind::Empty,
             Error::Garbage(_) => ErrorKind::Garbage,
             Error::NoStart => ErrorKind::NoStart,
-            Error::TooLong(_) => ErrorKind::TooLong,
+            Error::TooLong { .. } => ErrorKind::TooLong,
             Error::NotPrintable { .. } => ErrorKind::NotPrintable,
             Error::NoChecksum => ErrorKind::NoChecksum,
             Error::BadChecksumDigits(_) => ErrorKind::BadChecksumDigits,

@@ -9,9 +9,36 @@ use crate::tag_block::TagBlock;
 /// including `<CR><LF>` (IEC 61162-1 §7.3.1).
 pub const MAX_SENTENCE_LEN: usize = 80;
 
-/// The most data fields a sentence of [`MAX_SENTENCE_LEN`] characters can have
+/// The longest sentence the reader can take from `$` to the checksum, whatever
+/// [`ReadOptions::max_len`] says: the splitter's line bound less the line end.
+/// Real receivers exceed the standard's 80 (MTK DGPS 81, Trimble RTK and u-blox
+/// high-precision GGA, SkyTraq 85–91; gpsd's regression logs), and a reader that
+/// refuses them refuses valid fixes.
+pub const MAX_READ_LEN: usize = crate::splitter::MAX_LINE - 2;
+
+/// The most data fields a sentence of [`MAX_READ_LEN`] characters can have
 /// (`$` + 5-character address + one comma per field + `*hh`).
-pub const MAX_FIELDS: usize = MAX_SENTENCE_LEN - 9;
+pub const MAX_FIELDS: usize = MAX_READ_LEN - 9;
+
+/// How liberal the reader is (docs/nmea.md, "What the reader accepts").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Longest sentence accepted from `$` to the last checksum digit (at most
+    /// [`MAX_READ_LEN`]). Sentences over the standard's 80 are accepted and
+    /// counted (`long_sentence`).
+    pub max_len: usize,
+    /// Accept a sentence without `*hh` (counted `missing_checksum`). A checksum
+    /// that is present is always checked.
+    pub accept_missing_checksum: bool,
+}
+
+impl Default for ReadOptions {
+    /// 240 characters (the longest position sentence in the 79 gpsd logs and 6
+    /// Signal K samples is 93, the longest proprietary one 203), checksum required.
+    fn default() -> Self {
+        Self { max_len: 240, accept_missing_checksum: false }
+    }
+}
 
 /// A talker identifier (`GP`, `GN`, `IN`, `VW`, ...): two upper-case letters or digits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -64,6 +91,10 @@ pub struct Frame<'a> {
     /// The data fields after the address, empty strings for null fields.
     fields: [&'a str; MAX_FIELDS],
     len: usize,
+    /// Longer than the standard's 80 characters (accepted, counted).
+    pub long: bool,
+    /// Had no `*hh` (accepted only with [`ReadOptions::accept_missing_checksum`]).
+    pub checksum_missing: bool,
 }
 
 impl<'a> Frame<'a> {
@@ -95,6 +126,10 @@ fn hex_digit(b: u8) -> Option<u8> {
 /// XOR of what precedes. Returns the checked body.
 pub(crate) fn checked_body(text: &str) -> Result<&str, Error> {
     let Some(star) = text.rfind('*') else { return Err(Error::NoChecksum) };
+    checked_at(text, star)
+}
+
+fn checked_at(text: &str, star: usize) -> Result<&str, Error> {
     let (body, digits) = (&text[..star], &text.as_bytes()[star + 1..]);
     let stated = match digits {
         &[h, l] => match (hex_digit(h), hex_digit(l)) {
@@ -111,23 +146,51 @@ pub(crate) fn checked_body(text: &str) -> Result<&str, Error> {
 }
 
 /// Where the sentence (or the tag block before it) starts in a line that may have
-/// garbage in front: the last `$`, or the `\` opening the tag block just before it.
-/// `$` cannot occur inside a sentence (a reserved character), so whatever precedes
-/// the last one is noise or a sentence that lost its line end.
+/// garbage in front: the last `$` or `!`, or the `\` opening the tag block just
+/// before it. `$` and `!` cannot occur inside a sentence (reserved characters), so
+/// whatever precedes the last one is noise or sentences that lost their line end
+/// ([`sentence_starts`] finds those).
 #[must_use]
 pub fn sentence_start(line: &[u8]) -> Option<usize> {
-    let dollar = line.iter().rposition(|&b| b == b'$')?;
+    sentence_starts(line).last()
+}
+
+/// Every sentence start in a line (see [`sentence_start`]): two sentences whose
+/// line end was lost (`…*1E$GPRMC,…`) are two sentences.
+pub fn sentence_starts(line: &[u8]) -> impl Iterator<Item = usize> + '_ {
+    // A tag block belongs to its `$` only if it lies after the previous `$`/`!`, so
+    // the starts are strictly increasing.
+    let mut prev: Option<usize> = None;
+    line.iter().enumerate().filter(|&(_, &b)| is_start(b)).map(move |(dollar, _)| {
+        let from = prev.map_or(0, |p| p + 1);
+        prev = Some(dollar);
+        from + tag_start(&line[from..], dollar - from)
+    })
+}
+
+const fn is_start(b: u8) -> bool {
+    b == b'$' || b == b'!'
+}
+
+fn tag_start(line: &[u8], dollar: usize) -> usize {
     if dollar > 0 && line[dollar - 1] == b'\\' {
         // A tag block ends right before: start at its opening backslash.
         if let Some(open) = line[..dollar - 1].iter().rposition(|&b| b == b'\\') {
-            return Some(open);
+            return open;
         }
     }
-    Some(dollar)
+    dollar
 }
 
-/// Frame one line (without its line end) that starts with `$` or a tag block.
+/// Frame one line (without its line end) that starts with `$` or a tag block,
+/// with the default [`ReadOptions`].
 pub fn parse_frame(line: &[u8]) -> Result<Frame<'_>, Error> {
+    parse_frame_with(line, &ReadOptions::default())
+}
+
+/// Frame one line with `opts`. A `!` sentence (AIS `!AIVDM`, encapsulated data)
+/// with a good checksum is [`Error::Unsupported`], not malformed.
+pub fn parse_frame_with<'l>(line: &'l [u8], opts: &ReadOptions) -> Result<Frame<'l>, Error> {
     if line.is_empty() {
         return Err(Error::Empty);
     }
@@ -145,40 +208,52 @@ pub fn parse_frame(line: &[u8]) -> Result<Frame<'_>, Error> {
         }
         None => (None, text),
     };
-    let Some(sentence) = sentence.strip_prefix('$') else {
-        return Err(if sentence.contains('$') {
-            Error::Garbage(sentence.find('$').unwrap_or(0))
-        } else {
-            Error::NoStart
-        });
+    let (sentence, encapsulated) = match (sentence.strip_prefix('$'), sentence.strip_prefix('!')) {
+        (Some(s), _) => (s, false),
+        (None, Some(s)) => (s, true),
+        (None, None) => {
+            return Err(match sentence.find(['$', '!']) {
+                Some(p) => Error::Garbage(p),
+                None => Error::NoStart,
+            });
+        }
     };
-    if sentence.len() + 1 > MAX_SENTENCE_LEN {
-        return Err(Error::TooLong(sentence.len() + 1));
+    let len = sentence.len() + 1;
+    if len > opts.max_len.min(MAX_READ_LEN) {
+        return Err(Error::TooLong { len, max: opts.max_len.min(MAX_READ_LEN) });
     }
-    let body = checked_body(sentence)?;
+    let (body, checksum_missing) = match sentence.rfind('*') {
+        Some(star) => (checked_at(sentence, star)?, false),
+        None if opts.accept_missing_checksum => (sentence, true),
+        None => return Err(Error::NoChecksum),
+    };
+    if encapsulated {
+        let addr = body.split(',').next().unwrap_or("");
+        return Err(Error::Unsupported(format!("!{addr}")));
+    }
     let mut parts = body.split(',');
     let addr = parts.next().unwrap_or("");
     let address = parse_address(addr)?;
     let mut fields = [""; MAX_FIELDS];
-    let mut len = 0;
+    let mut n = 0;
     for f in parts {
         // Cannot overflow: the length check bounds the number of commas.
-        if len == MAX_FIELDS {
-            return Err(Error::TooLong(sentence.len() + 1));
+        if n == MAX_FIELDS {
+            return Err(Error::TooLong { len, max: MAX_READ_LEN });
         }
         if let Some(bad) = f.bytes().find(|b| matches!(b, b'$' | b'!' | b'\\' | b'*' | b'~')) {
             return Err(Error::Field {
                 sentence: "frame",
-                index: len + 1,
+                index: n + 1,
                 field: "any",
                 text: f.to_string(),
                 why: if bad == b'$' { "contains the reserved `$`" } else { "contains a reserved character" },
             });
         }
-        fields[len] = f;
-        len += 1;
+        fields[n] = f;
+        n += 1;
     }
-    Ok(Frame { tags, address, fields, len })
+    Ok(Frame { tags, address, fields, len: n, long: len > MAX_SENTENCE_LEN, checksum_missing })
 }
 
 fn parse_address(addr: &str) -> Result<Address<'_>, Error> {

@@ -20,7 +20,7 @@ use shared_types::messages::{FixQuality, GnssFix, Header, LogSpeed};
 use shared_types::units::DEG;
 
 use crate::KNOT_MPS;
-use crate::sentence::{Gga, GgaQuality, Gns, Gst, Mode, Rmc, Sentence, Vbw, Vhw, Vtg};
+use crate::sentence::{Gga, GgaQuality, Gll, Gns, Gst, Mode, Rmc, Sentence, Vbw, Vhw, Vtg};
 use crate::time::{UtcDate, UtcTime};
 
 /// Validity of a GGA quality indicator.
@@ -73,6 +73,28 @@ const K_GNS: u8 = 2;
 const K_RMC: u8 = 4;
 const K_VTG: u8 = 8;
 const K_GST: u8 = 16;
+const K_GLL: u8 = 32;
+
+/// Speed over ground [m/s] up to which a null course is read as "at rest": u-blox
+/// (5 to F9), Unicore and many AIS units blank the course below a threshold of
+/// their own (about 0.5 m/s and less in gpsd's logs). Above it a null course
+/// gives no velocity. 1 m/s (≈ 2 kn) is above every threshold seen.
+pub const LOW_SPEED_MPS: f64 = 1.0;
+
+/// Floor of the σ given to the zero velocity of a null course at low speed [m/s]:
+/// the estimator's default horizontal GNSS velocity σ (0.05 m/s), so a reported
+/// 0.00 kn is not taken as exact.
+pub const REST_SIGMA_FLOOR_MPS: f64 = 0.05;
+
+/// An epoch's velocity over ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundVelocity {
+    /// `[v_E, v_N, v_U]` [m/s]; `v_U` NaN (NMEA has none).
+    pub v_enu_mps: [f64; 3],
+    /// Per-fix 1σ [m/s] when the sentences imply one: the reported speed for the
+    /// zero velocity of a null course at low speed; `None` otherwise.
+    pub sigma_mps: Option<f64>,
+}
 
 /// One GNSS fix assembled from the sentences sharing its UTC time.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -99,6 +121,8 @@ pub struct GnssEpoch {
     pub quality: Option<FixQuality>,
     /// RMC status (`Some(false)`: V, the receiver says "do not use").
     pub rmc_valid: Option<bool>,
+    /// GLL status/mode (`Some(false)`: V or mode N).
+    pub gll_valid: Option<bool>,
     /// Satellites in use.
     pub satellites: Option<u32>,
     /// GST 1σ [σ_E, σ_N, σ_U] [m] (NaN where not given).
@@ -110,7 +134,7 @@ impl GnssEpoch {
     /// The epoch's validity (see the module table).
     #[must_use]
     pub fn fix_quality(&self) -> FixQuality {
-        if self.rmc_valid == Some(false) {
+        if self.rmc_valid == Some(false) || self.gll_valid == Some(false) {
             return FixQuality::None;
         }
         self.quality.unwrap_or(FixQuality::None)
@@ -137,15 +161,34 @@ impl GnssEpoch {
     /// below a threshold) gives zero velocity; null at non-zero speed gives none.
     #[must_use]
     pub fn velocity_enu_mps(&self) -> Option<[f64; 3]> {
+        self.velocity().map(|v| v.v_enu_mps)
+    }
+
+    /// Velocity over ground with its σ: from speed and course; zero with σ = the
+    /// reported speed (at least [`REST_SIGMA_FLOOR_MPS`]) when the course is null at
+    /// a speed up to [`LOW_SPEED_MPS`]; `None` otherwise (no speed, or no course
+    /// while moving).
+    #[must_use]
+    pub fn velocity(&self) -> Option<GroundVelocity> {
         let s = self.sog_mps?;
         match self.cog_deg {
             Some(c) => {
                 let (sin, cos) = (c * DEG).sin_cos();
-                Some([s * sin, s * cos, f64::NAN])
+                Some(GroundVelocity { v_enu_mps: [s * sin, s * cos, f64::NAN], sigma_mps: None })
             }
-            None if s == 0.0 => Some([0.0, 0.0, f64::NAN]),
+            None if s <= LOW_SPEED_MPS => Some(GroundVelocity {
+                v_enu_mps: [0.0, 0.0, f64::NAN],
+                sigma_mps: Some(s.max(REST_SIGMA_FLOOR_MPS)),
+            }),
             None => None,
         }
+    }
+
+    /// The epoch is a reference fix with a position (the condition for a row or a
+    /// published fix; height and velocity may be absent).
+    #[must_use]
+    pub fn is_fix(&self) -> bool {
+        is_reference(self.fix_quality()) && self.lat_deg.is_some() && self.lon_deg.is_some()
     }
 
     /// UTC seconds since 1970 if the date is known, else seconds of the day.
@@ -156,25 +199,29 @@ impl GnssEpoch {
     }
 
     /// The message for a reference fix at `sensor_time_ns`; `None` if the epoch is
-    /// not a reference (no fix, dead reckoning) or lacks position or velocity.
+    /// not a reference (no fix, dead reckoning) or lacks a position. A missing
+    /// height or velocity is NaN with [`GnssFix::NO_HEIGHT`] / [`GnssFix::NO_VELOCITY`].
     #[must_use]
     pub fn to_fix(&self, sensor_time_ns: i64) -> Option<GnssFix> {
         let q = self.fix_quality();
         if !is_reference(q) {
             return None;
         }
-        let v = self.velocity_enu_mps()?;
+        let v = self.velocity();
+        let sv = v.and_then(|v| v.sigma_mps).unwrap_or(f64::NAN);
         let mut g = GnssFix {
             header: Header { sensor_time_ns, ..Header::default() },
             lat: self.lat_deg? * DEG,
             lon: self.lon_deg? * DEG,
-            h: self.height_m()?,
-            v_n: v,
+            h: self.height_m().unwrap_or(f64::NAN),
+            v_n: v.map_or([f64::NAN; 3], |v| v.v_enu_mps),
             sigma_pos_n: self.sigma_pos_enu_m.unwrap_or([f64::NAN; 3]),
+            sigma_vel_n: [sv, sv, f64::NAN],
             satellites: self.satellites.map_or(GnssFix::SATELLITES_UNKNOWN, |s| s.min(254) as u8),
             ..GnssFix::default()
         };
         g.set_fix_quality(q);
+        g.mark_missing();
         Some(g)
     }
 
@@ -219,6 +266,24 @@ impl GnssEpoch {
         }
     }
 
+    fn add_gll(&mut self, g: &Gll) {
+        self.merge_position(g.lat_deg, g.lon_deg);
+        let mode_ok = g.mode.map(|m| is_reference(quality_of_mode(m)));
+        self.gll_valid = match (g.valid, mode_ok) {
+            (Some(false), _) | (_, Some(false)) => Some(false),
+            (Some(true), _) | (None, Some(true)) => Some(true),
+            (None, None) => None,
+        };
+        if self.quality.is_none() {
+            self.quality = Some(match (g.mode, g.valid) {
+                (Some(m), _) => quality_of_mode(m),
+                (None, Some(false)) => FixQuality::None,
+                // NMEA 1.5 GLL has no status: a position is all it says.
+                (None, _) => FixQuality::Autonomous,
+            });
+        }
+    }
+
     fn add_vtg(&mut self, v: &Vtg) {
         // VTG's mode N says its velocity is not valid.
         if matches!(v.mode, Some(Mode::NotValid | Mode::Invalid)) {
@@ -247,8 +312,10 @@ pub struct TimeCounters {
     /// Epochs that arrived late: receipt − UTC exceeded its running minimum by more
     /// than the stale threshold (kept, counted; the caller decides).
     pub stale: u64,
-    /// Epochs emitted without position or velocity (cannot be a fix).
+    /// Epochs emitted without a position (cannot be a fix).
     pub incomplete: u64,
+    /// Epochs emitted without a UTC time (blank time fields): timed by receipt.
+    pub no_utc: u64,
 }
 
 /// Groups GNSS sentences into epochs by UTC time.
@@ -293,6 +360,7 @@ impl EpochAssembler {
                 (r.time, K_RMC)
             }
             Sentence::Gst(g) => (g.time, K_GST),
+            Sentence::Gll(g) => (g.time, K_GLL),
             Sentence::Vtg(_) => (None, K_VTG),
             Sentence::Zda(z) => {
                 if z.date.is_some() {
@@ -307,7 +375,7 @@ impl EpochAssembler {
         // kind it had: the receiver repeating an old fix).
         if self.current.is_none()
             && self.last_emitted.is_some()
-            && (time.is_none() || time == self.last_emitted)
+            && (if time.is_none() { kind == K_VTG } else { time == self.last_emitted })
         {
             if kind & self.last_kinds != 0 {
                 if time.is_some() {
@@ -319,9 +387,13 @@ impl EpochAssembler {
             }
             return out;
         }
-        // A timed sentence of another time closes the current epoch.
-        if let (Some(t), Some(cur)) = (time, &self.current)
-            && cur.time.is_some_and(|c| c != t)
+        // A timed sentence of another time closes the current epoch; so does, in
+        // an epoch without UTC (blank time fields: sinsd's own GGA), a second
+        // sentence of a kind it already has.
+        let other_time =
+            matches!((time, &self.current), (Some(t), Some(cur)) if cur.time.is_some_and(|c| c != t));
+        let untimed_repeat = matches!(&self.current, Some(cur) if cur.time.is_none() && time.is_none() && kind != K_VTG && cur.kinds & kind != 0);
+        if (other_time || untimed_repeat)
             && let Some(done) = self.close()
         {
             out.push(done);
@@ -341,6 +413,7 @@ impl EpochAssembler {
             Sentence::Rmc(r) => cur.add_rmc(r),
             Sentence::Vtg(v) => cur.add_vtg(v),
             Sentence::Gst(g) => cur.add_gst(g),
+            Sentence::Gll(g) => cur.add_gll(g),
             _ => {}
         }
         cur.kinds |= kind;
@@ -365,7 +438,14 @@ impl EpochAssembler {
         // before their σ arrives. A kind that stops for good costs one interval of
         // latency (epochs then close when the next UTC time starts).
         self.pattern |= e.kinds;
-        let t = e.time?;
+        let Some(t) = e.time else {
+            // No UTC: the caller times it by its receipt (counted).
+            self.counters.no_utc += 1;
+            if e.lat_deg.is_none() {
+                self.counters.incomplete += 1;
+            }
+            return Some(e);
+        };
         // Repeated / backwards UTC (compare with the date when both have it).
         if let Some(prev) = self.last_emitted {
             let same_day = e.date.is_none() || self.last_day.is_none() || e.date == self.last_day;
@@ -396,7 +476,7 @@ impl EpochAssembler {
                 _ => {}
             }
         }
-        if e.lat_deg.is_none() || e.velocity_enu_mps().is_none() {
+        if e.lat_deg.is_none() {
             self.counters.incomplete += 1;
         }
         Some(e)

@@ -23,6 +23,26 @@ use crate::sentence::Sentence;
 use crate::time::UtcDate;
 use crate::{Counters, Error};
 
+/// The UTF-8 byte order mark some editors and Windows loggers put at the start of
+/// a text file. It is not part of the first line: every reader of the project's
+/// NMEA files strips it the same way ([`strip_bom`]), so the first line's time
+/// prefix (and with it the time base) is read as if it were not there.
+pub const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// `bytes` without a leading UTF-8 byte order mark.
+#[must_use]
+pub fn strip_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes)
+}
+
+/// The lines of a whole file: BOM stripped, split at `<LF>`, a trailing `<CR>`
+/// removed (files written on any system).
+pub fn lines(data: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let data = strip_bom(data);
+    let data = data.strip_suffix(b"\n").unwrap_or(data);
+    data.split(|&b| b == b'\n').map(|l| l.strip_suffix(b"\r").unwrap_or(l))
+}
+
 /// Which clock measurement times are on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimeBase {
@@ -43,11 +63,19 @@ pub struct ImportOptions {
     pub log_latency_s: f64,
     /// Stale threshold of the epoch assembler [s].
     pub stale_after_s: f64,
+    /// What the reader accepts (sentence length, missing checksums).
+    pub read: crate::frame::ReadOptions,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        Self { time: None, gnss_latency_s: 0.0, log_latency_s: 0.0, stale_after_s: 0.5 }
+        Self {
+            time: None,
+            gnss_latency_s: 0.0,
+            log_latency_s: 0.0,
+            stale_after_s: 0.5,
+            read: crate::frame::ReadOptions::default(),
+        }
     }
 }
 
@@ -77,6 +105,13 @@ pub struct ImportCounters {
     pub log_without_time: u64,
     /// Measurements dropped because their time did not increase (per stream).
     pub time_not_increasing: u64,
+    /// GNSS epochs without UTC timed by their line's receipt prefix.
+    pub gnss_no_utc_receipt: u64,
+    /// GNSS epochs without UTC and without a receipt time (UTC time base): no
+    /// time to give them, dropped.
+    pub gnss_no_utc_dropped: u64,
+    /// Comment lines (`#` first, as in gpsd's logs): skipped.
+    pub comment_lines: u64,
 }
 
 /// Split a timestamp prefix off a line: `(prefix seconds, the rest from the
@@ -87,7 +122,7 @@ pub fn split_prefix(line: &[u8]) -> (Option<Result<f64, ()>>, &[u8]) {
     let Some(start) = sentence_start(line) else { return (None, line) };
     // The tag block or `$` nearest the front that `sentence_start` allows: search the
     // first `$`/`\` so that noise inside the prefix cannot shift the sentence start.
-    let first = line.iter().position(|&b| b == b'$' || b == b'\\').unwrap_or(start).min(start);
+    let first = line.iter().position(|&b| matches!(b, b'$' | b'!' | b'\\')).unwrap_or(start).min(start);
     let head = &line[..first];
     let trimmed = trim_separators(head);
     if trimmed.is_empty() {
@@ -144,6 +179,7 @@ pub struct Importer {
     day_offset_s: f64,
     last_sod: Option<f64>,
     last_t: [Option<f64>; 2],
+    lines_seen: u64,
 }
 
 impl Importer {
@@ -153,7 +189,7 @@ impl Importer {
         Self {
             opts,
             base: opts.time,
-            decoder: Decoder::new(),
+            decoder: Decoder::with_options(opts.read),
             assembler: EpochAssembler::new(opts.stale_after_s),
             counters: ImportCounters::default(),
             last_utc_s: None,
@@ -161,6 +197,7 @@ impl Importer {
             day_offset_s: 0.0,
             last_sod: None,
             last_t: [None; 2],
+            lines_seen: 0,
         }
     }
 
@@ -185,6 +222,15 @@ impl Importer {
     /// One line of the file (without line end). Returns the decoding errors (for the
     /// caller to report with the line number) and passes measurements to `on`.
     pub fn line(&mut self, line: &[u8], mut on: impl FnMut(Measurement)) -> Vec<Error> {
+        self.lines_seen += 1;
+        let line = if self.lines_seen == 1 { strip_bom(line) } else { line };
+        // Trailing CR (a CR CR LF line end) and blanks are not part of the sentence.
+        let end = line.iter().rposition(|b| !matches!(b, b'\r' | b' ' | b'\t')).map_or(0, |p| p + 1);
+        let line = &line[..end];
+        if line.first() == Some(&b'#') {
+            self.counters.comment_lines += 1;
+            return Vec::new();
+        }
         let (prefix, rest) = split_prefix(line);
         let receipt = match prefix {
             Some(Ok(t)) => Some(t),
@@ -256,6 +302,11 @@ impl Importer {
             Some(TimeBase::Receipt) => e.receipt_s.map(|r| r - self.opts.gnss_latency_s),
             _ => self.utc_of(&e),
         };
+        match (e.time, t) {
+            (None, Some(_)) => self.counters.gnss_no_utc_receipt += 1,
+            (None, None) => self.counters.gnss_no_utc_dropped += 1,
+            _ => {}
+        }
         if let Some(t) = t
             && self.increasing(0, t)
         {

@@ -30,8 +30,9 @@ pub mod tag_block;
 pub mod time;
 pub mod write;
 
-pub use decoder::{Counters, Decoder, LogLimiter, decode_line};
+pub use decoder::{Counters, Decoder, LogLimiter, decode_line, decode_line_with};
 pub use error::{Error, ErrorKind};
+pub use frame::ReadOptions;
 pub use frame::Talker;
 pub use sentence::{Decimals, Decoded, Sentence};
 pub use tag_block::TagBlock;

@@ -124,7 +124,7 @@ impl<'o> SentenceWriter<'o> {
         let len = body.len() + 4;
         if len > MAX_SENTENCE_LEN {
             self.out.truncate(self.start);
-            return Err(Error::TooLong(len));
+            return Err(Error::TooLong { len, max: MAX_SENTENCE_LEN });
         }
         let c = checksum(body.as_bytes());
         self.out.push_str(&format!("*{c:02X}\r\n"));
@@ -177,7 +177,7 @@ mod tests {
         for _ in 0..20 {
             w.num(Some(1.0), 2);
         }
-        assert!(matches!(w.finish(), Err(Error::TooLong(_))));
+        assert!(matches!(w.finish(), Err(Error::TooLong { .. })));
         assert_eq!(s, "keep");
     }
 }

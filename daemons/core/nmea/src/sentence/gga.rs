@@ -88,7 +88,10 @@ pub struct Gga {
 
 impl Gga {
     pub(crate) fn decode(raw: &[&str]) -> Result<Self, Error> {
-        let f = Fields::new("GGA", raw, 14, 14, "14")?;
+        // 14 fields in every NMEA version; real receivers send fewer (Saab R4: 13,
+        // trailing nulls cut) or one more (SiRF, BeiDou units: a trailing comma).
+        // Missing fields are null.
+        let f = Fields::new("GGA", raw, 6, 15, "6 to 15")?;
         let quality = match f.uint(6, "quality", 9)? {
             None => None,
             Some(d) => {

@@ -42,7 +42,12 @@ impl Gst {
             rms_m: f.f64_nonneg(2, "RMS of range residuals")?,
             semi_major_m: f.f64_nonneg(3, "semi-major axis sigma")?,
             semi_minor_m: f.f64_nonneg(4, "semi-minor axis sigma")?,
-            orientation_deg: f.bearing(5, "semi-major axis orientation")?,
+            // SkyTraq writes the orientation in (−180, 180]: read modulo 360.
+            orientation_deg: f
+                .f64(5, "semi-major axis orientation")?
+                .map(|o| if o.abs() <= 360.0 { Ok(o.rem_euclid(360.0)) } else { Err(()) })
+                .transpose()
+                .map_err(|()| f.err(5, "semi-major axis orientation", "is not in [-360, 360] degrees"))?,
             sigma_lat_m: f.f64_nonneg(6, "latitude sigma")?,
             sigma_lon_m: f.f64_nonneg(7, "longitude sigma")?,
             sigma_alt_m: f.f64_nonneg(8, "altitude sigma")?,

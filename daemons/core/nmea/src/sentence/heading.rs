@@ -52,7 +52,9 @@ impl Ths {
     pub(crate) fn decode(raw: &[&str]) -> Result<Self, Error> {
         let f = Fields::new("THS", raw, 2, 2, "2")?;
         let heading_deg = f.bearing(1, "heading")?;
-        let mode = match f.char(2, "mode indicator", b"AEMSV")? {
+        // Any mode letter of NMEA 0183 is read (`$HETHS,327,D`: D is not among
+        // THS's A E M S V, but it says the heading is valid, not that it is not).
+        let mode = match f.char(2, "mode indicator", Mode::LETTERS)? {
             Some(c) => Mode::from_letter(c).unwrap_or(Mode::Invalid),
             None => return Err(f.err(2, "mode indicator", "is null (it is mandatory)")),
         };

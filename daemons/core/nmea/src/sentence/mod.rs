@@ -1,11 +1,12 @@
 //! The sentences this codec reads and writes, one file per family.
 //!
-//! In (sensors): GGA, RMC, VTG, GNS, GST, ZDA (GNSS), VBW, VHW (log). Out (the INS
+//! In (sensors): GGA, GLL, RMC, VTG, GNS, GST, ZDA (GNSS), VBW, VHW (log). Out (the INS
 //! solution): HDT, THS, ROT, PASHR, PRDID, VTG, GGA — every sentence written is also
 //! decoded, so that round trips and consumers' views are tested.
 
 mod attitude;
 mod gga;
+mod gll;
 mod gns;
 mod gst;
 mod heading;
@@ -18,6 +19,7 @@ mod zda;
 
 pub use attitude::{Pashr, Prdid};
 pub use gga::{Gga, GgaQuality};
+pub use gll::Gll;
 pub use gns::Gns;
 pub use gst::Gst;
 pub use heading::{Hdt, Rot, Ths};
@@ -43,6 +45,8 @@ pub enum Sentence {
     Vtg(Vtg),
     /// GNSS fix data, multi-constellation.
     Gns(Gns),
+    /// Geographic position (latitude/longitude, time, status).
+    Gll(Gll),
     /// GNSS pseudorange error statistics (σ).
     Gst(Gst),
     /// Time and date.
@@ -111,6 +115,7 @@ impl Sentence {
             Sentence::Rmc(_) => "RMC",
             Sentence::Vtg(_) => "VTG",
             Sentence::Gns(_) => "GNS",
+            Sentence::Gll(_) => "GLL",
             Sentence::Gst(_) => "GST",
             Sentence::Zda(_) => "ZDA",
             Sentence::Vbw(_) => "VBW",
@@ -131,6 +136,7 @@ impl Sentence {
             (true, "RMC") => Sentence::Rmc(Rmc::decode(f)?),
             (true, "VTG") => Sentence::Vtg(Vtg::decode(f)?),
             (true, "GNS") => Sentence::Gns(Gns::decode(f)?),
+            (true, "GLL") => Sentence::Gll(Gll::decode(f)?),
             (true, "GST") => Sentence::Gst(Gst::decode(f)?),
             (true, "ZDA") => Sentence::Zda(Zda::decode(f)?),
             (true, "VBW") => Sentence::Vbw(Vbw::decode(f)?),
@@ -151,6 +157,7 @@ impl Sentence {
             Sentence::Rmc(s) => s.encode(talker, d, out),
             Sentence::Vtg(s) => s.encode(talker, d, out),
             Sentence::Gns(s) => s.encode(talker, d, out),
+            Sentence::Gll(s) => s.encode(talker, d, out),
             Sentence::Gst(s) => s.encode(talker, d, out),
             Sentence::Zda(s) => s.encode(talker, d, out),
             Sentence::Vbw(s) => s.encode(talker, d, out),

@@ -41,19 +41,26 @@ pub struct Rmc {
 
 impl Rmc {
     pub(crate) fn decode(raw: &[&str]) -> Result<Self, Error> {
-        let f = Fields::new("RMC", raw, 11, 13, "11 to 13")?;
+        // 12 fields since NMEA 2.3 (13 in 4.1); 11 before. Motorola and Saab R4
+        // write 11 with the mode letter in field 11 (no variation direction):
+        // a field 11 that is a mode letter other than E/W, with no field 12, is
+        // the mode. 10 fields (variation direction cut) are read as null.
+        let f = Fields::new("RMC", raw, 9, 13, "9 to 13")?;
+        let mode_in_11 = f.len() == 11
+            && matches!(f.raw(11).as_bytes(), [c] if *c != b'E' && *c != b'W' && Mode::LETTERS.contains(c));
         let var = f.f64_nonneg(10, "magnetic variation")?;
-        let var = match (var, f.char(11, "magnetic variation direction", b"EW")?) {
-            (None, None) => None,
+        let dir = if mode_in_11 { None } else { f.char(11, "magnetic variation direction", b"EW")? };
+        let var = match (var, dir) {
+            // A direction without a value (Myguide) says nothing: null.
+            (None, _) => None,
             (Some(v), Some(b'E')) => Some(v),
             (Some(v), Some(_)) => Some(-v),
+            (Some(_), None) if mode_in_11 => None,
             (Some(_), None) => {
                 return Err(f.err(11, "magnetic variation direction", "is null but the variation is not"));
             }
-            (None, Some(_)) => {
-                return Err(f.err(10, "magnetic variation", "is null but its direction is not"));
-            }
         };
+        let mode_field = if mode_in_11 { 11 } else { 12 };
         Ok(Self {
             time: f.time(1, "UTC time")?,
             valid: f.char(2, "status", b"AV")?.map(|c| c == b'A'),
@@ -63,7 +70,7 @@ impl Rmc {
             cog_deg: f.bearing(8, "course over ground")?,
             date: f.date_ddmmyy(9, "date")?,
             magnetic_variation_deg: var,
-            mode: f.char(12, "mode indicator", Mode::LETTERS)?.and_then(Mode::from_letter),
+            mode: f.char(mode_field, "mode indicator", Mode::LETTERS)?.and_then(Mode::from_letter),
             nav_status: f.char(13, "navigational status", b"SCUV")?,
         })
     }

@@ -32,9 +32,13 @@ impl Zda {
         let year = f.uint(4, "year", 9999)?;
         let date = match (day, month, year) {
             (Some(d), Some(m), Some(y)) => {
-                if f.raw(4).len() != 4 {
-                    return Err(f.err(4, "year", "is not four digits"));
-                }
+                // Two-digit years (B&G GoFree): 80–99 → 19xx, 00–79 → 20xx, as RMC.
+                let y = match f.raw(4).len() {
+                    4 => y,
+                    2 if y >= 80 => 1900 + y,
+                    2 => 2000 + y,
+                    _ => return Err(f.err(4, "year", "is not four (or two) digits")),
+                };
                 Some(
                     UtcDate::new(y as u16, m as u8, d as u8)
                         .ok_or_else(|| f.err(2, "day", "is not a day of that month"))?,

@@ -27,12 +27,13 @@ fn framing_errors() {
     assert!(
         decode_line(good.to_lowercase().replace("$gphdt", "$GPHDT").replace(",t*", ",T*").as_bytes()).is_ok()
     );
-    // 81 characters from $ to the checksum: one too many.
-    let long = line(&format!("GPTXT,{}", "A".repeat(81 - 10)));
-    assert_eq!(long.len(), 81);
-    assert_eq!(err(long.as_bytes()), Error::TooLong(81));
-    let ok80 = line(&format!("GPTXT,{}", "A".repeat(80 - 10)));
-    assert_eq!(err(ok80.as_bytes()), Error::Unsupported("TXT".into()), "80 characters frame fine");
+    // The reader's limit is ReadOptions::max_len (default 240) from $ to the
+    // checksum: 241 is one too many, 240 frames fine (counted long by the decoder).
+    let long = line(&format!("GPTXT,{}", "A".repeat(241 - 10)));
+    assert_eq!(long.len(), 241);
+    assert_eq!(err(long.as_bytes()), Error::TooLong { len: 241, max: 240 });
+    let ok240 = line(&format!("GPTXT,{}", "A".repeat(240 - 10)));
+    assert_eq!(err(ok240.as_bytes()), Error::Unsupported("TXT".into()), "240 characters frame fine");
     assert!(matches!(err(b"$GPHDT,1.0\x07,T*00"), Error::NotPrintable { byte: 7, pos: 10 }));
     assert!(matches!(err(line("GPHD,1.0,T").as_bytes()), Error::BadAddress(a) if a == "GPHD"));
     assert!(matches!(err(line("gpHDT,1.0,T").as_bytes()), Error::BadAddress(_)));
@@ -65,7 +66,7 @@ fn field_errors_name_sentence_and_field() {
             "GNGNS,014035.00,4332.69262,S,17235.48549,E,RX,13,0.9,25.63,11.24,,",
             "GNS field 6 (mode indicator)",
         ),
-        ("GPZDA,201530.00,31,02,2002,00,00", "ZDA field 2 (day)"),
+        ("GPZDA,241530.00,31,02,2402,00,00", "ZDA field 2 (day)"),
         ("VDVBW,12.5,-0.3,Z,12.8,-0.5,A", "VBW field 3 (water speed status)"),
         ("VDVBW,12.5,abc,A,12.8,-0.5,A", "VBW field 2 (transverse water speed)"),
         ("INTHS,12.3,", "THS field 2 (mode indicator)"),
@@ -81,7 +82,7 @@ fn field_errors_name_sentence_and_field() {
 #[test]
 fn wrong_field_counts() {
     for (body, needle) in [
-        ("GPGGA,123519,4807.038,N", "GGA: 3 data fields, expected 14"),
+        ("GPGGA,123519,4807.038,N", "GGA: 3 data fields, expected 6 to 15"),
         ("GPHDT,1.0", "HDT: 1 data fields, expected 2"),
         ("VDVBW,1,2,A,3,4,A,5,A", "VBW: 8 data fields, expected 6 or 10"),
         ("GPRMC,1,2,3,4,5,6,7,8,9,10,11,12,13,14", "RMC: 14 data fields"),

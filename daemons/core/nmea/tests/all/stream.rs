@@ -88,14 +88,18 @@ fn overlong_line_is_dropped_and_the_stream_resumes() {
     let next = format!("\r\n{}\r\n", hdt(7.0));
     let (ok, bad, d) = run(&[&flood[..4000], &flood[4000..], next.as_bytes()], false);
     assert_eq!(headings(&ok), vec![7.0]);
-    assert_eq!(bad, vec![Error::TooLong(10_000)]);
+    assert_eq!(bad, vec![Error::TooLong { len: 10_000, max: 256 }]);
     assert_eq!(d.counters().of(ErrorKind::TooLong), 1);
-    // A line of 81 characters with a valid checksum: framing refuses it.
+    // A line of 81 characters with a valid checksum (MTK DGPS GGA are 81): read,
+    // counted as long; one over the limit of 240 is refused.
     let long = line(&format!("GPHDT,{},T", "1".repeat(69)));
     assert_eq!(long.len(), 81);
+    let (ok, bad, d) = run(&[format!("{long}\r\n").as_bytes()], false);
+    assert_eq!((ok.len(), bad.len(), d.counters().long_sentences), (1, 0, 1));
+    let long = line(&format!("GPHDT,{},T", "1".repeat(229)));
     let (ok, bad, _) = run(&[format!("{long}\r\n").as_bytes()], false);
     assert!(ok.is_empty());
-    assert_eq!(bad, vec![Error::TooLong(81)]);
+    assert_eq!(bad, vec![Error::TooLong { len: 241, max: 240 }]);
 }
 
 #[test]
