@@ -142,6 +142,20 @@ pub enum RecordingError {
         /// The field text (cut to 64 bytes).
         text: String,
     },
+    /// A value outside its physical bounds (e.g. a latitude of 1e300).
+    #[error("{}:{line}: column {column}: {value:e} is outside the physical bounds ({bounds})", file.display())]
+    OutOfBounds {
+        /// The file.
+        file: PathBuf,
+        /// The row's line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The value read.
+        value: f64,
+        /// The bounds.
+        bounds: &'static str,
+    },
     /// A required field is empty.
     #[error("{}:{line}: column {column}: required field is blank", file.display())]
     BlankField {
@@ -231,6 +245,7 @@ impl RecordingError {
             | Self::NotANumber { file, .. }
             | Self::NotFinite { file, .. }
             | Self::BlankField { file, .. }
+            | Self::OutOfBounds { file, .. }
             | Self::TimeNotIncreasing { file, .. }
             | Self::Write { file, .. }
             | Self::WrongRowLength { file, .. }
@@ -255,6 +270,7 @@ impl RecordingError {
             | Self::NotANumber { line, .. }
             | Self::NotFinite { line, .. }
             | Self::BlankField { line, .. }
+            | Self::OutOfBounds { line, .. }
             | Self::TimeNotIncreasing { line, .. }
             | Self::WrongRowLength { line, .. }
             | Self::BadValue { line, .. } => Some(*line),
@@ -274,6 +290,7 @@ impl RecordingError {
             | Self::NotANumber { column, .. }
             | Self::NotFinite { column, .. }
             | Self::BlankField { column, .. }
+            | Self::OutOfBounds { column, .. }
             | Self::TimeNotIncreasing { column, .. }
             | Self::BadValue { column, .. } => Some(column),
             _ => None,

@@ -13,7 +13,17 @@ pub trait RowKind: Sized {
     fn from_slots(slots: &[f64]) -> Self;
     /// Writes the row into `out` (length `COLUMNS.len()`), NaN for `None`.
     fn to_slots(&self, out: &mut [f64]);
+    /// Columns that must be in the header although a row may leave them blank.
+    const IN_HEADER: &'static [&'static str] = &[];
+    /// A value outside its physical bounds: `(column, value, bounds)`.
+    fn out_of_bounds(&self) -> Option<(&'static str, f64, &'static str)> {
+        None
+    }
 }
+
+/// Height limits of `gnss.csv` `h_m` \[m\] (docs/formats.md): below the deepest
+/// ocean floor is no antenna, above 20 km no ship.
+pub const GNSS_H_LIMITS_M: (f64, f64) = (-11_000.0, 20_000.0);
 
 /// `None` for the NaN that marks an absent optional value.
 fn opt(v: f64) -> Option<f64> {
@@ -56,9 +66,12 @@ impl RowKind for GnssRow {
         req("t_s"),
         req("lat_deg"),
         req("lon_deg"),
-        req("h_m"),
-        req("ve_mps"),
-        req("vn_mps"),
+        // In every header, blank on a row when the receiver gave none (issue 16:
+        // NMEA fixes without height, or without speed and course): NaN, and the
+        // filter then uses its height reference / makes a position-only update.
+        Column::optional("h_m"),
+        Column::optional("ve_mps"),
+        Column::optional("vn_mps"),
         // Optional: NMEA gives no vertical velocity; blank or absent = NaN, "not
         // given", and the filter's velocity update is then horizontal only.
         Column::optional("vu_mps"),
@@ -81,6 +94,26 @@ impl RowKind for GnssRow {
         out[4..7].copy_from_slice(&self.v_enu_mps);
         out[7] = slot(self.sigma_pos_m);
         out[8] = slot(self.sigma_vel_mps);
+    }
+    const IN_HEADER: &'static [&'static str] = &["h_m", "ve_mps", "vn_mps"];
+    fn out_of_bounds(&self) -> Option<(&'static str, f64, &'static str)> {
+        let (h_lo, h_hi) = GNSS_H_LIMITS_M;
+        if self.lat_deg.abs() > 90.0 {
+            Some(("lat_deg", self.lat_deg, "|lat| <= 90 deg"))
+        } else if self.lon_deg.abs() > 180.0 {
+            Some(("lon_deg", self.lon_deg, "|lon| <= 180 deg"))
+        } else if !self.h_m.is_nan() && !(h_lo..=h_hi).contains(&self.h_m) {
+            Some(("h_m", self.h_m, "-11000 <= h <= 20000 m"))
+        } else if self.v_enu_mps[0].is_nan() != self.v_enu_mps[1].is_nan() {
+            let (c, v) = if self.v_enu_mps[0].is_nan() {
+                ("ve_mps", self.v_enu_mps[0])
+            } else {
+                ("vn_mps", self.v_enu_mps[1])
+            };
+            Some((c, v, "ve_mps and vn_mps both given or both blank"))
+        } else {
+            None
+        }
     }
 }
 

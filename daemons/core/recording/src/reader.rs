@@ -21,6 +21,8 @@ pub struct RowReader<K, R = File> {
     engine: Engine<R>,
     slots: Vec<f64>,
     kind: PhantomData<K>,
+    /// A row failed its bounds: nothing more is yielded.
+    failed: bool,
 }
 
 /// Reader of `imu.csv`.
@@ -54,8 +56,15 @@ impl<K: RowKind, R: Read> RowReader<K, R> {
     /// The header is missing or invalid, or lacks a required column.
     pub fn from_reader(file: impl Into<PathBuf>, reader: R) -> Result<Self, RecordingError> {
         let engine = Engine::new(file.into(), reader, &Wanted::Known(K::COLUMNS))?;
+        if let Some(c) = K::IN_HEADER.iter().find(|c| !engine.names().iter().any(|n| n == *c)) {
+            return Err(RecordingError::MissingColumn {
+                file: engine.file().to_path_buf(),
+                line: engine.header_line(),
+                column: (*c).to_owned(),
+            });
+        }
         let slots = vec![f64::NAN; engine.n_slots()];
-        Ok(Self { engine, slots, kind: PhantomData })
+        Ok(Self { engine, slots, kind: PhantomData, failed: false })
     }
 
     /// Header columns this reader does not know (accepted, not parsed).
@@ -93,8 +102,26 @@ impl<K: RowKind, R: Read> Iterator for RowReader<K, R> {
     type Item = Result<K, RecordingError>;
 
     fn next(&mut self) -> Option<Self::Item> {
+        if self.failed {
+            return None;
+        }
         match self.engine.next_into(&mut self.slots)? {
-            Ok(()) => Some(Ok(K::from_slots(&self.slots))),
+            Ok(()) => {
+                let row = K::from_slots(&self.slots);
+                match row.out_of_bounds() {
+                    None => Some(Ok(row)),
+                    Some((column, value, bounds)) => {
+                        self.failed = true;
+                        Some(Err(RecordingError::OutOfBounds {
+                            file: self.engine.file().to_path_buf(),
+                            line: self.engine.line(),
+                            column: column.to_owned(),
+                            value,
+                            bounds,
+                        }))
+                    }
+                }
+            }
             Err(e) => Some(Err(e)),
         }
     }

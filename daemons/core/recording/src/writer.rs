@@ -292,6 +292,16 @@ impl<K: RowKind, W: Write> RowWriter<K, W> {
     /// # Errors
     /// As [`CsvWriter::write_row`] (`extras` must match the extra columns).
     pub fn write_with_extras(&mut self, row: &K, extras: &[f64]) -> Result<(), RecordingError> {
+        // Refuse what the reader would refuse (a latitude of 1e300, …).
+        if let Some((column, value, reason)) = row.out_of_bounds() {
+            return Err(RecordingError::BadValue {
+                file: self.csv.file.clone(),
+                line: self.csv.lines + 1,
+                column: column.to_owned(),
+                value,
+                reason,
+            });
+        }
         row.to_slots(&mut self.slots);
         self.fields.clear();
         // A NaN slot is an absent optional value → blank field; in a required

@@ -20,6 +20,12 @@ pub const GNSS_FLAG_SIGMA_VEL: u32 = 2;
 /// imported from NMEA, which has no vertical velocity. An "absent" bit, not a
 /// "present" one, so that 1.0 files (bit clear, `vu_mps` finite) read unchanged.
 pub const GNSS_FLAG_VU_ABSENT: u32 = 4;
+/// GNSS `flags` bit (issue 16): `h_m` is not given (stored NaN): a fix without
+/// height (RMC/GLL only, GGA with a null altitude).
+pub const GNSS_FLAG_H_ABSENT: u32 = 8;
+/// GNSS `flags` bit (issue 16): `ve_mps`, `vn_mps` are not given (stored NaN): a
+/// fix without speed and course.
+pub const GNSS_FLAG_VEL_ABSENT: u32 = 16;
 
 /// Why a record field was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -168,13 +174,37 @@ impl BinaryKind for GnssRow {
         if self.v_enu_mps[2].is_nan() {
             flags |= GNSS_FLAG_VU_ABSENT;
         }
+        if self.h_m.is_nan() {
+            flags |= GNSS_FLAG_H_ABSENT;
+        }
+        if self.v_enu_mps[0].is_nan() {
+            flags |= GNSS_FLAG_VEL_ABSENT;
+        }
         out[72..76].copy_from_slice(&flags.to_le_bytes());
         out[76..80].fill(0);
     }
     fn decode(rec: &[u8]) -> Result<Self, Fault> {
         let flags = u32_at(rec, 72);
         let names = Self::COLUMNS;
-        let head: [f64; 6] = required(rec, names)?;
+        let head: [f64; 3] = required(rec, names)?;
+        // h, v_E, v_N: NaN exactly when their "absent" bit is set.
+        let mut more = [0.0; 3];
+        for (k, (at, bit)) in
+            [(24, GNSS_FLAG_H_ABSENT), (32, GNSS_FLAG_VEL_ABSENT), (40, GNSS_FLAG_VEL_ABSENT)]
+                .into_iter()
+                .enumerate()
+        {
+            let x = f64_at(rec, at);
+            let field = names[3 + k].name;
+            if (flags & bit != 0) != x.is_nan() {
+                return Err(Fault { field, at: 72, value: x, kind: FaultKind::FlagMismatch });
+            }
+            if x.is_infinite() {
+                return Err(Fault { field, at, value: x, kind: FaultKind::NotFinite });
+            }
+            more[k] = x;
+        }
+        let head = [head[0], head[1], head[2], more[0], more[1], more[2]];
         let vu = f64_at(rec, 48);
         let vu_absent = flags & GNSS_FLAG_VU_ABSENT != 0;
         if vu_absent != vu.is_nan() {
@@ -186,7 +216,7 @@ impl BinaryKind for GnssRow {
         let v = [head[0], head[1], head[2], head[3], head[4], head[5], vu];
         let sp = optional(rec, 56, names[7].name)?;
         let sv = optional(rec, 64, names[8].name)?;
-        // Bits 3..31 are reserved: a newer minor version may use them.
+        // Bits 5..31 are reserved: a newer minor version may use them.
         for (value, bit, i) in [(sp, GNSS_FLAG_SIGMA_POS, 7), (sv, GNSS_FLAG_SIGMA_VEL, 8)] {
             if value.is_some() != (flags & bit != 0) {
                 let field = names[i].name;

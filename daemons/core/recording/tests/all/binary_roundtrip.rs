@@ -26,15 +26,24 @@ fn imu_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<ImuRow> {
 fn gnss_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<GnssRow> {
     times(rng, n, 1e-9)
         .into_iter()
-        .map(|t_s| GnssRow {
-            t_s,
-            lat_deg: any_finite(rng),
-            lon_deg: any_finite(rng),
-            h_m: any_finite(rng),
-            // v_U "not given" (NaN, flag bit 2) in about half of the rows.
-            v_enu_mps: [any_finite(rng), any_finite(rng), maybe(rng).unwrap_or(f64::NAN)],
-            sigma_pos_m: maybe(rng),
-            sigma_vel_mps: maybe(rng),
+        .map(|t_s| {
+            // Within the physical bounds of gnss.csv (|lat| <= 90, |lon| <= 180,
+            // h in [-11 km, 20 km]); h and (v_E, v_N) absent in about half of the
+            // rows (issue 16), v_U "not given" (NaN, flag bit 2) in about half.
+            let h_m = maybe(rng).map_or(f64::NAN, |h| h % 11_000.0);
+            let v = match maybe(rng) {
+                Some(ve) => [ve, any_finite(rng)],
+                None => [f64::NAN; 2],
+            };
+            GnssRow {
+                t_s,
+                lat_deg: any_finite(rng) % 90.0,
+                lon_deg: any_finite(rng) % 180.0,
+                h_m,
+                v_enu_mps: [v[0], v[1], maybe(rng).unwrap_or(f64::NAN)],
+                sigma_pos_m: maybe(rng),
+                sigma_vel_mps: maybe(rng),
+            }
         })
         .collect()
 }

@@ -381,3 +381,28 @@ fn number_spellings_of_the_contract() {
         assert!(err.is_some(), "{bad:?} accepted");
     }
 }
+
+/// Issue 20 item 5: a latitude of 1e300 is a format error naming file, line and
+/// column; h, ve, vn may be blank (issue 16) but stay in the header.
+#[test]
+fn gnss_out_of_bounds_and_blank_fields() {
+    use recording::GnssReader;
+    let text =
+        "t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps\n1,59.9,10.5,,,\n2,1e300,10.5,1,0,0\n3,59.9,10.5,1,0,0\n";
+    let mut r = GnssReader::from_reader("gnss.csv", text.as_bytes()).expect("header");
+    let first = r.next().expect("a row").expect("blank h and v accepted");
+    assert!(first.h_m.is_nan() && first.v_enu_mps[0].is_nan() && first.v_enu_mps[1].is_nan());
+    let e = r.next().expect("an error").expect_err("1e300 refused");
+    assert_eq!((e.line(), e.column()), (Some(3), Some("lat_deg")), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("gnss.csv:3") && msg.contains("lat_deg") && msg.contains("1e300"), "{msg}");
+    assert!(r.next().is_none(), "nothing after the error");
+    for (row, col) in [("1,0,180.5,0,0,0", "lon_deg"), ("1,0,0,25000,0,0", "h_m"), ("1,0,0,0,1,", "vn_mps")] {
+        let text = format!("t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps\n{row}\n");
+        let e = GnssReader::from_reader("g.csv", text.as_bytes()).expect("header").next().expect("row");
+        assert_eq!(e.expect_err(row).column(), Some(col), "{row}");
+    }
+    let e = GnssReader::from_reader("g.csv", "t_s,lat_deg,lon_deg,ve_mps,vn_mps\n".as_bytes())
+        .expect_err("h_m must be in the header");
+    assert_eq!(e.column(), Some("h_m"));
+}

@@ -54,9 +54,11 @@ fn every_row_kind_roundtrips_bit_exactly() {
         .iter()
         .map(|&t_s| GnssRow {
             t_s,
-            lat_deg: any_finite(r),
-            lon_deg: any_finite(r),
-            h_m: any_finite(r),
+            // Within gnss.csv's physical bounds (|lat| <= 90, |lon| <= 180, h in
+            // [-11 km, 20 km]); h blank in about half of the rows (issue 16).
+            lat_deg: any_finite(r) % 90.0,
+            lon_deg: any_finite(r) % 180.0,
+            h_m: maybe(r).map_or(f64::NAN, |h| h % 11_000.0),
             v_enu_mps: [any_finite(r), any_finite(r), any_finite(r)],
             sigma_pos_m: maybe(r),
             sigma_vel_mps: maybe(r),
