@@ -121,6 +121,9 @@ pub struct GateThresholds {
     /// GNSS velocity, horizontal only (2 dof: the receiver gave no vertical
     /// velocity, e.g. NMEA input; docs/nmea.md "Vertical velocity").
     pub gnss_velocity_horizontal: f64,
+    /// GNSS position without height (2 dof: the receiver gave none, e.g. RMC or
+    /// GLL only; docs/nmea.md, issue 16).
+    pub gnss_position_horizontal: f64,
     /// One-component log (1 dof).
     pub log_one_component: f64,
     /// Two-component log (2 dof).
@@ -136,6 +139,7 @@ impl Default for GateThresholds {
             gnss_position: CHI2_999_DOF3,
             gnss_velocity: CHI2_999_DOF3,
             gnss_velocity_horizontal: CHI2_999_DOF2,
+            gnss_position_horizontal: CHI2_999_DOF2,
             log_one_component: CHI2_999_DOF1,
             log_two_component: CHI2_999_DOF2,
             height: CHI2_999_DOF1,
@@ -296,6 +300,8 @@ pub struct FileConfig {
     pub gate_gnss_velocity_nis: f64,
     /// NIS gate, GNSS velocity without a vertical component (default 99.9 % of χ²(2)).
     pub gate_gnss_velocity_horizontal_nis: f64,
+    /// NIS gate, GNSS position without height (default 99.9 % of χ²(2)).
+    pub gate_gnss_position_horizontal_nis: f64,
     /// NIS gate, one-component log (default 99.9 % of χ²(1)).
     pub gate_log_one_component_nis: f64,
     /// NIS gate, two-component log (default 99.9 % of χ²(2)).
@@ -342,6 +348,7 @@ impl Default for FileConfig {
             gate_gnss_position_nis: g.gnss_position,
             gate_gnss_velocity_nis: g.gnss_velocity,
             gate_gnss_velocity_horizontal_nis: g.gnss_velocity_horizontal,
+            gate_gnss_position_horizontal_nis: g.gnss_position_horizontal,
             gate_log_one_component_nis: g.log_one_component,
             gate_log_two_component_nis: g.log_two_component,
             gate_height_nis: g.height,
@@ -375,6 +382,7 @@ impl FileConfig {
         positive("gate_gnss_position_nis", self.gate_gnss_position_nis)?;
         positive("gate_gnss_velocity_nis", self.gate_gnss_velocity_nis)?;
         positive("gate_gnss_velocity_horizontal_nis", self.gate_gnss_velocity_horizontal_nis)?;
+        positive("gate_gnss_position_horizontal_nis", self.gate_gnss_position_horizontal_nis)?;
         positive("gate_log_one_component_nis", self.gate_log_one_component_nis)?;
         positive("gate_log_two_component_nis", self.gate_log_two_component_nis)?;
         positive("gate_height_nis", self.gate_height_nis)?;
@@ -427,6 +435,7 @@ impl FileConfig {
                 gnss_position: self.gate_gnss_position_nis,
                 gnss_velocity: self.gate_gnss_velocity_nis,
                 gnss_velocity_horizontal: self.gate_gnss_velocity_horizontal_nis,
+                gnss_position_horizontal: self.gate_gnss_position_horizontal_nis,
                 log_one_component: self.gate_log_one_component_nis,
                 log_two_component: self.gate_log_two_component_nis,
                 height: self.gate_height_nis,

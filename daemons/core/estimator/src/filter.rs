@@ -309,6 +309,12 @@ impl Estimator {
             l
         };
         let result = match *meas {
+            Measurement::GnssPosition { lat, lon, h, sigma_m } if h.is_nan() => {
+                measurement::gnss_position_horizontal(nav, x, (lat, lon), sigma_m, noise).map(|mut l| {
+                    l.R *= r_scale;
+                    self.apply(&l, mask, g.gnss_position_horizontal)
+                })
+            }
             Measurement::GnssPosition { lat, lon, h, sigma_m } => {
                 measurement::gnss_position(nav, x, (lat, lon, h), sigma_m, noise)
                     .map(|l| self.apply(&scale3(l), mask, g.gnss_position))

@@ -17,7 +17,9 @@ use shared_types::conventions::wrap_pi;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Measurement {
     /// GNSS position fix; `sigma_m` overrides the configured horizontal σ (the
-    /// vertical σ keeps the configured vertical/horizontal ratio).
+    /// vertical σ keeps the configured vertical/horizontal ratio). A NaN `h`
+    /// means the receiver gave no height: the update is then horizontal only
+    /// ([`gnss_position_horizontal`]) and the caller adds its height reference.
     GnssPosition {
         /// Latitude \[rad\].
         lat: f64,
@@ -77,6 +79,7 @@ impl Measurement {
     #[must_use]
     pub fn dof(&self) -> usize {
         match self {
+            Self::GnssPosition { h, .. } if h.is_nan() => 2,
             Self::GnssPosition { .. } => 3,
             Self::GnssVelocity { v_n, .. } if v_n.z.is_nan() => 2,
             Self::GnssVelocity { .. } => 3,
@@ -151,6 +154,29 @@ pub fn gnss_position(
     let mut hm = SMatrix::<f64, 3, N>::zeros();
     hm.fixed_view_mut::<3, 3>(0, POS.idx).copy_from(&Matrix3::identity());
     let r = Matrix3::from_diagonal(&Vector3::new(sh * sh, sh * sh, sv * sv));
+    Ok(Linearized { nu, H: hm, R: r })
+}
+
+/// GNSS position without height (the receiver gave none): the E and N rows of
+/// [`gnss_position`], `ν = (wrap(λ' − λ) R_E cos φ, (φ' − φ) R_N)`, `H` the E, N
+/// rows of `[0 0 I 0 0 0]`, `R = σ_h² I₂`. The vertical is left to the height
+/// reference (method.md eq. 4), never to a guessed GNSS height.
+pub fn gnss_position_horizontal(
+    nav: &NavSnapshot,
+    x: &StateVector,
+    (lat, lon): (f64, f64),
+    sigma_m: Option<f64>,
+    noise: &MeasurementNoise,
+) -> Result<Linearized<2>, InvalidMeasurement> {
+    finite(&[lat, lon])?;
+    let sh = sigma_or(sigma_m, noise.gnss_position_horizontal_m)?;
+    let p = corrected(nav, x);
+    let (m_lat, m_lon) = metres_per_radian(nav.lat, nav.h);
+    let nu = SVector::<f64, 2>::new(wrap_pi(p.lon - lon) * m_lon, (p.lat - lat) * m_lat);
+    let mut hm = SMatrix::<f64, 2, N>::zeros();
+    hm[(0, POS.at(0))] = 1.0;
+    hm[(1, POS.at(1))] = 1.0;
+    let r = SMatrix::<f64, 2, 2>::from_diagonal(&SVector::<f64, 2>::new(sh * sh, sh * sh));
     Ok(Linearized { nu, H: hm, R: r })
 }
 

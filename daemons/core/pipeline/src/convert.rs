@@ -40,6 +40,8 @@ pub fn gnss_fix(row: &GnssRow) -> GnssFix {
         ..GnssFix::default()
     };
     g.set_fix_quality(FixQuality::Autonomous);
+    // A blank h_m / ve_mps,vn_mps (issue 16) → NO_HEIGHT / NO_VELOCITY.
+    g.mark_missing();
     g
 }
 

@@ -472,7 +472,13 @@ impl EstimatorNode {
                     // forward along its own velocity (gnss_measurements).
                     let (pos, vel) = gnss_measurements(g, time_s(&g.header), t, snap);
                     measurements[0] = Some((pos, 1.0));
-                    measurements[1] = Some((vel, 1.0));
+                    // Position-only fix (no speed and course): no velocity update.
+                    measurements[1] = vel.map(|v| (v, 1.0));
+                    if !g.has_height() {
+                        // No GNSS height: the vertical stays on the height reference
+                        // (method.md eq. 4), the position update is horizontal.
+                        measurements[3] = Some((Measurement::Height { h_ref }, 1.0));
+                    }
                 }
                 // GNSS minus log is the current: learning it now hands the autonomous
                 // phase a known current instead of its prior σ.
@@ -608,7 +614,7 @@ impl EstimatorNode {
     ) -> bool {
         let fix_t = time_s(&g.header);
         let (pos, vel) = gnss_measurements(g, fix_t, t, snap);
-        let c = self.gnss_integrity.check(t, fix_t, &pos, &vel, &self.estimator, snap);
+        let c = self.gnss_integrity.check(t, fix_t, &pos, vel.as_ref(), &self.estimator, snap);
         if let GnssVerdict::Reject(r) = c.verdict {
             self.counters.gnss_integrity_rejections += 1;
             // While GNSS is untrusted every fix is rejected: the untrusted event said

@@ -184,7 +184,7 @@ impl GnssIntegrity {
         t: f64,
         fix_t: f64,
         pos: &estimator::Measurement,
-        vel: &estimator::Measurement,
+        vel: Option<&estimator::Measurement>,
         estimator: &Estimator,
         snap: &NavSnapshot,
     ) -> GnssCheck {
@@ -205,7 +205,8 @@ impl GnssIntegrity {
         }
         self.stale_run = 0;
         self.last_fix_t = Some(fix_t);
-        let nis = [nis_of(pos, estimator, snap), nis_of(vel, estimator, snap)];
+        // A fix without velocity (issue 16) tests its position only: NIS 0 over 0 dof.
+        let nis = [nis_of(pos, estimator, snap), vel.map_or(0.0, |v| nis_of(v, estimator, snap))];
         let jump = nis.iter().any(|n| !(*n <= self.cfg.gnss_jump_nis));
         if jump {
             self.jump_run = self.jump_run.saturating_add(1);
@@ -228,7 +229,7 @@ impl GnssIntegrity {
             self.window_sum -= old;
             self.window_dof -= old_dof;
         }
-        let dof = (pos.dof() + vel.dof()) as u32;
+        let dof = (pos.dof() + vel.map_or(0, estimator::Measurement::dof)) as u32;
         self.window.push_back((nis[0] + nis[1], dof));
         self.window_dof += dof;
         // Re-summed once per window length: the running difference would drift.
@@ -309,6 +310,10 @@ pub fn nis_of(m: &estimator::Measurement, est: &Estimator, snap: &NavSnapshot) -
     let cfg = est.config();
     let noise = &cfg.measurement_noise;
     match *m {
+        estimator::Measurement::GnssPosition { lat, lon, h, sigma_m } if h.is_nan() => {
+            measurement::gnss_position_horizontal(snap, x, (lat, lon), sigma_m, noise)
+                .map_or(f64::NAN, |l| nis(&l, p))
+        }
         estimator::Measurement::GnssPosition { lat, lon, h, sigma_m } => {
             measurement::gnss_position(snap, x, (lat, lon, h), sigma_m, noise)
                 .map_or(f64::NAN, |l| nis(&l, p))
@@ -365,19 +370,26 @@ pub fn gnss_measurements(
     fix_t: f64,
     t: f64,
     snap: &NavSnapshot,
-) -> (estimator::Measurement, estimator::Measurement) {
+) -> (estimator::Measurement, Option<estimator::Measurement>) {
     let lag = t - fix_t;
     let (mn, me) = estimator::nav::metres_per_radian(snap.lat, snap.h);
-    let v = Vector3::from(g.v_n);
+    let has_v = g.has_velocity();
+    // Moved along the fix's own velocity, or the INS's when the fix has none
+    // (issue 16: position-only fixes; the lag is at most one IMU interval).
+    let v = if has_v { Vector3::from(g.v_n) } else { snap.v_n };
     let sigma = |s: f64| s.is_finite().then_some(s);
+    let h = if g.has_height() { g.h + if v.z.is_nan() { 0.0 } else { v.z * lag } } else { f64::NAN };
     (
         estimator::Measurement::GnssPosition {
             lat: g.lat + v.y * lag / mn,
             lon: g.lon + v.x * lag / me,
-            h: g.h + if v.z.is_nan() { 0.0 } else { v.z * lag },
+            h,
             sigma_m: sigma(g.sigma_pos_n[0]),
         },
-        estimator::Measurement::GnssVelocity { v_n: v, sigma_mps: sigma(g.sigma_vel_n[0]) },
+        has_v.then(|| estimator::Measurement::GnssVelocity {
+            v_n: Vector3::from(g.v_n),
+            sigma_mps: sigma(g.sigma_vel_n[0]),
+        }),
     )
 }
 
@@ -413,7 +425,7 @@ mod tests {
         assert!((nis_of(&vel(d), &est, &snap) - 20.0).abs() < 1e-9);
         let mut m = GnssIntegrity::new(&IntegrityConfig::default());
         for k in 0..30 {
-            let c = m.check(k as f64, k as f64, &pos, &vel(d), &est, &snap);
+            let c = m.check(k as f64, k as f64, &pos, Some(&vel(d)), &est, &snap);
             if let Some(GnssTrustChange::Untrusted(UntrustReason::Window { threshold, fixes, .. })) = c.change
             {
                 return (fixes, threshold);

@@ -121,8 +121,16 @@ impl Stream for Gnss {
         Ok(s.gnss.map(|g| Box::new(g.map(|r| Ok(pipeline::convert::gnss_fix(&r?)))) as Messages<GnssFix>))
     }
     fn finite(m: &GnssFix) -> bool {
-        // A NaN v_U is "not given" (NMEA has none; docs/nmea.md "Vertical velocity").
-        [m.lat, m.lon, m.h, m.v_n[0], m.v_n[1]].iter().all(|v| v.is_finite()) && !m.v_n[2].is_infinite()
+        // A NaN v_U is "not given" (NMEA has none; docs/nmea.md "Vertical velocity");
+        // so are a NaN h and (v_E, v_N) with their NO_HEIGHT / NO_VELOCITY flags (issue 16).
+        let given = |v: f64, absent: bool| if absent { v.is_nan() } else { v.is_finite() };
+        let (no_h, no_v) = (m.header.flags & GnssFix::NO_HEIGHT != 0, m.header.flags & GnssFix::NO_VELOCITY != 0);
+        m.lat.is_finite()
+            && m.lon.is_finite()
+            && given(m.h, no_h)
+            && given(m.v_n[0], no_v)
+            && given(m.v_n[1], no_v)
+            && !m.v_n[2].is_infinite()
     }
     fn check_source(src: &MeasurementSource, timing: Timing, file: &Path) -> Result<(), ConfigError> {
         src.check(timing, file, true)

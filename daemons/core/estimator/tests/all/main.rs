@@ -8,5 +8,6 @@ mod feedback;
 mod gate;
 mod gyrocompass;
 mod health;
+mod horizontal_position;
 mod horizontal_velocity;
 mod jacobians;
