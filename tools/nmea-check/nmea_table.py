@@ -61,7 +61,13 @@ def pynmea2_epochs(path):
             continue
         if kind not in ('GGA', 'GNS', 'RMC', 'GLL') or t is None or not hasattr(t, 'hour'):
             continue
-        last_t = sod(t)
+        t_now = sod(t)
+        # A time seen before, after other times in between (a receiver repeating
+        # an old UTC, humminbird-M37): the epoch is its first run of sentences.
+        if t_now in epochs and t_now != last_t:
+            last_t = None
+            continue
+        last_t = t_now
         if kind == 'GNS':
             mode = (m.mode_indicator or '')
             valid = any(c != 'N' for c in mode) and mode != ''
@@ -77,8 +83,10 @@ def pynmea2_epochs(path):
         except Exception:
             continue
         e = epochs.setdefault(last_t, {'pos': None, 'vel': None})
-        if e['pos'] is None:
+        # The position of an epoch: GGA/GNS first (as sinsd), else RMC/GLL.
+        if e['pos'] is None or (kind in ('GGA', 'GNS') and not e.get('gga')):
             e['pos'] = (lat, lon)
+            e['gga'] = kind in ('GGA', 'GNS')
         if kind == 'RMC' and e['vel'] is None:
             try:
                 sp, co = float(m.spd_over_grnd), float(m.true_course)

@@ -220,6 +220,14 @@ pub enum Command {
         /// Log latency subtracted from receipt times [s].
         #[arg(long, default_value_t = 0.0)]
         log_latency_s: f64,
+        /// Longest sentence read, from `$` to the checksum (real receivers exceed
+        /// the standard's 80; longer ones are counted `long_sentence`).
+        #[arg(long, default_value_t = nmea0183::ReadOptions::default().max_len)]
+        max_sentence_len: usize,
+        /// Accept sentences without a `*hh` checksum (counted); a checksum that is
+        /// present is always checked.
+        #[arg(long)]
+        accept_missing_checksum: bool,
     },
     /// Binary IMU frames (docs/imu-frame.md): a recording's IMU stream to a frame
     /// file and back, or a frame file replayed at its timing to a serial port or UDP.
@@ -313,8 +321,17 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             &ipc(prefix, iceoryx2_config),
             &crate::record::RecordOptions { out, csv, duration: seconds.map(Duration::from_secs_f64) },
         ),
-        Command::ImportNmea { file, out, time, gnss_latency_s, log_latency_s } => {
-            import_nmea(&file, &out, &time, gnss_latency_s, log_latency_s)
+        Command::ImportNmea {
+            file,
+            out,
+            time,
+            gnss_latency_s,
+            log_latency_s,
+            max_sentence_len,
+            accept_missing_checksum,
+        } => {
+            let read = nmea0183::ReadOptions { max_len: max_sentence_len, accept_missing_checksum };
+            import_nmea(&file, &out, &time, (gnss_latency_s, log_latency_s), read)
         }
         Command::ImuFrames { action } => crate::imu_frames::main(action),
         Command::Daemon { .. } => unreachable!("handled before logging is set up"),
@@ -459,9 +476,15 @@ fn import_nmea(
     file: &Path,
     out: &Path,
     time: &str,
-    gnss_latency_s: f64,
-    log_latency_s: f64,
+    (gnss_latency_s, log_latency_s): (f64, f64),
+    read: nmea0183::ReadOptions,
 ) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        (1..=nmea0183::frame::MAX_READ_LEN).contains(&read.max_len),
+        "--max-sentence-len {} is not in 1..={}",
+        read.max_len,
+        nmea0183::frame::MAX_READ_LEN
+    );
     let time = match time {
         "receipt" => Some(nmea0183::import::TimeBase::Receipt),
         "utc" => Some(nmea0183::import::TimeBase::Utc),
@@ -472,7 +495,8 @@ fn import_nmea(
             anyhow::bail!("{name} {v} is not a number of seconds");
         }
     }
-    let opts = nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, ..Default::default() };
+    let opts =
+        nmea0183::import::ImportOptions { time, gnss_latency_s, log_latency_s, read, ..Default::default() };
     let s = crate::import_nmea::import_nmea(file, out, &opts)?;
     println!(
         "{}: {} lines, time base {:?}; gnss.csv {} rows ({} epochs not a reference or incomplete), log.csv {} rows; {} malformed, {} unsupported",
@@ -485,8 +509,6 @@ fn import_nmea(
         s.malformed,
         s.unsupported
     );
-    for (k, v) in &s.details {
-        println!("  {k} = {v}");
-    }
+    print!("{}", s.table());
     Ok(())
 }

@@ -3,6 +3,8 @@
 //! `log.csv` of docs/formats.md, so recorded voyages run through `sinsctl run`.
 //! docs/nmea.md describes the mapping and the times.
 
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
@@ -34,6 +36,55 @@ pub struct ImportSummary {
     pub time_base: Option<TimeBase>,
     /// Human-readable counters, one `name=value` per entry.
     pub details: Vec<(String, u64)>,
+    /// Rows written without height (`h_m` blank).
+    pub gnss_no_height: u64,
+    /// Rows written without velocity (`ve_mps`, `vn_mps` blank).
+    pub gnss_no_velocity: u64,
+    /// Rows whose velocity is the zero of a null course at low speed (σ = speed).
+    pub gnss_rest_velocity: u64,
+    /// Unsupported sentences by formatter (`GSV`, `!AIVDM`, …).
+    pub unsupported_by_type: Vec<(String, u64)>,
+    /// Malformed input by reason: (reason, count, first line number).
+    pub malformed_by_reason: Vec<(String, u64, u64)>,
+}
+
+impl ImportSummary {
+    /// The table printed at the end of every import (and in the error of a refused
+    /// file): fixes used, fixes without height/velocity, unsupported sentences by
+    /// type, malformed input by reason with the first line of each.
+    #[must_use]
+    pub fn table(&self) -> String {
+        let mut t = String::new();
+        let rows = self.gnss_rows.unwrap_or(0);
+        let _ = writeln!(t, "  | what | count | first line |");
+        let _ = writeln!(t, "  |---|---|---|");
+        let _ = writeln!(t, "  | GNSS fixes used (gnss.csv rows) | {rows} | |");
+        let _ = writeln!(t, "  | … of which without height (h_m blank) | {} | |", self.gnss_no_height);
+        let _ = writeln!(t, "  | … of which without velocity (ve/vn blank) | {} | |", self.gnss_no_velocity);
+        let _ = writeln!(
+            t,
+            "  | … of which at rest (null course at low speed: v = 0, σ = speed) | {} | |",
+            self.gnss_rest_velocity
+        );
+        let _ = writeln!(
+            t,
+            "  | GNSS epochs not used (no fix, dead reckoning, no position) | {} | |",
+            self.gnss_skipped
+        );
+        let _ = writeln!(t, "  | log readings used (log.csv rows) | {} | |", self.log_rows.unwrap_or(0));
+        for (k, v) in &self.unsupported_by_type {
+            let _ = writeln!(t, "  | unsupported {k} | {v} | |");
+        }
+        for (k, v, line) in &self.malformed_by_reason {
+            let _ = writeln!(t, "  | malformed: {k} | {v} | {line} |");
+        }
+        for (k, v) in &self.details {
+            if !k.starts_with("decode.") {
+                let _ = writeln!(t, "  | {k} | {v} | |");
+            }
+        }
+        t
+    }
 }
 
 /// The gnss.csv row of a reference epoch at `t_s`: GST's σ_E, σ_N → the per-axis
@@ -47,14 +98,16 @@ pub fn gnss_row(t_s: f64, e: &GnssEpoch) -> Option<GnssRow> {
         let s = ((se * se + sn * sn) / 2.0).sqrt();
         s.is_finite().then_some(s)
     });
+    // Height and velocity blank (NaN) when the receiver gave none (issue 16).
+    let v = e.velocity();
     Some(GnssRow {
         t_s,
         lat_deg: e.lat_deg?,
         lon_deg: e.lon_deg?,
-        h_m: e.height_m()?,
-        v_enu_mps: e.velocity_enu_mps()?,
+        h_m: e.height_m().unwrap_or(f64::NAN),
+        v_enu_mps: v.map_or([f64::NAN; 3], |v| v.v_enu_mps),
         sigma_pos_m: sigma,
-        sigma_vel_mps: None,
+        sigma_vel_mps: v.and_then(|v| v.sigma_mps),
     })
 }
 
@@ -71,6 +124,9 @@ struct Writers {
     counts: (u64, u64),
     skipped: u64,
     geoidal: u64,
+    no_height: u64,
+    no_velocity: u64,
+    rest: u64,
     error: Option<anyhow::Error>,
 }
 
@@ -92,6 +148,9 @@ impl Writers {
                     return Ok(());
                 };
                 self.geoidal += u64::from(e.height_is_geoidal());
+                self.no_height += u64::from(row.h_m.is_nan());
+                self.no_velocity += u64::from(row.v_enu_mps[0].is_nan());
+                self.rest += u64::from(row.sigma_vel_mps.is_some());
                 if self.gnss.is_none() {
                     self.gnss = Some(GnssWriter::create(self.out.join("gnss.csv"), &[] as &[&str])?);
                 }
@@ -129,8 +188,13 @@ pub fn import_nmea(file: &Path, out: &Path, opts: &ImportOptions) -> anyhow::Res
         counts: (0, 0),
         skipped: 0,
         geoidal: 0,
+        no_height: 0,
+        no_velocity: 0,
+        rest: 0,
         error: None,
     };
+    let mut unsupported: BTreeMap<String, u64> = BTreeMap::new();
+    let mut first_line: BTreeMap<&'static str, u64> = BTreeMap::new();
     let mut imp = Importer::new(*opts);
     let mut reader = BufReader::new(input);
     let mut buf = Vec::new();
@@ -146,7 +210,12 @@ pub fn import_nmea(file: &Path, out: &Path, opts: &ImportOptions) -> anyhow::Res
             buf.pop();
         }
         for e in imp.line(&buf, |m| w.take(m)) {
-            if e.kind() != nmea0183::ErrorKind::Unsupported && logged < LOGGED_ERRORS {
+            if let nmea0183::Error::Unsupported(name) = &e {
+                *unsupported.entry(name.clone()).or_default() += 1;
+                continue;
+            }
+            first_line.entry(e.kind().name()).or_insert(lineno);
+            if logged < LOGGED_ERRORS {
                 logged += 1;
                 tracing::warn!("{}:{lineno}: {e}", file.display());
             }
@@ -178,6 +247,11 @@ pub fn import_nmea(file: &Path, out: &Path, opts: &ImportOptions) -> anyhow::Res
         ("gnss.backwards_utc", tc.backwards),
         ("gnss.stale", tc.stale),
         ("gnss.incomplete", tc.incomplete),
+        ("gnss.no_utc_timed_by_receipt", ic.gnss_no_utc_receipt),
+        ("gnss.no_utc_no_receipt_dropped", ic.gnss_no_utc_dropped),
+        ("decode.long_sentence_accepted", dc.long_sentences),
+        ("decode.missing_checksum_accepted", dc.missing_checksum),
+        ("comment_lines", ic.comment_lines),
         ("gnss.height_without_geoid_separation", w.geoidal),
         ("log.status_invalid", ic.log_invalid),
         ("log.null_speed", ic.log_missing),
@@ -200,13 +274,24 @@ pub fn import_nmea(file: &Path, out: &Path, opts: &ImportOptions) -> anyhow::Res
         unsupported: dc.of(nmea0183::ErrorKind::Unsupported),
         time_base: imp.time_base(),
         details,
+        gnss_no_height: w.no_height,
+        gnss_no_velocity: w.no_velocity,
+        gnss_rest_velocity: w.rest,
+        unsupported_by_type: unsupported.into_iter().collect(),
+        malformed_by_reason: nmea0183::ErrorKind::ALL
+            .iter()
+            .filter(|k| **k != nmea0183::ErrorKind::Unsupported && dc.of(**k) > 0)
+            .map(|k| (k.name().to_string(), dc.of(*k), first_line.get(k.name()).copied().unwrap_or(0)))
+            .collect(),
     };
     anyhow::ensure!(
         summary.gnss_rows.is_some() || summary.log_rows.is_some(),
-        "{}: no GNSS fix and no log reading in {} lines ({} malformed)",
+        "{}: no GNSS fix and no log reading in {} lines ({} malformed, {} unsupported)\n{}",
         file.display(),
         summary.lines,
-        summary.malformed
+        summary.malformed,
+        summary.unsupported,
+        summary.table()
     );
     Ok(summary)
 }

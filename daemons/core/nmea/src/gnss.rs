@@ -391,7 +391,8 @@ impl EpochAssembler {
         // an epoch without UTC (blank time fields: sinsd's own GGA), a second
         // sentence of a kind it already has.
         let other_time =
-            matches!((time, &self.current), (Some(t), Some(cur)) if cur.time.is_some_and(|c| c != t));
+            // (a timed sentence after an epoch without UTC starts a new one too)
+            matches!((time, &self.current), (Some(t), Some(cur)) if cur.time != Some(t));
         let untimed_repeat = matches!(&self.current, Some(cur) if cur.time.is_none() && time.is_none() && kind != K_VTG && cur.kinds & kind != 0);
         if (other_time || untimed_repeat)
             && let Some(done) = self.close()

@@ -124,7 +124,8 @@ impl Stream for Gnss {
         // A NaN v_U is "not given" (NMEA has none; docs/nmea.md "Vertical velocity");
         // so are a NaN h and (v_E, v_N) with their NO_HEIGHT / NO_VELOCITY flags (issue 16).
         let given = |v: f64, absent: bool| if absent { v.is_nan() } else { v.is_finite() };
-        let (no_h, no_v) = (m.header.flags & GnssFix::NO_HEIGHT != 0, m.header.flags & GnssFix::NO_VELOCITY != 0);
+        let (no_h, no_v) =
+            (m.header.flags & GnssFix::NO_HEIGHT != 0, m.header.flags & GnssFix::NO_VELOCITY != 0);
         m.lat.is_finite()
             && m.lon.is_finite()
             && given(m.h, no_h)

@@ -92,11 +92,11 @@ fn overlong_line_is_dropped_and_the_stream_resumes() {
     assert_eq!(d.counters().of(ErrorKind::TooLong), 1);
     // A line of 81 characters with a valid checksum (MTK DGPS GGA are 81): read,
     // counted as long; one over the limit of 240 is refused.
-    let long = line(&format!("GPHDT,{},T", "1".repeat(69)));
+    let long = line(&format!("GPHDT,1.{},T", "0".repeat(67)));
     assert_eq!(long.len(), 81);
     let (ok, bad, d) = run(&[format!("{long}\r\n").as_bytes()], false);
     assert_eq!((ok.len(), bad.len(), d.counters().long_sentences), (1, 0, 1));
-    let long = line(&format!("GPHDT,{},T", "1".repeat(229)));
+    let long = line(&format!("GPHDT,1.{},T", "0".repeat(227)));
     let (ok, bad, _) = run(&[format!("{long}\r\n").as_bytes()], false);
     assert!(ok.is_empty());
     assert_eq!(bad, vec![Error::TooLong { len: 241, max: 240 }]);
