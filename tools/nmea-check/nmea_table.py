@@ -109,6 +109,17 @@ def import_rows(sinsctl, path):
         return rows, r.returncode
 
 
+def expected_rows(directory, path):
+    """The `G,` rows of a regression expected-output file (daemons/core/nmea/tests)."""
+    keys = ['t_s', 'lat_deg', 'lon_deg', 'h_m', 've_mps', 'vn_mps', 'sigma_vel_mps', 'quality']
+    rows = []
+    with open(os.path.join(directory, os.path.basename(path) + '.out')) as f:
+        for line in f:
+            if line.startswith('G,'):
+                rows.append(dict(zip(keys, line.strip().split(',')[1:])))
+    return rows, 0
+
+
 def num(v):
     return float(v) if v not in (None, '') else None
 
@@ -116,6 +127,8 @@ def num(v):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--sinsctl', default='target/debug/sinsctl')
+    ap.add_argument('--expected', help='check the regression expected-output files in this directory '
+                    'instead of running sinsctl')
     ap.add_argument('logs', nargs='+')
     a = ap.parse_args()
     tot_valid = tot_hit = tot_rows = tot_bad = 0
@@ -124,7 +137,7 @@ def main():
     below = []
     for path in a.logs:
         ep = pynmea2_epochs(path)
-        rows, rc = import_rows(a.sinsctl, path)
+        rows, rc = expected_rows(a.expected, path) if a.expected else import_rows(a.sinsctl, path)
         hit, bad, dpos, dvel = 0, 0, 0.0, 0.0
         seen = set()
         for row in rows:

@@ -5,6 +5,7 @@ mod common;
 
 mod errors;
 mod mapping;
+mod real_logs;
 mod roundtrip;
 mod sentences;
 mod stream;
