@@ -43,6 +43,17 @@ pub fn lines(data: &[u8]) -> impl Iterator<Item = &[u8]> {
     data.split(|&b| b == b'\n').map(|l| l.strip_suffix(b"\r").unwrap_or(l))
 }
 
+/// A log-file line as every reader of the project's NMEA files takes it: the BOM
+/// stripped from the first line, trailing `<CR>` (a CR CR LF line end) and blanks
+/// removed; `None` for a comment line (`#` first, as in gpsd's logs).
+#[must_use]
+pub fn clean_line(line: &[u8], first: bool) -> Option<&[u8]> {
+    let line = if first { strip_bom(line) } else { line };
+    let end = line.iter().rposition(|b| !matches!(b, b'\r' | b' ' | b'\t')).map_or(0, |p| p + 1);
+    let line = &line[..end];
+    (line.first() != Some(&b'#')).then_some(line)
+}
+
 /// Which clock measurement times are on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimeBase {
@@ -223,14 +234,10 @@ impl Importer {
     /// caller to report with the line number) and passes measurements to `on`.
     pub fn line(&mut self, line: &[u8], mut on: impl FnMut(Measurement)) -> Vec<Error> {
         self.lines_seen += 1;
-        let line = if self.lines_seen == 1 { strip_bom(line) } else { line };
-        // Trailing CR (a CR CR LF line end) and blanks are not part of the sentence.
-        let end = line.iter().rposition(|b| !matches!(b, b'\r' | b' ' | b'\t')).map_or(0, |p| p + 1);
-        let line = &line[..end];
-        if line.first() == Some(&b'#') {
+        let Some(line) = clean_line(line, self.lines_seen == 1) else {
             self.counters.comment_lines += 1;
             return Vec::new();
-        }
+        };
         let (prefix, rest) = split_prefix(line);
         let receipt = match prefix {
             Some(Ok(t)) => Some(t),

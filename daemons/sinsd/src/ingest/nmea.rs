@@ -22,8 +22,18 @@ const LOG_INTERVAL: Duration = Duration::from_secs(10);
 /// What the source dropped, besides the decoder's counters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct NmeaDrops {
-    /// GNSS epochs that are no reference (no fix, dead reckoning) or incomplete.
+    /// GNSS epochs that are no reference (no fix, dead reckoning) or have no
+    /// position. (A DGPS fix whose course is blank at low speed is a fix: zero
+    /// velocity with σ = its speed, issue 16.)
     pub not_reference: u64,
+    /// GNSS fixes published.
+    pub fixes: u64,
+    /// … of which without height (`GnssFix::NO_HEIGHT`).
+    pub fixes_no_height: u64,
+    /// … of which without velocity (`GnssFix::NO_VELOCITY`).
+    pub fixes_no_velocity: u64,
+    /// Replayed comment lines (`#`) skipped.
+    pub comment_lines: u64,
     /// Log sentences with status V.
     pub log_invalid: u64,
     /// Log sentences with a null speed or status.
@@ -51,22 +61,28 @@ fn ns(s: f64) -> i64 {
     (s * 1e9).round() as i64
 }
 
+fn publish(st: &mut MapState, fix: Option<GnssFix>, out: &mut Vec<GnssFix>) {
+    let Some(f) = fix else {
+        st.drops.not_reference += 1;
+        return;
+    };
+    st.drops.fixes += 1;
+    st.drops.fixes_no_height += u64::from(!f.has_height());
+    st.drops.fixes_no_velocity += u64::from(!f.has_velocity());
+    out.push(f);
+}
+
 impl FromNmea for GnssFix {
     fn take(st: &mut MapState, s: &Sentence, receipt_s: f64, latency_s: f64, out: &mut Vec<Self>) {
         for e in st.assembler.push(s, Some(receipt_s)) {
             let t = e.receipt_s.unwrap_or(receipt_s) - latency_s;
-            match e.to_fix(ns(t)) {
-                Some(f) => out.push(f),
-                None => st.drops.not_reference += 1,
-            }
+            publish(st, e.to_fix(ns(t)), out);
         }
     }
     fn finish(st: &mut MapState, latency_s: f64, out: &mut Vec<Self>) {
         if let Some(e) = st.assembler.finish() {
-            match e.receipt_s.and_then(|r| e.to_fix(ns(r - latency_s))) {
-                Some(f) => out.push(f),
-                None => st.drops.not_reference += 1,
-            }
+            let fix = e.receipt_s.and_then(|r| e.to_fix(ns(r - latency_s)));
+            publish(st, fix, out);
         }
     }
 }
@@ -95,6 +111,7 @@ pub struct NmeaSource<M> {
     ready: std::collections::VecDeque<M>,
     scratch: Vec<M>,
     ended: bool,
+    lines_seen: u64,
 }
 
 impl<M: FromNmea> NmeaSource<M> {
@@ -111,6 +128,7 @@ impl<M: FromNmea> NmeaSource<M> {
             ready: std::collections::VecDeque::new(),
             scratch: Vec::new(),
             ended: false,
+            lines_seen: 0,
         }
     }
 
@@ -137,8 +155,14 @@ impl<M: FromNmea> NmeaSource<M> {
             Chunk::Datagram(_) => self.decoder.datagram(&self.buf, |r| on(r, receipt_s)),
             Chunk::Bytes(_) => self.decoder.feed(&self.buf, |r| on(r, receipt_s)),
             Chunk::Line(_) => {
-                // A replayed line: its prefix is the receipt time (docs/nmea.md).
-                let (prefix, rest) = nmea0183::import::split_prefix(&self.buf);
+                // A replayed line: cleaned as `import-nmea` does (BOM, CR, blanks,
+                // `#` comments); its prefix is the receipt time (docs/nmea.md).
+                self.lines_seen += 1;
+                let Some(clean) = nmea0183::import::clean_line(&self.buf, self.lines_seen == 1) else {
+                    self.map.drops.comment_lines += 1;
+                    return;
+                };
+                let (prefix, rest) = nmea0183::import::split_prefix(clean);
                 let t = match prefix {
                     Some(Ok(t)) => t,
                     _ => receipt_s,
@@ -162,6 +186,11 @@ impl<M: FromNmea> Source<M> for NmeaSource<M> {
             unsupported = c.of(ErrorKind::Unsupported),
             checksum_mismatch = c.of(ErrorKind::ChecksumMismatch),
             not_reference = d.not_reference,
+            fixes = d.fixes,
+            fixes_no_height = d.fixes_no_height,
+            fixes_no_velocity = d.fixes_no_velocity,
+            long_sentences = c.long_sentences,
+            comment_lines = d.comment_lines,
             log_invalid = d.log_invalid,
             log_missing = d.log_missing,
             repeated_utc = t.repeated,

@@ -139,3 +139,54 @@ fn file_replay_uses_the_prefix_times() {
     );
     assert!(matches!(src.poll().expect("poll"), Poll::End));
 }
+
+/// Issue 16, "the same counts through the live sinsd-gnss": the 20 real logs of
+/// the codec's regression suite (daemons/core/nmea/tests/data/nmea-real, whose
+/// expected files were checked against pynmea2) read by the live NMEA source,
+/// (a) as a replayed file and (b) as a byte stream over TCP (the path serial
+/// input takes: `Decoder::feed` on arbitrary chunks), publish as many fixes as
+/// the expected file has `G,` rows. Over TCP the stream never ends, so the last
+/// epoch of a log is published only if it is complete (it has every sentence
+/// kind of the epochs before it): one fewer is then allowed, and counted.
+#[test]
+fn real_logs_publish_the_fixes_of_the_regression_suite() {
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../core/nmea/tests/data/nmea-real");
+    let mut logs: Vec<std::path::PathBuf> = ["gpsd", "signalk"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(data.join(d)).expect("data dir"))
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "log"))
+        .collect();
+    logs.sort();
+    assert_eq!(logs.len(), 20);
+    let (mut total, mut tcp_last_pending) = (0, 0);
+    for log in &logs {
+        let name = log.file_name().and_then(|n| n.to_str()).expect("name").to_string();
+        let expected = std::fs::read_to_string(data.join("expected").join(format!("{name}.out"))).expect("expected");
+        let n = expected.lines().filter(|l| l.starts_with("G,")).count();
+        total += n;
+        let mut src = NmeaSource::<GnssFix>::new(Transport::file(log, 0.0).expect("open"), 0.0, 0.5);
+        let got = collect(&mut src, n + 10, Duration::from_secs(20));
+        assert_eq!(got.len(), n, "{name}: file replay");
+        assert_eq!(src.map.drops.fixes, n as u64, "{name}: fixes counter");
+        // (b) TCP byte stream in 1 kB pieces.
+        let server = TcpListener::bind("127.0.0.1:0").expect("listen");
+        let addr = server.local_addr().expect("addr");
+        let bytes = std::fs::read(log).expect("log");
+        let writer = std::thread::spawn(move || {
+            let (mut s, _) = server.accept().expect("accept");
+            for piece in bytes.chunks(1024) {
+                s.write_all(piece).expect("send");
+            }
+            std::thread::sleep(Duration::from_millis(500));
+        });
+        let mut src = NmeaSource::<GnssFix>::new(Transport::tcp(addr), 0.0, 0.5);
+        let got = collect(&mut src, n, Duration::from_secs(3));
+        writer.join().expect("writer");
+        assert!(got.len() == n || got.len() + 1 == n, "{name}: TCP stream {} of {n}", got.len());
+        tcp_last_pending += n - got.len();
+    }
+    assert_eq!(total, 778, "G rows of the 20 expected files");
+    assert!(tcp_last_pending <= 20, "{tcp_last_pending}");
+    eprintln!("{total} fixes; over TCP {tcp_last_pending} last epochs pending at the end of the stream");
+}
