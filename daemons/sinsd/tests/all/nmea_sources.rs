@@ -162,7 +162,8 @@ fn real_logs_publish_the_fixes_of_the_regression_suite() {
     let (mut total, mut tcp_last_pending) = (0, 0);
     for log in &logs {
         let name = log.file_name().and_then(|n| n.to_str()).expect("name").to_string();
-        let expected = std::fs::read_to_string(data.join("expected").join(format!("{name}.out"))).expect("expected");
+        let expected =
+            std::fs::read_to_string(data.join("expected").join(format!("{name}.out"))).expect("expected");
         let n = expected.lines().filter(|l| l.starts_with("G,")).count();
         total += n;
         let mut src = NmeaSource::<GnssFix>::new(Transport::file(log, 0.0).expect("open"), 0.0, 0.5);
@@ -178,10 +179,10 @@ fn real_logs_publish_the_fixes_of_the_regression_suite() {
             for piece in bytes.chunks(1024) {
                 s.write_all(piece).expect("send");
             }
-            std::thread::sleep(Duration::from_millis(500));
+            std::thread::sleep(Duration::from_millis(200));
         });
         let mut src = NmeaSource::<GnssFix>::new(Transport::tcp(addr), 0.0, 0.5);
-        let got = collect(&mut src, n, Duration::from_secs(3));
+        let got = collect(&mut src, n, Duration::from_millis(1500));
         writer.join().expect("writer");
         assert!(got.len() == n || got.len() + 1 == n, "{name}: TCP stream {} of {n}", got.len());
         tcp_last_pending += n - got.len();
