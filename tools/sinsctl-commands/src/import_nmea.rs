@@ -295,3 +295,53 @@ pub fn import_nmea(file: &Path, out: &Path, opts: &ImportOptions) -> anyhow::Res
     );
     Ok(summary)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(body: &str) -> String {
+        format!("${body}*{:02X}\n", nmea0183::frame::checksum(body.as_bytes()))
+    }
+
+    #[test]
+    fn fixes_without_height_or_course_become_rows_with_blanks() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let file = dir.path().join("in.nmea");
+        // RMC only (no height), course blank at 0.117 kn (u-blox, neo-m8n.log),
+        // then an RMC with course blank at 5 kn (no velocity).
+        let text = [
+            line("GNRMC,171926.00,A,4404.14063,N,12118.85478,W,0.117,,180315,,,A"),
+            line("GNRMC,171927.00,A,4404.14058,N,12118.85475,W,5.0,,180315,,,A"),
+        ]
+        .concat();
+        std::fs::write(&file, text).expect("write");
+        let s = import_nmea(&file, &dir.path().join("out"), &ImportOptions::default()).expect("import");
+        assert_eq!(
+            (s.gnss_rows, s.gnss_no_height, s.gnss_no_velocity, s.gnss_rest_velocity),
+            (Some(2), 2, 1, 1)
+        );
+        let csv = std::fs::read_to_string(dir.path().join("out/gnss.csv")).expect("gnss.csv");
+        let rows: Vec<&str> = csv.lines().skip(1).collect();
+        // σ_v of the rest row = the reported speed 0.117 kn = 0.0602 m/s (> the 0.05 floor).
+        let f: Vec<&str> = rows[0].split(',').collect();
+        assert_eq!((f[3], f[4], f[5]), ("", "0.0", "0.0"), "{}", rows[0]);
+        let sv: f64 = f[8].parse().expect("sigma_vel");
+        assert!((sv - 0.117 * 1852.0 / 3600.0).abs() < 1e-12, "{sv}");
+        let f: Vec<&str> = rows[1].split(',').collect();
+        assert_eq!((f[3], f[4], f[5]), ("", "", ""), "{}", rows[1]);
+        assert!(s.table().contains("without velocity (ve/vn blank) | 1 |"), "{}", s.table());
+    }
+
+    #[test]
+    fn a_refused_file_prints_the_table() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let file = dir.path().join("in.nmea");
+        let bad = line("GPGGA,120000,5955.0,N,01030.0,E,1,8,0.9,10.0,M,20.0,M,,").replace('*', "*0");
+        std::fs::write(&file, format!("{}{bad}", line("GPGSV,1,1,00"))).expect("write");
+        let e = import_nmea(&file, &dir.path().join("out"), &ImportOptions::default()).expect_err("nothing");
+        let msg = format!("{e:#}");
+        assert!(msg.contains("unsupported GSV | 1"), "{msg}");
+        assert!(msg.contains("malformed: bad_checksum_digits | 1 | 2 |"), "{msg}");
+    }
+}
