@@ -4,10 +4,12 @@
 //! field (and THS mode V, ROT status V), never a stale number. THS mode:
 //! [`ths_mode`] (`A` navigating with a reference — GNSS or the log —, `E` free
 //! inertial, `V` invalid); VTG mode: [`mode`] (`A` only with GNSS, the log-aided
-//! velocity over ground is dead reckoning). NavState carries no UTC, so the time
-//! fields of PASHR and GGA are null; GGA's altitude is the ellipsoidal height with
+//! velocity over ground is dead reckoning). NavState carries no UTC: the time
+//! fields of PASHR and GGA are the host clock's UTC of the solution when it is
+//! known (utc.rs), else null; GGA's altitude is the ellipsoidal height with
 //! geoid separation 0 (no geoid model in the INS).
 
+use nmea0183::UtcTime;
 use nmea0183::sentence::{Gga, GgaQuality, Hdt, Mode, Pashr, Prdid, Rot, Ths, Vtg};
 use nmea0183::{KNOT_MPS, Sentence};
 use shared_types::messages::{AidingMode, NavMode, NavState};
@@ -92,7 +94,7 @@ pub fn mode(n: &NavState) -> Mode {
 
 /// The sentence of `kind` for solution `n`.
 #[must_use]
-pub fn compose(kind: Kind, n: &NavState) -> Sentence {
+pub fn compose(kind: Kind, n: &NavState, utc: Option<UtcTime>) -> Sentence {
     let heading = valid(n, NavState::HEADING_VALID, n.heading).map(f64::to_degrees);
     let att_ok = |v: f64| valid(n, NavState::ATTITUDE_VALID, v).map(f64::to_degrees);
     let (pitch, roll) = (att_ok(n.pitch), att_ok(n.roll));
@@ -113,7 +115,7 @@ pub fn compose(kind: Kind, n: &NavState) -> Sentence {
                 _ => 0,
             };
             Sentence::Pashr(Pashr {
-                time: None,
+                time: utc,
                 heading_deg: heading,
                 roll_deg: roll,
                 pitch_deg: pitch,
@@ -148,7 +150,7 @@ pub fn compose(kind: Kind, n: &NavState) -> Sentence {
                 (true, _) => GgaQuality::Estimated,
             };
             Sentence::Gga(Gga {
-                time: None,
+                time: utc,
                 lat_deg: lat,
                 lon_deg: lon,
                 quality: Some(quality),
@@ -224,7 +226,8 @@ mod tests {
         let mut unknown = nav(NavMode::Navigating, AidingMode::None, ALL);
         unknown.aiding = 7;
         assert_eq!(ths_mode(&unknown), Mode::Estimated);
-        let Sentence::Ths(t) = compose(Kind::Ths, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL))
+        let Sentence::Ths(t) =
+            compose(Kind::Ths, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL), None)
         else {
             panic!()
         };
@@ -233,27 +236,51 @@ mod tests {
             mode(&nav(NavMode::Navigating, AidingMode::Observation, NavState::ATTITUDE_VALID)),
             Mode::Invalid
         );
-        let Sentence::Hdt(h) = compose(Kind::Hdt, &nav(NavMode::Aligning, AidingMode::None, ALL)) else {
+        let Sentence::Hdt(h) = compose(Kind::Hdt, &nav(NavMode::Aligning, AidingMode::None, ALL), None)
+        else {
             panic!()
         };
         assert_eq!(h.heading_deg, None, "no heading while aligning");
-        let Sentence::Rot(r) = compose(Kind::Rot, &gnss) else { panic!() };
+        let Sentence::Rot(r) = compose(Kind::Rot, &gnss, None) else { panic!() };
         // 0.5 °/s = 30 °/min, starboard positive.
         assert!(r.valid && (r.rate_deg_per_min.expect("rate") - 30.0).abs() < 1e-9);
-        let Sentence::Vtg(v) = compose(Kind::Vtg, &gnss) else { panic!() };
+        let Sentence::Vtg(v) = compose(Kind::Vtg, &gnss, None) else { panic!() };
         // v_E = v_N = 5 m/s: course 045°, speed 5√2 m/s.
         assert!((v.cog_true_deg.expect("cog") - 45.0).abs() < 1e-9);
         assert!((v.sog_kn.expect("sog") - 50.0_f64.sqrt() / KNOT_MPS).abs() < 1e-9);
-        let Sentence::Gga(g) = compose(Kind::Gga, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL))
+        let Sentence::Gga(g) =
+            compose(Kind::Gga, &nav(NavMode::Navigating, AidingMode::Autonomous, ALL), None)
         else {
             panic!()
         };
         assert_eq!(g.quality, Some(GgaQuality::Estimated));
-        let Sentence::Prdid(p) = compose(Kind::Prdid, &gnss) else { panic!() };
+        let Sentence::Prdid(p) = compose(Kind::Prdid, &gnss, None) else { panic!() };
         assert!(
             (p.roll_deg.expect("roll") + 2.0).abs() < 1e-9
                 && (p.pitch_deg.expect("pitch") - 1.0).abs() < 1e-9
         );
+    }
+
+    #[test]
+    fn pashr_and_gga_carry_the_given_utc() {
+        // 12:34:56.78 UTC: PASHR's field 1 and GGA's field 1 as hhmmss.sss, which is
+        // what pynmea2's ASHRATT match (^\d{6}\.\d{2,3}$) needs to recognise PASHR.
+        let utc = UtcTime::from_hms(12, 34, 56.78);
+        let n = nav(NavMode::Navigating, AidingMode::Observation, ALL);
+        let talker = nmea0183::Talker::new("IN").expect("talker");
+        let mut s = String::new();
+        compose(Kind::Pashr, &n, Some(utc))
+            .encode(talker, &nmea0183::Decimals::default(), &mut s)
+            .expect("PASHR");
+        assert!(s.starts_with("$PASHR,123456.780,"), "{s}");
+        s.clear();
+        compose(Kind::Gga, &n, Some(utc))
+            .encode(talker, &nmea0183::Decimals::default(), &mut s)
+            .expect("GGA");
+        assert!(s.starts_with("$INGGA,123456.78,"), "{s}");
+        s.clear();
+        compose(Kind::Pashr, &n, None).encode(talker, &nmea0183::Decimals::default(), &mut s).expect("PASHR");
+        assert!(s.starts_with("$PASHR,,"), "no time known: null field, {s}");
     }
 
     #[test]

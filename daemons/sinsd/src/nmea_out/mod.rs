@@ -17,8 +17,13 @@
 //! ROT = 10.0
 //! PASHR = 10.0
 //! ```
+//!
+//! `utc = "host_clock"` (default) or `"none"`: the time field of PASHR and GGA
+//! (utc.rs: the host clock's UTC of the solution, null while the kernel reports
+//! the clock unsynchronised).
 
 pub mod compose;
+pub mod utc;
 
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -38,6 +43,7 @@ use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
 
 use compose::{Kind, compose};
+use utc::{HostUtc, UtcSource};
 
 /// `[output]` of `sinsd-nmea-out`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -61,6 +67,9 @@ pub struct OutputConfig {
     /// Serial baud rate (default 38 400, IEC 61162-2).
     #[serde(default)]
     pub baud: Option<u32>,
+    /// Source of the UTC time fields (PASHR, GGA).
+    #[serde(default)]
+    pub utc: UtcSource,
 }
 
 fn default_talker() -> String {
@@ -211,8 +220,8 @@ impl Scheduler {
         Self { plan, next_ns: vec![None; n], decimals: Decimals::default() }
     }
 
-    /// The sentences due for `n`, encoded.
-    pub fn due(&mut self, n: &NavState, out: &mut Vec<String>) {
+    /// The sentences due for `n` (UTC of the solution `utc`, when known), encoded.
+    pub fn due(&mut self, n: &NavState, utc: Option<nmea0183::UtcTime>, out: &mut Vec<String>) {
         let t = n.header.sensor_time_ns;
         for (i, (kind, every)) in self.plan.schedule.iter().enumerate() {
             // A sentence is due at the first sample at or after its next slot; slots
@@ -222,7 +231,7 @@ impl Scheduler {
             }
             self.next_ns[i] = Some((t.div_euclid(*every) + 1) * every);
             let mut s = String::new();
-            match compose(*kind, n).encode(self.plan.talker, &self.decimals, &mut s) {
+            match compose(*kind, n, utc).encode(self.plan.talker, &self.decimals, &mut s) {
                 Ok(()) => out.push(s),
                 Err(e) => tracing::warn!(?kind, "sentence not written: {e}"),
             }
@@ -244,6 +253,7 @@ fn start(d: &mut Daemon<config::NmeaOut>) -> anyhow::Result<()> {
         input: &input,
         sched: Scheduler::new(plan),
         sinks,
+        utc: HostUtc::new(d.cfg.output.utc),
         batch: Vec::new(),
         received: 0,
         failures: 0,
@@ -258,6 +268,7 @@ struct NmeaOut<'p> {
     input: &'p Subscriber<NavState>,
     sched: Scheduler,
     sinks: Sinks,
+    utc: HostUtc,
     batch: Vec<String>,
     received: u64,
     failures: u64,
@@ -281,7 +292,8 @@ impl<'p> runtime::Node<'p> for NmeaOut<'p> {
                 return;
             }
             self.batch.clear();
-            self.sched.due(&nav, &mut self.batch);
+            let utc = self.utc.of(nav.header.publish_time_ns);
+            self.sched.due(&nav, utc, &mut self.batch);
             if let Err(e) = self.sinks.send(&self.batch) {
                 // A failed send is counted, and logged once per 10 s: consumers
                 // come and go.
@@ -333,6 +345,7 @@ mod tests {
             iec450_source: Some("HE0001".into()),
             serial: None,
             baud: None,
+            utc: UtcSource::None,
         };
         let mut sched = Scheduler::new(cfg.plan()?);
         let mut sinks = Sinks::open(&cfg)?;
@@ -346,7 +359,7 @@ mod tests {
         for k in 0..100 {
             nav.header.sensor_time_ns = k * 10_000_000;
             batch.clear();
-            sched.due(&nav, &mut batch);
+            sched.due(&nav, None, &mut batch);
             hdt += batch.iter().filter(|s| s.starts_with("$HEHDT")).count();
             sinks.send(&batch)?;
         }
@@ -388,6 +401,7 @@ mod tests {
             iec450_source: None,
             serial: None,
             baud: None,
+            utc: UtcSource::None,
         };
         assert!(base.plan().is_ok() && base.check().is_ok());
         let serial_baud = OutputConfig { baud: Some(4800), ..base.clone() };
