@@ -340,6 +340,23 @@ impl Estimator {
         result.unwrap_or_else(|e| UpdateOutcome::Skipped(SkipReason::Invalid(e)))
     }
 
+    /// A linearized measurement formed outside this module (the moored
+    /// measurements, `crate::moored`) through the same gated Joseph update.
+    pub(crate) fn apply_linearized<const M: usize>(
+        &mut self,
+        nav: &NavSnapshot,
+        lin: &Linearized<M>,
+        mask: &EstimationMask,
+        threshold: f64,
+    ) -> UpdateOutcome {
+        self.last_metric_point = Some((nav.lat, nav.h));
+        let outcome = self.apply(lin, mask, threshold);
+        if let UpdateOutcome::Failed(e) = outcome {
+            self.health = Some(e);
+        }
+        outcome
+    }
+
     /// The gated consider update in Joseph form.
     ///
     /// `K = P Hᵀ S⁻¹` via the Cholesky factor of S; rows of frozen states are

@@ -4,6 +4,7 @@
 //! * [`error_model`]: F, Q_c and their discretization (docs/error-model.md);
 //! * [`measurement`]: GNSS position/velocity, one-/two-component log, height,
 //!   each as (ν, H, R) from its nonlinear prediction;
+//! * [`moored`]: zero velocity and position hold of a moored ship;
 //! * [`filter`]: [`Estimator`] — predict, gated Joseph/consider update, feedback;
 //! * [`config`]: [`EstimatorConfig`] (SI) and [`FileConfig`] (units in the keys).
 //!
@@ -34,6 +35,7 @@ pub mod config;
 pub mod error_model;
 pub mod filter;
 pub mod measurement;
+pub mod moored;
 pub mod nav;
 pub mod state;
 
