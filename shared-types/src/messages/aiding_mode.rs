@@ -12,5 +12,9 @@ raw_enum! {
         Observation = 1,
         /// Autonomous mode: water-speed log (method.md eq. 3) and height (eq. 4).
         Autonomous = 2,
+        /// Moored after a quay alignment: zero-velocity and position-hold updates
+        /// at the berth (GNSS too, when present), until the ship is under way
+        /// (docs/alignment.md, "Moored").
+        Moored = 3,
     }
 }

@@ -15,6 +15,22 @@ fn scenario() -> Scenario {
     s
 }
 
+/// `nav.toml` text without the `[initial]` attitude and velocity keys, which an
+/// alignment finds (and refuses when given: docs/nav-toml.md).
+pub fn without_attitude_and_velocity(nav_toml: &str) -> String {
+    const FOUND: [&str; 6] = ["heading_deg", "pitch_deg", "roll_deg", "ve_mps", "vn_mps", "vu_mps"];
+    nav_toml
+        .lines()
+        .filter(|l| {
+            !FOUND
+                .iter()
+                .any(|k| l.trim_start().strip_prefix(k).is_some_and(|r| r.trim_start().starts_with('=')))
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
 /// `nav.toml` text with its `[initial] heading_deg` replaced.
 fn with_heading(nav_toml: &str, heading_deg: f64) -> String {
     nav_toml
@@ -48,7 +64,8 @@ fn run_aligns_at_the_quay_before_navigating() {
     let k_true = truth.column("heading_deg").expect("heading");
     let t_truth = truth.column("t_s").expect("t");
     let wrong = with_heading(&given, k_true[0] + 90.0);
-    let aligned = wrong.replace("[initial]\n", "[initial]\nalign = \"quay\"\n");
+    let aligned =
+        without_attitude_and_velocity(&wrong).replace("[initial]\n", "[initial]\nalign = \"quay\"\n");
     std::fs::write(rec.join("aligned.toml"), &aligned).expect("write");
     let out = tmp.path().join("out");
     sinsctl_commands::run::run_with_config_file(&rec, Some(&rec.join("aligned.toml")), &out).expect("run");
@@ -109,7 +126,7 @@ fn run_aligns_at_sea_then_observes_for_0_3_h() {
     let k_true = truth.column("heading_deg").expect("heading");
     let t_truth = truth.column("t_s").expect("t");
     let wrong = with_heading(&given, k_true[0] + 90.0);
-    let text = wrong.replace("[initial]\n", "[initial]\nalign = \"sea\"\n");
+    let text = without_attitude_and_velocity(&wrong).replace("[initial]\n", "[initial]\nalign = \"sea\"\n");
     assert!(text.contains("align = \"sea\"") && text.contains("mode = \"trial\""), "{text}");
     std::fs::write(rec.join("sea.toml"), &text).expect("write");
     let out = tmp.path().join("out");

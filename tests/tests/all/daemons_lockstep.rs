@@ -139,7 +139,8 @@ fn lockstep_daemons_align_at_the_quay_like_sinsctl_run() {
             None => l.to_owned(),
         })
         .collect();
-    let text = wrong.join("\n").replace("[initial]\n", "[initial]\nalign = \"quay\"\n")
+    let text = crate::alignment_run::without_attitude_and_velocity(&wrong.join("\n"))
+        .replace("[initial]\n", "[initial]\nalign = \"quay\"\n")
         + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
     assert!(text.contains("align = \"quay\""), "nav.toml has an [initial] table");
     let nav_toml = tmp.path().join("nav.toml");

@@ -14,5 +14,6 @@ mod interfaces_serial_udp;
 mod nav_validity;
 mod nmea_import;
 mod paper_contrast;
+mod quay_real;
 mod signs;
 mod voyage_short;

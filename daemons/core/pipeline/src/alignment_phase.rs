@@ -39,6 +39,21 @@ pub enum AlignPhaseError {
     /// The estimator configuration of `nav.toml` is invalid.
     #[error("alignment: [estimator]: {0}")]
     Config(#[from] estimator::ConfigError),
+    /// An alignment without a position in `[initial]` and without GNSS.
+    #[error(
+        "[initial] align = \"{0}\" without lat_deg, lon_deg, h_m needs a GNSS receiver for the \
+         position (none is configured): give the position in nav.toml"
+    )]
+    NoPosition(&'static str),
+    /// The data ended before a GNSS fix gave the position (or decided `auto`).
+    #[error(
+        "alignment did not start: no valid GNSS fix by t = {t_s} s to give the position \
+         (or, with align = \"auto\", to tell a ship at rest from one under way)"
+    )]
+    NoFix {
+        /// Last IMU time.
+        t_s: f64,
+    },
     /// The IMU rows ended before the σ criteria were met.
     #[error(
         "alignment did not finish: the IMU data ended at t = {t_s} s in phase {phase:?} \
@@ -102,28 +117,108 @@ enum Engine {
     Sea(Box<SeaAlignment>),
 }
 
+/// Where the position of an alignment came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PositionSource {
+    /// `[initial]` lat_deg, lon_deg, h_m.
+    Config,
+    /// The first valid GNSS fix, of time `t_s`.
+    Gnss {
+        /// The fix's time \[s\].
+        t_s: f64,
+    },
+}
+
+/// How long `align = "auto"` waits at the start for a GNSS fix to tell a ship
+/// at rest from one under way before it aligns at the quay at the configured
+/// position \[s\] (a receiver that is on has a fix within seconds; one that has none
+/// after this long is not a reason to delay the alignment).
+pub const AUTO_GNSS_WAIT_S: f64 = 30.0;
+
+/// A fix gives the position when its σ (if it has one) is at most this \[m\]
+/// (`auto` takes a fix slower than `[moored] departure_speed_mps` as at rest).
+pub const MAX_POSITION_FIX_SIGMA_M: f64 = 30.0;
+
 /// The alignment phase, fed like the navigator (GNSS rows queued, then the IMU row).
 #[derive(Debug)]
 pub struct AlignmentPhase {
+    /// `Auto` until decided, then `Quay` or `Sea`.
     mode: AlignMode,
     config: QuayConfig,
     engine: Option<Engine>,
     pending: Vec<Fix>,
     last: Option<(f64, AlignStatus)>,
+    /// Where the position came from, once known.
+    position: Option<PositionSource>,
+    /// The run's configuration (the engine's is made from it once the mode and
+    /// the position are known).
+    cfg: RunConfig,
+    /// Speed over ground that counts as under way (`auto`) \[m/s\].
+    underway_mps: f64,
+    /// The first fix: decides `auto` and gives a missing position.
+    first_fix: Option<(f64, Fix)>,
+    /// Time of the first IMU row.
+    t_first: Option<f64>,
+    /// Events for the run's `events.csv` (position source, auto decision).
+    events: Vec<Event>,
 }
 
 impl AlignmentPhase {
-    /// The phase for `cfg`, or `None` with `align = "given"`.
-    pub fn new(cfg: &RunConfig) -> Result<Option<Self>, AlignPhaseError> {
+    /// The phase for `cfg`, or `None` with `align = "given"`; `have_gnss`: a GNSS
+    /// receiver is configured (it may give the position and decide `auto`).
+    ///
+    /// # Errors
+    /// An invalid `[estimator]`; no position and no GNSS.
+    pub fn new(cfg: &RunConfig, have_gnss: bool) -> Result<Option<Self>, AlignPhaseError> {
         let i = &cfg.initial;
-        let (lat, lon) = (i.lat_deg * DEG, i.lon_deg * DEG);
-        let mut config = match i.align {
-            AlignMode::Given => return Ok(None),
-            AlignMode::Quay => QuayConfig::paper_imu(lat, lon, i.h_m),
+        if i.align == AlignMode::Given {
+            return Ok(None);
+        }
+        if !i.position_known() && !have_gnss {
+            return Err(AlignPhaseError::NoPosition(i.align.name()));
+        }
+        let (lat, lon, h) =
+            if i.position_known() { (i.lat_deg * DEG, i.lon_deg * DEG, i.h_m) } else { (0.0, 0.0, 0.0) };
+        let config = Self::engine_config(cfg, AlignMode::Quay, lat, lon, h)?;
+        // Without GNSS, `auto` can only be at rest: the quay.
+        let mode = if i.align == AlignMode::Auto && !have_gnss { AlignMode::Quay } else { i.align };
+        let mut events = Vec::new();
+        if mode != i.align {
+            events.push(Event {
+                t_s: f64::NAN,
+                kind: "align_mode",
+                detail: "auto -> quay: no GNSS configured, the ship is taken to be at rest".into(),
+            });
+        }
+        Ok(Some(Self {
+            mode,
+            config,
+            engine: None,
+            pending: Vec::new(),
+            last: None,
+            position: i.position_known().then_some(PositionSource::Config),
+            cfg: cfg.clone(),
+            underway_mps: cfg.moored.departure_speed_mps,
+            first_fix: None,
+            t_first: None,
+            events,
+        }))
+    }
+
+    /// The alignment library's configuration for `mode` at `(lat, lon, h)`: the
+    /// run's own filter priors and noises, the alignment's attitude, velocity and
+    /// position σ (the coarse result's accuracy, at rest / the fix).
+    fn engine_config(
+        cfg: &RunConfig,
+        mode: AlignMode,
+        lat: f64,
+        lon: f64,
+        h: f64,
+    ) -> Result<QuayConfig, AlignPhaseError> {
+        let mut config = match mode {
             AlignMode::Sea => QuayConfig::sea_gnss(lat, lon),
+            _ => QuayConfig::paper_imu(lat, lon, h),
         };
-        // The run's own filter priors and noises; the attitude, velocity and position
-        // σ are the alignment's (the coarse result's accuracy, at rest / the fix).
         let run_filter = cfg.estimator.to_config()?;
         let s0 = config.filter.initial_sigma;
         config.filter = run_filter;
@@ -131,7 +226,19 @@ impl AlignmentPhase {
         config.filter.initial_sigma.velocity_mps = s0.velocity_mps;
         config.filter.initial_sigma.position_m = s0.position_m;
         config.mounting = cfg.imu.mounting();
-        Ok(Some(Self { mode: i.align, config, engine: None, pending: Vec::new(), last: None }))
+        Ok(config)
+    }
+
+    /// Events since the last call (the position's source, `auto`'s decision);
+    /// an event without a time (NaN) belongs to the first IMU row.
+    pub fn take_events(&mut self) -> Vec<Event> {
+        std::mem::take(&mut self.events)
+    }
+
+    /// Where the position came from, once known.
+    #[must_use]
+    pub fn position_source(&self) -> Option<PositionSource> {
+        self.position
     }
 
     /// The mode.
@@ -158,22 +265,113 @@ impl AlignmentPhase {
         self.on_imu(&crate::convert::imu_row(s))
     }
 
-    /// Queue a GNSS row (used at sea at the next IMU row; ignored at the quay).
+    /// Queue a GNSS row (used at sea at the next IMU row; at the quay only the
+    /// first valid fix, for a position `[initial]` does not give and for `auto`).
     pub fn push_gnss(&mut self, row: &GnssRow) {
+        let fix = Fix {
+            lat: row.lat_deg * DEG,
+            lon: row.lon_deg * DEG,
+            h: row.h_m,
+            v_n: Vector3::from(row.v_enu_mps),
+        };
+        let valid = [row.lat_deg, row.lon_deg, row.h_m, row.v_enu_mps[0], row.v_enu_mps[1]]
+            .iter()
+            .all(|v| v.is_finite())
+            && row.lat_deg.abs() <= 89.0
+            && row.sigma_pos_m.is_none_or(|s| s.is_finite() && s <= MAX_POSITION_FIX_SIGMA_M);
+        if valid && self.first_fix.is_none() {
+            self.first_fix = Some((row.t_s, fix));
+        }
         if self.mode == AlignMode::Sea {
-            self.pending.push(Fix {
-                lat: row.lat_deg * DEG,
-                lon: row.lon_deg * DEG,
-                h: row.h_m,
-                v_n: Vector3::from(row.v_enu_mps),
+            self.pending.push(fix);
+        }
+    }
+
+    /// Decide what the start waits for: `auto`'s choice and a missing position
+    /// from the first fix. `true` when the alignment can start at `t`.
+    fn ready(&mut self, t: f64, cfg_position: (f64, f64, f64)) -> bool {
+        let first = self.first_fix;
+        if self.mode == AlignMode::Auto {
+            let waited = self.t_first.is_some_and(|t0| t - t0 >= AUTO_GNSS_WAIT_S);
+            match first {
+                Some((tf, f)) => {
+                    let sog = f.v_n.x.hypot(f.v_n.y);
+                    let underway = sog >= self.underway_mps;
+                    self.mode = if underway { AlignMode::Sea } else { AlignMode::Quay };
+                    if underway {
+                        self.pending.push(f);
+                    }
+                    self.events.push(Event {
+                        t_s: t,
+                        kind: "align_mode",
+                        detail: format!(
+                            "auto -> {}: GNSS speed over ground {sog:.2} m/s at t_s={tf:.3} ({} {:.2} m/s)",
+                            self.mode.name(),
+                            if underway { "at or above" } else { "below" },
+                            self.underway_mps
+                        ),
+                    });
+                }
+                None if waited && self.position.is_some() => {
+                    self.mode = AlignMode::Quay;
+                    self.events.push(Event {
+                        t_s: t,
+                        kind: "align_mode",
+                        detail: format!(
+                            "auto -> quay: no valid GNSS fix in the first {AUTO_GNSS_WAIT_S:.0} s, the ship is taken to be at rest"
+                        ),
+                    });
+                }
+                None => return false,
+            }
+        }
+        if self.position.is_none() {
+            let Some((tf, f)) = first else { return false };
+            self.position = Some(PositionSource::Gnss { t_s: tf });
+            self.config.lat = f.lat;
+            self.config.lon = f.lon;
+            self.config.h = f.h;
+            self.events.push(Event {
+                t_s: t,
+                kind: "position_source",
+                detail: format!(
+                    "gnss fix t_s={tf:.3} lat_deg={:.7} lon_deg={:.7} h_m={:.2}",
+                    f.lat / DEG,
+                    f.lon / DEG,
+                    f.h
+                ),
+            });
+        } else if self.position == Some(PositionSource::Config) && self.engine.is_none() {
+            let (lat, lon, h) = cfg_position;
+            self.events.push(Event {
+                t_s: t,
+                kind: "position_source",
+                detail: format!("config lat_deg={lat:.7} lon_deg={lon:.7} h_m={h:.2}"),
             });
         }
+        true
     }
 
     /// One IMU row; `Some` when aligned at this row (the navigation starts here).
     pub fn on_imu(&mut self, row: &ImuRow) -> Result<Option<AlignedStart>, AlignPhaseError> {
         let t = row.t_s;
         let err = |source| AlignPhaseError::Align { t_s: t, source };
+        self.t_first.get_or_insert(t);
+        for e in &mut self.events {
+            if e.t_s.is_nan() {
+                e.t_s = t;
+            }
+        }
+        if self.engine.is_none() {
+            let cfg_position = (self.config.lat / DEG, self.config.lon / DEG, self.config.h);
+            if !self.ready(t, cfg_position) {
+                // Waiting for the first fix: the samples before it are not used.
+                return Ok(None);
+            }
+            // The engine for the decided mode at the known position.
+            let (lat, lon, h) = (self.config.lat, self.config.lon, self.config.h);
+            self.config = Self::engine_config(&self.cfg, self.mode, lat, lon, h)?;
+        }
         let Some(engine) = self.engine.as_mut() else {
             // The first row starts the alignment (its increments are not used, as
             // the navigator does with the first row).
@@ -226,7 +424,8 @@ impl AlignmentPhase {
             ve_mps: sol.v_n.x,
             vn_mps: sol.v_n.y,
             vu_mps: sol.v_n.z,
-            align: AlignMode::Given,
+            // How it was aligned: `Quay` starts moored (`RunConfig::may_moor`).
+            align: self.mode,
         };
         Ok(Some(AlignedStart { t_s: t, initial, status: st, handover: f.handover() }))
     }
@@ -234,6 +433,9 @@ impl AlignmentPhase {
     /// The error for data that ended before the alignment finished.
     #[must_use]
     pub fn not_finished(&self) -> AlignPhaseError {
+        if self.engine.is_none() {
+            return AlignPhaseError::NoFix { t_s: self.t_first.unwrap_or(f64::NAN) };
+        }
         let (t_s, st) = self.last.unwrap_or((
             f64::NAN,
             AlignStatus {
@@ -275,6 +477,12 @@ pub struct NavigationStart {
     pub cfg: RunConfig,
     /// How it was aligned (`quay` or `sea`).
     pub mode: AlignMode,
+    /// Where the position came from.
+    pub position: PositionSource,
+    /// The navigation starts moored (a quay alignment, `[moored] enabled`):
+    /// zero-velocity and position-hold updates at the aligned position until the
+    /// ship leaves (docs/alignment.md, "Moored").
+    pub moored: bool,
     /// The aligned start (time, state, status, the alignment filter's estimates
     /// and covariance, which the navigation filter takes over).
     pub start: AlignedStart,
@@ -286,12 +494,14 @@ pub struct NavigationStart {
 }
 
 impl AlignmentStage {
-    /// The stage for `cfg`, or `None` with `align = "given"`.
+    /// The stage for `cfg`, or `None` with `align = "given"`; `have_gnss`: a GNSS
+    /// receiver is configured.
     ///
     /// # Errors
-    /// An invalid `[estimator]` section (the alignment filter uses its noises).
-    pub fn new(cfg: &RunConfig) -> Result<Option<Self>, AlignPhaseError> {
-        Ok(AlignmentPhase::new(cfg)?.map(|phase| Self {
+    /// An invalid `[estimator]` section (the alignment filter uses its noises); an
+    /// alignment without a position and without GNSS.
+    pub fn new(cfg: &RunConfig, have_gnss: bool) -> Result<Option<Self>, AlignPhaseError> {
+        Ok(AlignmentPhase::new(cfg, have_gnss)?.map(|phase| Self {
             phase,
             cfg: cfg.clone(),
             gnss: VecDeque::new(),
@@ -303,6 +513,11 @@ impl AlignmentStage {
     #[must_use]
     pub fn phase(&self) -> &AlignmentPhase {
         &self.phase
+    }
+
+    /// Events of the alignment so far (position source, `auto`'s decision).
+    pub fn take_events(&mut self) -> Vec<Event> {
+        self.phase.take_events()
     }
 
     /// A GNSS fix received.
@@ -329,9 +544,12 @@ impl AlignmentStage {
         let mut cfg = self.cfg.clone();
         cfg.initial = start.initial;
         cfg.estimator.initial_attitude_sigma_deg = start.attitude_sigma_deg();
+        let mode = self.phase.mode();
         Ok(Some(NavigationStart {
+            moored: mode == AlignMode::Quay && cfg.moored.enabled,
+            position: self.phase.position_source().unwrap_or(PositionSource::Config),
             cfg,
-            mode: self.phase.mode(),
+            mode,
             start,
             gnss: self.gnss.drain(..).collect(),
             log: std::mem::take(&mut self.log),

@@ -44,9 +44,13 @@ pub enum ConfigError {
     },
 }
 
-/// The state at the first IMU row (`[initial]`, required).
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The state the navigation starts from: `[initial]` with `align = "given"`, or
+/// the aligned state after an alignment (`alignment_phase`). With an alignment,
+/// [`RunConfig::initial`] holds only what the file gave (the position, or NaN
+/// until the first GNSS fix gives it, [`InitialConfig::position_known`]) and zeros
+/// for the attitude and velocity the alignment finds; the navigation never starts
+/// from those ([`AlignMode`]).
+#[derive(Debug, Clone, Copy)]
 pub struct InitialConfig {
     /// Geodetic latitude [deg].
     pub lat_deg: f64,
@@ -67,10 +71,98 @@ pub struct InitialConfig {
     /// Velocity up [m/s].
     pub vu_mps: f64,
     /// Where the initial attitude comes from (`align`, default `"given"`: the keys
-    /// above). With `"quay"` or `"sea"` the run first aligns itself
-    /// (docs/alignment.md) and the navigation starts when aligned.
-    #[serde(default)]
+    /// above). With `"quay"`, `"sea"` or `"auto"` the run first aligns itself
+    /// (docs/alignment.md) and the navigation starts when aligned. In the
+    /// configuration of an aligned navigation (`NavigationStart::cfg`) it says how
+    /// the run was aligned (`Quay` or `Sea`).
     pub align: AlignMode,
+}
+
+/// `[initial]` as written in the file: which keys are required depends on `align`
+/// (docs/nav-toml.md): with `"given"` all nine; with an alignment only the
+/// position (lat, lon, h together, or none: then the first valid GNSS fix gives
+/// it), and the attitude and velocity keys, which the alignment finds, are refused
+/// as contradictory.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialSection {
+    lat_deg: Option<f64>,
+    lon_deg: Option<f64>,
+    h_m: Option<f64>,
+    heading_deg: Option<f64>,
+    pitch_deg: Option<f64>,
+    roll_deg: Option<f64>,
+    ve_mps: Option<f64>,
+    vn_mps: Option<f64>,
+    vu_mps: Option<f64>,
+    #[serde(default)]
+    align: AlignMode,
+}
+
+impl TryFrom<InitialSection> for InitialConfig {
+    type Error = String;
+
+    fn try_from(s: InitialSection) -> Result<Self, String> {
+        let found = [
+            ("heading_deg", s.heading_deg),
+            ("pitch_deg", s.pitch_deg),
+            ("roll_deg", s.roll_deg),
+            ("ve_mps", s.ve_mps),
+            ("vn_mps", s.vn_mps),
+            ("vu_mps", s.vu_mps),
+        ];
+        let position = [("lat_deg", s.lat_deg), ("lon_deg", s.lon_deg), ("h_m", s.h_m)];
+        if let Some((key, Some(v))) =
+            position.iter().chain(&found).find(|(_, v)| v.is_some_and(|v| !v.is_finite()))
+        {
+            return Err(format!("[initial] {key} = {v}: must be a finite number"));
+        }
+        if s.align == AlignMode::Given {
+            if let Some((key, _)) = position.iter().chain(&found).find(|(_, v)| v.is_none()) {
+                return Err(format!(
+                    "[initial] missing field `{key}`: with align = \"given\" (the default) the whole \
+                     initial state is required (lat_deg, lon_deg, h_m, heading_deg, pitch_deg, roll_deg, \
+                     ve_mps, vn_mps, vu_mps); to let the system find the attitude set align = \"auto\", \
+                     \"quay\" or \"sea\" and give only the position (docs/nav-toml.md)"
+                ));
+            }
+        } else {
+            if let Some((key, _)) = found.iter().find(|(_, v)| v.is_some()) {
+                return Err(format!(
+                    "[initial] {key} contradicts align = \"{}\": the alignment finds the attitude and \
+                     the velocity; remove the key, or set align = \"given\" to start from it (docs/nav-toml.md)",
+                    s.align.name()
+                ));
+            }
+            let given = position.iter().filter(|(_, v)| v.is_some()).count();
+            if given != 0 && given != 3 {
+                let (key, _) = position.iter().find(|(_, v)| v.is_none()).expect("one is missing");
+                return Err(format!(
+                    "[initial] missing field `{key}`: the position is lat_deg, lon_deg and h_m together, \
+                     or none of them (then the first valid GNSS fix gives it)"
+                ));
+            }
+        }
+        let nan = f64::NAN;
+        Ok(Self {
+            lat_deg: s.lat_deg.unwrap_or(nan),
+            lon_deg: s.lon_deg.unwrap_or(nan),
+            h_m: s.h_m.unwrap_or(nan),
+            heading_deg: s.heading_deg.unwrap_or(0.0),
+            pitch_deg: s.pitch_deg.unwrap_or(0.0),
+            roll_deg: s.roll_deg.unwrap_or(0.0),
+            ve_mps: s.ve_mps.unwrap_or(0.0),
+            vn_mps: s.vn_mps.unwrap_or(0.0),
+            vu_mps: s.vu_mps.unwrap_or(0.0),
+            align: s.align,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for InitialConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        InitialSection::deserialize(d)?.try_into().map_err(serde::de::Error::custom)
+    }
 }
 
 /// `[initial] align`: the source of the initial attitude.
@@ -80,15 +172,38 @@ pub enum AlignMode {
     /// The attitude, position and velocity of `[initial]` (no alignment).
     #[default]
     Given,
-    /// Gyrocompassing at the quay: at rest at the `[initial]` position (its attitude
-    /// keys are ignored).
+    /// Gyrocompassing at the quay: at rest at the `[initial]` position, or at the
+    /// first GNSS fix's; the navigation then starts moored (docs/alignment.md).
     Quay,
-    /// At sea with GNSS (position and velocity from the fixes; `[initial]`'s
-    /// attitude, position and velocity are ignored).
+    /// At sea with GNSS (position and velocity from the fixes).
     Sea,
+    /// A real installation's choice (docs/alignment.md, "align = auto"): at rest →
+    /// quay, moving with GNSS → sea, decided at the first GNSS fix (its speed over
+    /// ground) or, without GNSS, at rest.
+    Auto,
+}
+
+impl AlignMode {
+    /// The value as written in `nav.toml`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Given => "given",
+            Self::Quay => "quay",
+            Self::Sea => "sea",
+            Self::Auto => "auto",
+        }
+    }
 }
 
 impl InitialConfig {
+    /// Whether the position is known (given, or aligned); with an alignment and no
+    /// position in the file it comes from the first valid GNSS fix.
+    #[must_use]
+    pub fn position_known(&self) -> bool {
+        self.lat_deg.is_finite() && self.lon_deg.is_finite() && self.h_m.is_finite()
+    }
+
     /// The ship attitude in radians.
     #[must_use]
     pub fn attitude(&self) -> Attitude {
@@ -356,6 +471,62 @@ impl Default for IntegrityConfig {
     }
 }
 
+/// `[moored]` table: the moored mode after a quay alignment (docs/alignment.md,
+/// "Moored"; the σ's reasoning in `estimator::moored`).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MooredConfig {
+    /// Start moored after a quay alignment (false: the navigation runs on its
+    /// other aiding, or free inertial, from the aligned state).
+    pub enabled: bool,
+    /// Zero-velocity σ, horizontal: sway and surge at the berth [m/s].
+    pub velocity_sigma_horizontal_mps: f64,
+    /// Zero-velocity σ, vertical: heave [m/s].
+    pub velocity_sigma_vertical_mps: f64,
+    /// Position-hold σ, horizontal: excursion at the lines and fenders [m].
+    pub position_sigma_horizontal_m: f64,
+    /// Position-hold σ, vertical: tide range and heave [m].
+    pub position_sigma_vertical_m: f64,
+    /// The ship is under way when GNSS speed over ground, the log's speed, or the
+    /// velocity change the specific force gives over `departure_window_s`,
+    /// exceeds this [m/s].
+    pub departure_speed_mps: f64,
+    /// Window of the specific-force test [s].
+    pub departure_window_s: f64,
+    /// This many GNSS fixes or log samples in a row above `departure_speed_mps`,
+    /// or zero-velocity updates the χ² gate rejects in a row, end the moored mode.
+    pub departure_count: u32,
+}
+
+impl Default for MooredConfig {
+    fn default() -> Self {
+        let n = estimator::moored::MooredNoise::default();
+        Self {
+            enabled: true,
+            velocity_sigma_horizontal_mps: n.velocity_horizontal_mps,
+            velocity_sigma_vertical_mps: n.velocity_vertical_mps,
+            position_sigma_horizontal_m: n.position_horizontal_m,
+            position_sigma_vertical_m: n.position_vertical_m,
+            departure_speed_mps: 0.5,
+            departure_window_s: 60.0,
+            departure_count: 3,
+        }
+    }
+}
+
+impl MooredConfig {
+    /// The measurement σ.
+    #[must_use]
+    pub fn noise(&self) -> estimator::moored::MooredNoise {
+        estimator::moored::MooredNoise {
+            velocity_horizontal_mps: self.velocity_sigma_horizontal_mps,
+            velocity_vertical_mps: self.velocity_sigma_vertical_mps,
+            position_horizontal_m: self.position_sigma_horizontal_m,
+            position_vertical_m: self.position_sigma_vertical_m,
+        }
+    }
+}
+
 /// The whole `nav.toml`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -390,6 +561,9 @@ pub struct RunConfig {
     /// `[integrity]`: GNSS and log integrity monitors (docs/faults.md).
     #[serde(default)]
     pub integrity: IntegrityConfig,
+    /// `[moored]`: the moored mode after a quay alignment.
+    #[serde(default)]
+    pub moored: MooredConfig,
 }
 
 impl RunConfig {
@@ -400,7 +574,16 @@ impl RunConfig {
     /// files follow.
     #[must_use]
     pub fn filter_on(&self, have_gnss: bool, have_log: bool) -> bool {
-        self.filter.enabled && (have_gnss || have_log)
+        self.filter.enabled && (have_gnss || have_log || self.may_moor())
+    }
+
+    /// Whether the navigation may start moored: a quay alignment (or `auto`,
+    /// which aligns at the quay when at rest) with `[moored] enabled`. The moored
+    /// updates are then an aiding of their own, so the filter runs without GNSS
+    /// and log.
+    #[must_use]
+    pub fn may_moor(&self) -> bool {
+        self.moored.enabled && matches!(self.initial.align, AlignMode::Quay | AlignMode::Auto)
     }
 
     /// Parse and check a `nav.toml` text; `path` names it in errors.
@@ -435,23 +618,9 @@ impl RunConfig {
             value: value.to_string(),
             why,
         };
+        // Finiteness and which keys are present: `InitialConfig`'s deserializer
+        // (a position left out with an alignment is NaN until a GNSS fix gives it).
         let i = &self.initial;
-        let finite = [
-            ("lat_deg", i.lat_deg),
-            ("lon_deg", i.lon_deg),
-            ("h_m", i.h_m),
-            ("heading_deg", i.heading_deg),
-            ("pitch_deg", i.pitch_deg),
-            ("roll_deg", i.roll_deg),
-            ("ve_mps", i.ve_mps),
-            ("vn_mps", i.vn_mps),
-            ("vu_mps", i.vu_mps),
-        ];
-        for (key, v) in finite {
-            if !v.is_finite() {
-                return Err(bad("initial", key, v, "must be a finite number"));
-            }
-        }
         if i.lat_deg.abs() > 89.0 {
             return Err(bad(
                 "initial",
@@ -548,6 +717,22 @@ impl RunConfig {
                     "must be 10 to 100000 (the χ² quantile needs ≥ 10)",
                 ));
             }
+        }
+        let m = &self.moored;
+        for (key, v) in [
+            ("velocity_sigma_horizontal_mps", m.velocity_sigma_horizontal_mps),
+            ("velocity_sigma_vertical_mps", m.velocity_sigma_vertical_mps),
+            ("position_sigma_horizontal_m", m.position_sigma_horizontal_m),
+            ("position_sigma_vertical_m", m.position_sigma_vertical_m),
+            ("departure_speed_mps", m.departure_speed_mps),
+            ("departure_window_s", m.departure_window_s),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad("moored", key, v, "must be a positive number"));
+            }
+        }
+        if m.departure_count == 0 {
+            return Err(bad("moored", "departure_count", 0.0, "must be ≥ 1"));
         }
         if g.gnss_jump_count == 0 {
             return Err(bad("integrity", "gnss_jump_count", 0.0, "must be ≥ 1"));

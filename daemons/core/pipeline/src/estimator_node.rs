@@ -82,6 +82,8 @@ pub struct EstimatorNode {
     outstanding: std::collections::VecDeque<Correction>,
     /// Restored from a state file (the schedule's origin stays at t = 0).
     restored: bool,
+    /// The moored mode after a quay alignment (`crate::moored`), once started.
+    moored: Option<crate::moored::MooredHold>,
 }
 
 impl EstimatorNode {
@@ -111,6 +113,7 @@ impl EstimatorNode {
             sequence: 0,
             outstanding: std::collections::VecDeque::new(),
             restored: false,
+            moored: None,
         })
     }
 
@@ -215,6 +218,18 @@ impl EstimatorNode {
         }
         let p = estimator::state::StateMatrix::from_column_slice(p);
         self.estimator.set_state(x, p).map_err(|e| NavError::Config(format!("hand-over covariance: {e}")))
+    }
+
+    /// Start moored at the berth `(lat, lon [rad], h [m])`: the aligned position
+    /// (`crate::moored`; after [`EstimatorNode::take_over`]).
+    pub fn start_moored(&mut self, cfg: crate::config::MooredConfig, berth: (f64, f64, f64)) {
+        self.moored = Some(crate::moored::MooredHold::new(cfg, berth));
+    }
+
+    /// The moored mode's state, if the navigation started moored.
+    #[must_use]
+    pub fn moored(&self) -> Option<&crate::moored::MooredHold> {
+        self.moored.as_ref()
     }
 
     /// The filter's initial 1σ as the integrator publishes it (heading, level E/N,
@@ -364,9 +379,18 @@ impl EstimatorNode {
             current: plan.mask.current,
         };
         let (log_meas, log_present) = self.log_measurement_checked(req, &snap, &mut events);
-        let measurements = self.measurements(req, plan.mode, gnss.filter(|_| gnss_ok), log_meas, &snap);
+        let mut measurements = self.measurements(req, plan.mode, gnss.filter(|_| gnss_ok), log_meas, &snap);
+        let moored = self.moored_epoch(req, &mut events);
+        if moored {
+            // The position hold holds the height (the height reference is the sea
+            // surface's, not the quay's).
+            measurements[3] = None;
+        }
         for (m, scale) in measurements.iter().flatten() {
             self.update(t, m, *scale, &snap, &mask, &mut events);
+        }
+        if moored {
+            self.moored_updates(t, &snap, &mask, &mut events);
         }
         let (correction, estimates) = self.feedback(req, &plan, &mask, gnss_status, log_present, &mut events);
         Ok(EpochResult { correction, estimates, events })
@@ -394,6 +418,44 @@ impl EstimatorNode {
             self.schedule.set_origin(req.t_s - req.dt_s);
         }
         self.counters.epochs += 1;
+    }
+
+    /// The moored mode's departure tests at this epoch; whether it is still moored.
+    fn moored_epoch(&mut self, req: &FilterEpoch, events: &mut Vec<Event>) -> bool {
+        let Some(m) = self.moored.as_mut() else { return false };
+        events.extend(m.check(req, req.gnss(), req.log()));
+        m.active()
+    }
+
+    /// The zero-velocity and position-hold updates of a moored epoch.
+    fn moored_updates(&mut self, t: f64, snap: &NavSnapshot, mask: &EstimationMask, events: &mut Vec<Event>) {
+        let Some(m) = self.moored.as_mut() else { return };
+        for (k, meas) in m.measurements().iter().enumerate() {
+            let outcome = self.estimator.update_moored(meas, snap, mask, m.noise());
+            m.note(k, &outcome, meas.dof());
+            let name = crate::moored::moored_kind_name(k);
+            match outcome {
+                UpdateOutcome::Accepted { .. } => {}
+                UpdateOutcome::Rejected { nis, threshold } => {
+                    self.counters.gate_rejections += 1;
+                    events.push(Event {
+                        t_s: t,
+                        kind: "gate_rejected",
+                        detail: format!("{name} nis={nis:.1} threshold={threshold:.1}"),
+                    });
+                }
+                UpdateOutcome::Skipped(r) => {
+                    events.push(Event {
+                        t_s: t,
+                        kind: "measurement_skipped",
+                        detail: format!("{name} {r:?}"),
+                    });
+                }
+                UpdateOutcome::Failed(e) => {
+                    events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
+                }
+            }
+        }
     }
 
     /// The schedule's plan at `t` (method.md "Estimation schedule") from the GNSS
@@ -555,7 +617,9 @@ impl EstimatorNode {
                 (true, true) => "ok",
             }
         );
-        let (aiding, mode_event) = self.modes.update(t, plan.mode == PlanMode::Observation, log_usable, &why);
+        let moored = self.moored.as_ref().is_some_and(crate::moored::MooredHold::active);
+        let (aiding, mode_event) =
+            self.modes.update_moored(t, moored, plan.mode == PlanMode::Observation, log_usable, &why);
         events.extend(mode_event);
         // With integrity off no monitor can declare the log unusable, so
         // autonomous mode is log mode (docs/nav-toml.md, `[integrity] enabled`).

@@ -63,6 +63,7 @@ pub fn nav_output(nav: &NavState, man: &ManeuverState) -> NavOutput {
     let mode = match nav.aiding() {
         Ok(AidingMode::Observation) => NavMode::Observation,
         Ok(AidingMode::Autonomous) => NavMode::Autonomous,
+        Ok(AidingMode::Moored) => NavMode::Moored,
         _ => NavMode::FreeInertial,
     };
     let [se, sn] = nav.sigma_level_n;

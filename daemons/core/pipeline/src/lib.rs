@@ -36,6 +36,7 @@ pub mod log_integrity;
 pub mod memory_sink;
 pub mod merge;
 pub mod mode_manager;
+pub mod moored;
 pub mod navigator;
 pub mod node_chain;
 pub mod output_clock;

@@ -20,6 +20,9 @@ pub enum Aiding {
     Log,
     /// Height only (no reference): free inertial, vertical damped.
     FreeInertial,
+    /// Moored after a quay alignment: zero velocity and position hold (and GNSS
+    /// when present), `crate::moored`.
+    Moored,
 }
 
 impl Aiding {
@@ -30,6 +33,7 @@ impl Aiding {
             Self::Gnss => AidingMode::Observation,
             Self::Log => AidingMode::Autonomous,
             Self::FreeInertial => AidingMode::None,
+            Self::Moored => AidingMode::Moored,
         }
     }
 }
@@ -50,10 +54,24 @@ impl ModeManager {
     /// The aiding at `t` given the schedule's choice of GNSS and the log's
     /// usability; `why` explains the inputs (GNSS and log status) for the event.
     pub fn update(&mut self, t: f64, gnss: bool, log: bool, why: &str) -> (Aiding, Option<Event>) {
-        let a = match (gnss, log) {
-            (true, _) => Aiding::Gnss,
-            (false, true) => Aiding::Log,
-            (false, false) => Aiding::FreeInertial,
+        self.update_moored(t, false, gnss, log, why)
+    }
+
+    /// As [`ModeManager::update`], with the moored mode first: while moored the
+    /// aiding is `Moored` whatever else is present.
+    pub fn update_moored(
+        &mut self,
+        t: f64,
+        moored: bool,
+        gnss: bool,
+        log: bool,
+        why: &str,
+    ) -> (Aiding, Option<Event>) {
+        let a = match (moored, gnss, log) {
+            (true, _, _) => Aiding::Moored,
+            (false, true, _) => Aiding::Gnss,
+            (false, false, true) => Aiding::Log,
+            (false, false, false) => Aiding::FreeInertial,
         };
         let ev = match self.current {
             Some(prev) if prev != a => Some(Event {
@@ -83,5 +101,16 @@ mod tests {
         assert_eq!((a, a.aiding_mode()), (Aiding::FreeInertial, AidingMode::None));
         assert_eq!(ev.map(|e| e.kind), Some("free_inertial"));
         assert_eq!(m.update(10.0, false, false, "").1, None);
+    }
+
+    #[test]
+    fn moored_comes_first_and_its_end_is_a_change() {
+        let mut m = ModeManager::default();
+        let (a, ev) = m.update_moored(0.0, true, true, false, "");
+        assert_eq!((a, a.aiding_mode(), ev), (Aiding::Moored, AidingMode::Moored, None));
+        assert_eq!(AidingMode::Moored.as_raw(), 3, "docs/formats.md: nav.csv mode 3 = moored");
+        let (a, ev) = m.update_moored(700.0, false, true, false, "moored_end");
+        assert_eq!(a, Aiding::Gnss);
+        assert_eq!(ev.map(|e| e.detail), Some("Moored -> Gnss moored_end".into()));
     }
 }

@@ -71,7 +71,7 @@ impl Navigator {
     /// A configuration the libraries refuse.
     pub fn new(cfg: RunConfig, have_gnss: bool, have_log: bool) -> Result<Self, RunError> {
         let filter_on = cfg.filter_on(have_gnss, have_log);
-        let stage = match AlignmentStage::new(&cfg)? {
+        let stage = match AlignmentStage::new(&cfg, have_gnss)? {
             Some(a) => Stage::Aligning(Box::new(a)),
             None => Stage::Navigating(Box::new(NodeChain::new(&cfg, have_gnss, have_log)?)),
         };
@@ -176,7 +176,11 @@ impl Navigator {
             // alignment daemon-side sees the same bits.
             let sample = convert::imu_sample(&row, self.previous_t);
             self.previous_t = Some(row.t_s);
-            let Some(start) = a.on_imu(&sample)? else { return Ok(()) };
+            let start = a.on_imu(&sample)?;
+            for ev in a.take_events() {
+                sink.event(&ev).map_err(NavError::Output)?;
+            }
+            let Some(start) = start else { return Ok(()) };
             self.stage = Stage::Navigating(Box::new(self.hand_over(start, sink)?));
         }
         if let Stage::Navigating(n) = &mut self.stage {
@@ -193,6 +197,27 @@ impl Navigator {
         let h = &start.start.handover;
         chain.take_over(h.gyro_drift_b.into(), h.accel_bias_b.into(), h.covariance.as_slice())?;
         sink.event(&start.start.event(start.mode)).map_err(NavError::Output)?;
+        if start.moored && chain.estimator().is_some() {
+            let i = &start.start.initial;
+            let berth = (i.lat_deg.to_radians(), i.lon_deg.to_radians(), i.h_m);
+            chain.start_moored(start.cfg.moored, berth);
+            let m = &start.cfg.moored;
+            sink.event(&crate::outputs::Event {
+                t_s: start.start.t_s,
+                kind: "moored_start",
+                detail: format!(
+                    "berth lat_deg={:.7} lon_deg={:.7} h_m={:.2} sigma_v_mps={};{} sigma_pos_m={};{}",
+                    i.lat_deg,
+                    i.lon_deg,
+                    i.h_m,
+                    m.velocity_sigma_horizontal_mps,
+                    m.velocity_sigma_vertical_mps,
+                    m.position_sigma_horizontal_m,
+                    m.position_sigma_vertical_m
+                ),
+            })
+            .map_err(NavError::Output)?;
+        }
         for g in start.gnss {
             chain.push_gnss(g);
         }
@@ -237,6 +262,12 @@ impl Navigator {
     #[must_use]
     pub fn plan(&self) -> Option<Plan> {
         self.chain().and_then(NodeChain::plan)
+    }
+
+    /// The estimator node, if the filter runs and the navigation has started.
+    #[must_use]
+    pub fn estimator_node(&self) -> Option<&crate::EstimatorNode> {
+        self.chain().and_then(NodeChain::estimator_node)
     }
 
     /// The estimator, if the filter runs and the navigation has started.

@@ -247,6 +247,20 @@ impl NodeChain {
         self.estimator.as_mut().map_or(Ok(()), |e| e.take_over(drift_b, bias_b, p))
     }
 
+    /// Start moored at the berth (lat, lon \[rad\], h \[m\]), `crate::moored`;
+    /// nothing without a filter.
+    pub fn start_moored(&mut self, cfg: crate::config::MooredConfig, berth: (f64, f64, f64)) {
+        if let Some(e) = self.estimator.as_mut() {
+            e.start_moored(cfg, berth);
+        }
+    }
+
+    /// The estimator node, if the filter runs.
+    #[must_use]
+    pub fn estimator_node(&self) -> Option<&EstimatorNode> {
+        self.estimator.as_ref()
+    }
+
     /// The estimator, if the filter runs.
     #[must_use]
     pub fn estimator(&self) -> Option<&estimator::Estimator> {

@@ -14,6 +14,9 @@ pub enum NavMode {
     Observation = 1,
     /// Log used (autonomous mode).
     Autonomous = 2,
+    /// Moored after a quay alignment: zero velocity and position hold
+    /// (`crate::moored`; `AidingMode::Moored`).
+    Moored = 3,
 }
 
 /// One row of `nav.csv`: the ten contract columns plus status.

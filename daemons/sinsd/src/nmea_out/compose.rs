@@ -62,7 +62,7 @@ fn valid(n: &NavState, bit: u32, v: f64) -> Option<f64> {
 /// | NavState | THS |
 /// |---|---|
 /// | mode not `Navigating` (initialising, aligning, fault, or an interrupted IMU stream), or `HEADING_VALID` clear, or heading not finite | `V` invalid |
-/// | navigating, aiding `Observation` (GNSS used) or `Autonomous` (log used) | `A` autonomous, with a reference bounding the errors |
+/// | navigating, aiding `Observation` (GNSS used), `Autonomous` (log used) or `Moored` (zero velocity and position hold at the berth) | `A` autonomous, with a reference bounding the errors |
 /// | navigating, aiding `None` (free inertial: no reference, or every one rejected/isolated) or an unknown raw byte | `E` estimated (dead reckoning) |
 ///
 /// The heading of a FOG INS is gyrocompassed, never "from" GNSS or the log; the
@@ -74,7 +74,7 @@ pub fn ths_mode(n: &NavState) -> Mode {
         return Mode::Invalid;
     }
     match n.aiding() {
-        Ok(AidingMode::Observation | AidingMode::Autonomous) => Mode::Autonomous,
+        Ok(AidingMode::Observation | AidingMode::Autonomous | AidingMode::Moored) => Mode::Autonomous,
         Ok(AidingMode::None) | Err(_) => Mode::Estimated,
     }
 }

@@ -186,9 +186,26 @@ impl Estimator<'_> {
         let mut cfg = self.nav_cfg.clone();
         cfg.estimator.initial_attitude_sigma_deg =
             [a.sigma_level_n[0].to_degrees(), a.sigma_level_n[1].to_degrees(), a.sigma_heading.to_degrees()];
-        let started = pipeline::EstimatorNode::new(&cfg, self.have_gnss)
+        let mut started = pipeline::EstimatorNode::new(&cfg, self.have_gnss)
             .and_then(|mut n| n.take_over(a.gyro_drift_b, a.accel_bias_b, &a.covariance).map(|()| n))
             .map_err(|e| anyhow::anyhow!("aligned start: {e}"))?;
+        // Moored after a quay alignment (pipeline::moored), as `Navigator`: with
+        // `auto` the integrator aligned at the quay when the ship was at rest, and
+        // the aligned velocity tells (zero at the quay, the ship's at sea).
+        let quay = match cfg.initial.align {
+            pipeline::config::AlignMode::Quay => true,
+            pipeline::config::AlignMode::Auto => a.v_n[0].hypot(a.v_n[1]) < cfg.moored.departure_speed_mps,
+            _ => false,
+        };
+        if quay && cfg.may_moor() {
+            started.start_moored(cfg.moored, (a.lat, a.lon, a.h));
+            tracing::info!(
+                lat = a.lat.to_degrees(),
+                lon = a.lon.to_degrees(),
+                h_m = a.h,
+                "moored at the aligned position"
+            );
+        }
         tracing::info!(sigma_heading_deg = a.sigma_heading.to_degrees(), "aligned: the filter starts");
         Ok(started)
     }

@@ -59,7 +59,7 @@ fn start(d: &mut Daemon<config::Integrator>) -> anyhow::Result<()> {
     let state_file = d.cfg.state_file.as_deref().map(|f| d.resolve(f));
     let resumed = resume(&mut node, state_file.as_ref());
     // A restarted integrator resumes its saved solution instead of re-aligning.
-    let aligning = match AlignmentStage::new(&nav_cfg).map_err(|e| BadConfig(e.into()))? {
+    let aligning = match AlignmentStage::new(&nav_cfg, sensors.gnss).map_err(|e| BadConfig(e.into()))? {
         Some(stage) if !resumed => Some(Aligning { stage, published: 0, reported: None }),
         _ => None,
     };
@@ -473,6 +473,10 @@ impl<'a> Integrator<'a> {
                 return Ok(false);
             }
         };
+        // The position's source and `auto`'s decision (events.csv in `sinsctl run`).
+        for ev in a.stage.take_events() {
+            tracing::info!(t_s = ev.t_s, kind = ev.kind, "{}", ev.detail);
+        }
         let Some(start) = start else {
             let status = a.stage.phase().status();
             let mut nav = NavState {
