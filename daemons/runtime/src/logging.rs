@@ -32,6 +32,21 @@ pub fn under_journald() -> bool {
     std::env::var_os("JOURNAL_STREAM").is_some()
 }
 
+/// Whether log text may carry ANSI colour codes: only on a terminal, and not
+/// when `NO_COLOR` is set to a non-empty value (no-color.org). journald, files
+/// and pipes get plain text.
+#[must_use]
+pub fn ansi_allowed(stderr_is_terminal: bool, no_color: Option<&std::ffi::OsStr>) -> bool {
+    stderr_is_terminal && no_color.is_none_or(|v| v.is_empty())
+}
+
+/// [`ansi_allowed`] for this process's stderr and environment.
+#[must_use]
+pub fn stderr_ansi() -> bool {
+    use std::io::IsTerminal;
+    ansi_allowed(std::io::stderr().is_terminal(), std::env::var_os("NO_COLOR").as_deref())
+}
+
 /// Install the global subscriber: the filter from `RUST_LOG` if set, else
 /// `cfg.level`; journald per `cfg.journald` (`auto`: when `JOURNAL_STREAM` is set,
 /// falling back to stderr if the journal socket is missing). `daemon` is the
@@ -59,7 +74,23 @@ pub fn init(cfg: &LogConfig, daemon: &str) -> Result<(), LogError> {
     let registry = tracing_subscriber::registry().with(filter);
     let result = match journal {
         Some(layer) => registry.with(layer).try_init(),
-        None => registry.with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr)).try_init(),
+        None => registry
+            .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr).with_ansi(stderr_ansi()))
+            .try_init(),
     };
     result.map_err(|e| LogError::AlreadySet(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ansi_allowed;
+    use std::ffi::OsStr;
+
+    #[test]
+    fn colour_only_on_a_terminal_without_no_color() {
+        assert!(ansi_allowed(true, None));
+        assert!(!ansi_allowed(false, None), "journald, files, pipes: plain text");
+        assert!(!ansi_allowed(true, Some(OsStr::new("1"))), "NO_COLOR set");
+        assert!(ansi_allowed(true, Some(OsStr::new(""))), "NO_COLOR empty counts as unset (no-color.org)");
+    }
 }

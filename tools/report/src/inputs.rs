@@ -45,18 +45,27 @@ pub(crate) fn read_nav_file(path: &Path) -> Result<NavFile, ReportError> {
     Ok(NavFile { table, states, mode, turn })
 }
 
-/// The truth interpolated at every nav time; the first nav row outside the
-/// truth span is an error naming nav.csv, its line and `t_s`.
-pub(crate) fn truth_at_nav_times(nav: &NavFile, truth: &NavFile) -> Result<Vec<NavState>, ReportError> {
+/// The truth interpolated at the nav times inside the truth span, with the
+/// indices of those nav rows. A truth file that starts later or ends earlier
+/// than the run is not an error (the caller notes it); no nav row inside the
+/// span is, naming nav.csv's first row.
+pub(crate) fn truth_at_nav_times(
+    nav: &NavFile,
+    truth: &NavFile,
+) -> Result<(Vec<usize>, Vec<NavState>), ReportError> {
     let times = truth.table.time();
-    nav.states
-        .iter()
-        .enumerate()
-        .map(|(i, s)| match bracket(times, s.t_s) {
-            Some(b) => Ok(interpolate_state(&truth.states, &b)),
-            None => Err(outside(&nav.table, i, &truth.table)),
-        })
-        .collect()
+    let mut kept = Vec::new();
+    let mut states = Vec::new();
+    for (i, s) in nav.states.iter().enumerate() {
+        if let Some(b) = bracket(times, s.t_s) {
+            kept.push(i);
+            states.push(interpolate_state(&truth.states, &b));
+        }
+    }
+    if kept.is_empty() && !nav.states.is_empty() {
+        return Err(outside(&nav.table, 0, &truth.table));
+    }
+    Ok((kept, states))
 }
 
 /// The error for row `i` of `file` lying outside the span of `reference`.
@@ -99,22 +108,24 @@ pub(crate) fn read_sensor_comparison(
     let mut estimate = Vec::new();
     let mut truth_values = Vec::new();
     let mut sigma = Vec::new();
-    let brackets = est
-        .time()
-        .iter()
-        .enumerate()
-        .map(|(i, &t)| bracket(tru.time(), t).ok_or_else(|| outside(&est, i, &tru)))
-        .collect::<Result<Vec<_>, _>>()?;
+    // Rows outside the truth span are left out (a truth that starts late is a
+    // note of the report, not a failure); none inside is an error.
+    let (kept, brackets): (Vec<usize>, Vec<_>) =
+        est.time().iter().enumerate().filter_map(|(i, &t)| bracket(tru.time(), t).map(|b| (i, b))).unzip();
+    if kept.is_empty() && est.len() > 0 {
+        return Err(outside(&est, 0, &tru));
+    }
+    let pick = |c: Vec<f64>| -> Vec<f64> { kept.iter().map(|&i| c[i]).collect() };
     for s in &SENSOR_STATES {
-        estimate.push(est.column(s.column)?);
+        estimate.push(pick(est.column(s.column)?));
         let tc = tru.column(s.column)?;
         truth_values.push(brackets.iter().map(|b| b.linear(&tc)).collect());
-        sigma.push(est.optional_column(&format!("{}{SIGMA_SUFFIX}", s.column))?);
+        sigma.push(est.optional_column(&format!("{}{SIGMA_SUFFIX}", s.column))?.map(pick));
     }
     Ok(SensorComparison {
         estimates_file: estimates.to_path_buf(),
         truth_file: truth.to_path_buf(),
-        t_s: est.time().to_vec(),
+        t_s: pick(est.time().to_vec()),
         estimate,
         truth: truth_values,
         sigma,

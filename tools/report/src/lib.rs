@@ -46,9 +46,11 @@ mod table;
 mod text_table;
 pub mod windows;
 
+pub mod real;
 mod run;
 
 pub use error::ReportError;
+pub use real::{RunReportSummary, run_report_without_truth};
 pub use run::{REPORT_DIR, ReportOptions, UserWindow, run_report};
 pub use sensors::SigmaReference;
 pub use summary::{QuantitySummary, ReportSummary, WindowSummary};

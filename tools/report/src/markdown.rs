@@ -44,6 +44,9 @@ pub fn render(s: &ReportSummary, order: &[&str]) -> String {
         h(s.t_end_s),
         s.truth_file
     );
+    for n in &s.notes {
+        let _ = writeln!(md, "**Note:** {n}.\n");
+    }
     match (&s.estimates_file, &s.truth_sensors_file) {
         (Some(e), Some(t)) => {
             let _ = writeln!(md, "Sensor estimates `{e}`: {} rows, compared with `{t}`.\n", s.estimate_rows);

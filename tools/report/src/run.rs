@@ -79,14 +79,39 @@ pub fn run_report(
     }
     let nav = read_nav_file(&out_dir.join("nav.csv"))?;
     let truth = read_nav_file(&truth_dir.join("truth.csv"))?;
-    let truth_at_nav = truth_at_nav_times(&nav, &truth)?;
-    let nav_errors: Vec<_> = nav.states.iter().zip(&truth_at_nav).map(|(c, t)| nav_error(c, t)).collect();
+    let (kept, truth_at_nav) = truth_at_nav_times(&nav, &truth)?;
+    let nav_errors: Vec<_> =
+        kept.iter().zip(&truth_at_nav).map(|(&i, t)| nav_error(&nav.states[i], t)).collect();
+    let mut notes = Vec::new();
+    if kept.len() < nav.states.len() {
+        let tt = truth.table.time();
+        notes.push(format!(
+            "the truth ({}) spans [{}, {}] s: {} of {} nav rows lie outside it and have no errors; \
+             the error statistics and plots cover the {} rows inside",
+            truth.table.file().display(),
+            tt[0],
+            tt[tt.len() - 1],
+            nav.states.len() - kept.len(),
+            nav.states.len(),
+            kept.len()
+        ));
+    }
     let nav_q = nav_quantities(&nav_errors);
 
     let estimates_path = out_dir.join("estimates.csv");
     let truth_sensors_path = truth_dir.join("truth_sensors.csv");
     let sensors = if estimates_path.exists() {
-        Some(read_sensor_comparison(&estimates_path, &truth_sensors_path)?)
+        let c = read_sensor_comparison(&estimates_path, &truth_sensors_path)?;
+        let rows = crate::table::Table::read(&estimates_path, &[])?.len();
+        if c.t_s.len() < rows {
+            notes.push(format!(
+                "{} rows of {} lie outside the span of {} and have no estimation errors",
+                rows - c.t_s.len(),
+                estimates_path.display(),
+                truth_sensors_path.display()
+            ));
+        }
+        Some(c)
     } else {
         None
     };
@@ -158,6 +183,7 @@ pub fn run_report(
         turns_s: turns.iter().map(|&(a, b)| [a, b]).collect(),
         windows: window_summaries,
         plots,
+        notes,
     };
     let json_path = report_dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary)

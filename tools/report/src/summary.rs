@@ -56,6 +56,9 @@ pub struct ReportSummary {
     pub windows: Vec<WindowSummary>,
     /// PNG plot files written, relative to the report directory.
     pub plots: Vec<String>,
+    /// Notes on the comparison (e.g. a truth file that starts after the run).
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl ReportSummary {

@@ -46,6 +46,7 @@ pub fn mode_name(mode: i64) -> &'static str {
         0 => "free inertial",
         1 => "observation (GNSS)",
         2 => "autonomous (log)",
+        3 => "moored (zero velocity, position hold)",
         _ => "unknown mode",
     }
 }

@@ -97,6 +97,16 @@ pub fn advise(a: &AdviseArgs, out: &mut impl Write) -> anyhow::Result<Ranking> {
         anyhow::ensure!(v.is_finite() && v >= lo && v <= hi, "{name} {v} is outside [{lo}, {hi}]");
     }
     let i = &cfg.initial;
+    // With an alignment `[initial]` holds no attitude or speed, and perhaps no
+    // position: the ship's state must come from the options then.
+    if i.align != pipeline::config::AlignMode::Given {
+        anyhow::ensure!(
+            i.position_known() && a.heading_deg.is_some() && a.speed_mps.is_some(),
+            "nav.toml aligns itself ([initial] align = \"{}\"): give --heading-deg and --speed-mps, \
+             and the position in [initial] (lat_deg, lon_deg, h_m)",
+            i.align.name()
+        );
+    }
     let nav = NavPoint {
         t_s: (a.time_h * HOUR).round(),
         lat: i.lat_deg.to_radians(),

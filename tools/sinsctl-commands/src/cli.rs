@@ -84,13 +84,19 @@ pub enum Command {
         #[arg(long, num_args = 2, value_names = ["ESTIMATOR_STATE", "INTEGRATOR_STATE"])]
         state: Option<Vec<PathBuf>>,
     },
-    /// Compare a run with the simulator's truth: tables and plots in OUTDIR/report.
+    /// Report on a run: tables and plots in OUTDIR/report. Without --truth (real
+    /// data): attitude and σ, modes and turns, GNSS − INS, rejected measurements,
+    /// events; with --truth the errors against the simulator's truth.
     Report {
         /// The run's output directory.
         out_dir: PathBuf,
         /// The recording directory holding truth.csv and truth_sensors.csv.
         #[arg(long)]
-        truth: PathBuf,
+        truth: Option<PathBuf>,
+        /// The recording directory whose gnss.csv is compared with the solution
+        /// (report without truth).
+        #[arg(long)]
+        recording: Option<PathBuf>,
     },
     /// Convert a recording between CSV and the binary `.sinsrec` format (docs/formats.md).
     Convert {
@@ -250,7 +256,10 @@ pub fn main() -> ExitCode {
     }
     let filter = tracing_subscriber::EnvFilter::try_new(&cli.log)
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
-    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).init();
+    // Colour only on a terminal, and not with NO_COLOR (no-color.org): a log
+    // redirected to a file or a pipe is plain text.
+    let ansi = runtime::logging::stderr_ansi();
+    tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr).with_ansi(ansi).init();
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -297,7 +306,12 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             plot,
             state: state.as_deref().and_then(state_files),
         }),
-        Command::Report { out_dir, truth } => crate::report::report(&out_dir, &truth).map(drop),
+        Command::Report { out_dir, truth: Some(truth), recording: _ } => {
+            crate::report::report(&out_dir, &truth).map(drop)
+        }
+        Command::Report { out_dir, truth: None, recording } => {
+            crate::report::report_without_truth(&out_dir, recording.as_deref()).map(drop)
+        }
         Command::Demo { out, hours, scenario, recording, config, lockstep: _, speed, in_process } => {
             let mode = demo_mode(in_process, speed)?;
             crate::demo::demo(&crate::demo::DemoArgs { out, hours, scenario, recording, config, mode })

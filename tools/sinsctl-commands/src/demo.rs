@@ -99,7 +99,8 @@ pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
         run_dir.display()
     );
     if !rec.join("truth.csv").exists() {
-        println!("no truth.csv in {}: no accuracy report", rec.display());
+        println!("no truth.csv in {}: the report without truth", rec.display());
+        super::report::report_without_truth(&run_dir, Some(&rec))?;
         return Ok(());
     }
     let with = super::report::report(&run_dir, &rec)?;

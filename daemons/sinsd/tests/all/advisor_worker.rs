@@ -27,14 +27,15 @@ fn the_worker_publishes_the_libraries_ranking() {
         yaw_rms_rad: cfg.yaw_rms_deg.to_radians(),
         ..advisor::from_run_config(&nav_cfg, false).expect("predictor config")
     };
-    let i = &nav_cfg.initial;
+    // The paper's case (deploy/config/nav.toml aligns itself, `align = "auto"`,
+    // so its [initial] holds no state): 59.9° N 30.3° E, heading 30°, 10 m/s.
     let point = NavPoint {
         t_s: 7200.0,
-        lat: i.lat_deg.to_radians(),
-        lon: i.lon_deg.to_radians(),
-        h: i.h_m,
-        speed_mps: i.ve_mps.hypot(i.vn_mps),
-        heading: i.heading_deg.to_radians(),
+        lat: 59.9_f64.to_radians(),
+        lon: 30.3_f64.to_radians(),
+        h: 0.0,
+        speed_mps: 10.0,
+        heading: 30.0_f64.to_radians(),
     };
     let p = straight_course_prior(&pc, point, 1080.0).expect("prior");
 
