@@ -832,6 +832,37 @@ mod tests {
     }
 
     #[test]
+    fn an_alignment_needs_only_the_position_or_nothing() {
+        // align = "quay" with only the position: valid, the attitude not asked for.
+        let c = RunConfig::from_toml_str(
+            "[initial]\nalign = \"quay\"\nlat_deg = 34.246\nlon_deg = 108.91\nh_m = 380\n",
+            "nav.toml",
+        )
+        .expect("position only");
+        assert!(c.initial.position_known() && c.may_moor() && c.filter_on(false, false));
+        // auto with nothing: the position comes from GNSS later.
+        let c = RunConfig::from_toml_str("[initial]\nalign = \"auto\"\n", "nav.toml").expect("nothing");
+        assert!(!c.initial.position_known());
+        // A partial position and an attitude key are errors naming the key.
+        let e = RunConfig::from_toml_str(
+            "[initial]\nalign = \"quay\"\nlat_deg = 34\nlon_deg = 108\n",
+            "nav.toml",
+        )
+        .expect_err("no h_m");
+        assert!(e.to_string().contains("h_m"), "{e}");
+        let e = RunConfig::from_toml_str("[initial]\nalign = \"sea\"\nheading_deg = 30\n", "nav.toml")
+            .expect_err("heading with an alignment");
+        assert!(e.to_string().contains("heading_deg contradicts align = \"sea\""), "{e}");
+        // given still needs everything, and says how to avoid it.
+        let e = RunConfig::from_toml_str("[initial]\nlat_deg = 1\nlon_deg = 2\nh_m = 3\n", "nav.toml")
+            .expect_err("given without attitude");
+        assert!(e.to_string().contains("heading_deg") && e.to_string().contains("align = \"auto\""), "{e}");
+        // A sea run without GNSS and log has no filter (nothing moors it).
+        let c = RunConfig::from_toml_str("[initial]\nalign = \"sea\"\n", "nav.toml").expect("sea");
+        assert!(!c.filter_on(false, false) && c.filter_on(true, false));
+    }
+
+    #[test]
     fn out_of_domain_values_name_table_and_key() {
         let text = format!("{MINIMAL}[vertical]\ntime_constant_s = -1\n");
         let e = RunConfig::from_toml_str(&text, "nav.toml").expect_err("negative");

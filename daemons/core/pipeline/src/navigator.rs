@@ -332,9 +332,17 @@ mod tests {
     }
 
     fn config(align: &str) -> RunConfig {
+        // With an alignment only the position is given (the attitude and velocity
+        // keys are refused then, docs/nav-toml.md).
+        let state = if align == "given" {
+            format!(
+                "heading_deg = {HEADING_DEG}\npitch_deg = 0.0\nroll_deg = 0.0\nve_mps = 0.0\nvn_mps = 0.0\nvu_mps = 0.0\n"
+            )
+        } else {
+            String::new()
+        };
         let text = format!(
-            "[initial]\nalign = \"{align}\"\nlat_deg = {LAT_DEG}\nlon_deg = 30.0\nh_m = 0.0\n\
-             heading_deg = {HEADING_DEG}\npitch_deg = 0.0\nroll_deg = 0.0\nve_mps = 0.0\nvn_mps = 0.0\nvu_mps = 0.0\n\
+            "[initial]\nalign = \"{align}\"\nlat_deg = {LAT_DEG}\nlon_deg = 30.0\nh_m = 0.0\n{state}\
              [output]\nnav_rate_hz = 100.0\n"
         );
         RunConfig::from_toml_str(&text, "test nav.toml").expect("valid nav.toml")
@@ -455,5 +463,34 @@ mod tests {
         assert_eq!(nav.skipped_before_start(), 1, "the log sample at 1 s");
         assert_eq!(c.log_samples, 2);
         assert_eq!(c.gnss_fixes, 1);
+    }
+
+    #[test]
+    fn without_a_position_the_first_fix_gives_it_and_the_run_stays_moored() {
+        // 20 min at rest, align = "quay" without a position, fixes at 1 Hz from
+        // 0.5 s at the true position. Expected: the alignment starts after the
+        // first fix (event position_source naming it), the navigation starts
+        // moored (event moored_start, nav mode 3) and stays so (at rest: no
+        // moored_end), and the filter runs although only the fixes aid it.
+        let imu = at_rest(20 * 60 * 100 + 1);
+        let gnss: Vec<GnssRow> = (0..1200).map(|k| fix(0.5 + f64::from(k))).collect();
+        let text = format!("[initial]\nalign = \"quay\"\n[output]\nnav_rate_hz = 1.0\n");
+        let cfg = RunConfig::from_toml_str(&text, "test nav.toml").expect("valid");
+        let mut nav = Navigator::new(cfg, true, false).expect("navigator");
+        let mut sink = MemorySink::default();
+        nav.run(&mut merge_rows(&imu, Some(&gnss), None), &mut sink).expect("aligns and runs");
+        let kinds: Vec<&str> = sink.events.iter().map(|e| e.kind).collect();
+        let source = sink.events.iter().find(|e| e.kind == "position_source").expect("position_source");
+        assert!(source.detail.starts_with("gnss fix t_s=0.500 "), "{}", source.detail);
+        assert!((source.t_s - 0.5).abs() < 1e-9, "the first IMU row at or after the fix: {}", source.t_s);
+        assert!(kinds.contains(&"moored_start") && !kinds.contains(&"moored_end"), "{kinds:?}");
+        let last = sink.nav.last().expect("rows");
+        assert_eq!(last.mode, crate::outputs::NavMode::Moored);
+        let m = nav.estimator_node().and_then(crate::EstimatorNode::moored).expect("moored");
+        assert!(m.active() && m.nis()[0].count > 500, "zero-velocity updates {}", m.nis()[0].count);
+        // Without GNSS and without a position the run refuses to start.
+        let cfg = RunConfig::from_toml_str(&text, "test nav.toml").expect("valid");
+        let e = Navigator::new(cfg, false, false).expect_err("no position");
+        assert!(e.to_string().contains("needs a GNSS receiver"), "{e}");
     }
 }
