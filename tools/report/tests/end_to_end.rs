@@ -269,29 +269,94 @@ fn a_missing_column_names_file_and_column() {
     assert!(msg.contains("nav.csv:1") && msg.contains("column pitch_deg"), "{msg}");
 }
 
+fn report_ok(edit: impl FnOnce(&Path, &Path)) -> ReportSummary {
+    let run = tempfile::tempdir().unwrap();
+    let truth = tempfile::tempdir().unwrap();
+    write_truth(truth.path());
+    write_run(run.path());
+    edit(run.path(), truth.path());
+    run_report(run.path(), truth.path(), &ReportOptions { plots: false, ..ReportOptions::default() }).unwrap()
+}
+
 #[test]
-fn a_nav_time_outside_the_truth_span_names_the_row() {
-    let e = report_error(|run, _| {
+fn a_nav_time_outside_the_truth_span_is_a_note_and_left_out() {
+    // A truth that starts late (issue 18: truth_sensors.csv from 1 s): the nav rows
+    // before it have no error. Expected: the 199 rows of 1–199 s plus one at
+    // 200.5 s, outside [0, 200]: 199 errors, one note naming the count.
+    let s = report_ok(|run, _| {
         let mut text = std::fs::read_to_string(run.join("nav.csv")).unwrap();
         text.push_str("200.5,2,10,59.9,30.3,0,5.1,0,0,1.01,2,0,0.1\n");
         write(run, "nav.csv", &text);
     });
-    let msg = e.to_string();
-    // Header is line 1, rows 1..=199 s are lines 2..=200: the new row is line 201.
-    assert!(matches!(e, ReportError::OutsideTruthSpan { line: 201, time: 200.5, .. }), "{msg}");
-    assert!(msg.contains("nav.csv:201: column t_s") && msg.contains("truth.csv"), "{msg}");
+    assert_eq!(s.nav_rows, 200);
+    assert_eq!(s.window("whole").unwrap().get("heading_error_arcmin").unwrap().n, 199);
+    assert!(s.notes.iter().any(|n| n.contains("1 of 200 nav rows lie outside")), "{:?}", s.notes);
 }
 
 #[test]
-fn an_estimate_outside_the_sensor_truth_names_the_row() {
-    let e = report_error(|_, truth| {
+fn an_estimate_outside_the_sensor_truth_is_a_note_and_no_overlap_an_error() {
+    let s = report_ok(|_, truth| {
         let text = std::fs::read_to_string(truth.join("truth_sensors.csv")).unwrap();
-        // Keep rows up to 100 s only: the estimate at 105 s (line 12) is outside.
+        // Keep rows up to 100 s only: the estimates at 105..195 s (10 of 20) are outside.
         let kept: Vec<&str> = text.lines().take(102).collect();
         write(truth, "truth_sensors.csv", &(kept.join("\n") + "\n"));
     });
-    let msg = e.to_string();
-    assert!(msg.contains("estimates.csv:12: column t_s") && msg.contains("truth_sensors.csv"), "{msg}");
+    assert_eq!(s.window("whole").unwrap().get("gyro_drift_x_error_dph").unwrap().n, 10);
+    assert!(s.notes.iter().any(|n| n.contains("10 rows of") && n.contains("estimates.csv")), "{:?}", s.notes);
+    // No nav row inside the truth at all: an error naming nav.csv's first row.
+    let e = report_error(|_, truth| {
+        let text = std::fs::read_to_string(truth.join("truth.csv")).unwrap();
+        let shifted: String = text
+            .lines()
+            .map(|l| match l.split_once(',') {
+                Some((t, rest)) if t.parse::<f64>().is_ok() => {
+                    format!("{},{rest}\n", t.parse::<f64>().unwrap() + 1000.0)
+                }
+                _ => format!("{l}\n"),
+            })
+            .collect();
+        write(truth, "truth.csv", &shifted);
+    });
+    assert!(matches!(e, ReportError::OutsideTruthSpan { line: 2, .. }), "{e}");
+}
+
+#[test]
+fn without_truth_the_report_shows_the_solution_modes_gnss_differences_and_rejections() {
+    // Expected values from the synthetic run: final heading (350 + 0.2·199 − 0.1)
+    // mod 360 = 29.7°; modes 1 then 2 from 60 s; a GNSS file 10 m north of the
+    // nav latitude (1e-5° = 1.11 m in nav.csv, so the fixes are put at nav + 10 m)
+    // gives GNSS − INS north 10 m (± the latitude's metres per degree).
+    let run = tempfile::tempdir().unwrap();
+    let rec = tempfile::tempdir().unwrap();
+    write_run(run.path());
+    let mut ev = std::fs::read_to_string(run.path().join("events.csv")).unwrap();
+    ev.push_str("170,gate_rejected,gnss_position nis=40.2 threshold=16.3\n");
+    write(run.path(), "events.csv", &ev);
+    let m_per_deg = radii(59.9_f64.to_radians()).meridian * std::f64::consts::PI / 180.0;
+    let mut g = String::from("t_s,lat_deg,lon_deg,h_m,ve_mps,vn_mps,sigma_pos_m\n");
+    for i in 1..=50 {
+        let t = f64::from(i);
+        writeln!(g, "{t},{},30.3,0,5.1,0,2", truth_lat(t) + 1e-5 + 10.0 / m_per_deg).unwrap();
+    }
+    write(rec.path(), "gnss.csv", &g);
+    let s = report::run_report_without_truth(run.path(), Some(rec.path()), true).unwrap();
+    close(s.final_attitude_deg[0], (350.0 + 0.2 * 199.0 - 0.1_f64) % 360.0, 1e-9, "final heading");
+    assert_eq!(s.modes.len(), 2, "{:?}", s.modes);
+    assert!(s.modes[0].0.contains("GNSS") && s.modes[1].0.contains("log"), "{:?}", s.modes);
+    let north = &s.quantities["gnss_minus_ins_north_m"];
+    assert_eq!(north.n, 50);
+    close(north.mean, 10.0, 1e-3, "GNSS − INS north");
+    // NIS of a 10 m horizontal offset with σ 2 m: 100/4 = 25.
+    close(s.quantities["gnss_position_nis_2dof"].mean, 25.0, 0.01, "NIS");
+    assert_eq!(s.event_counts["gate_rejected"], 1);
+    assert!(
+        s.plots.contains(&"attitude.png".to_owned()) && s.plots.contains(&"gnss_minus_ins.png".to_owned())
+    );
+    let md = std::fs::read_to_string(run.path().join("report/report.md")).unwrap();
+    assert!(md.contains("gnss_position nis=40.2"), "the rejection is listed");
+    // Without a recording: a note, no failure.
+    let s = report::run_report_without_truth(run.path(), None, false).unwrap();
+    assert!(s.notes.iter().any(|n| n.contains("no GNSS − INS comparison")), "{:?}", s.notes);
 }
 
 #[test]

@@ -390,11 +390,11 @@ impl EstimatorNode {
             self.update(t, m, *scale, &snap, &mask, &mut events);
         }
         if moored {
-            // The position hold stands in for a position reference: with a GNSS fix
-            // used at this epoch GNSS holds the position (a berth taken from one
-            // noisy first fix must not outweigh the receiver's average).
-            let gnss_used = plan.mode == PlanMode::Observation && measurements[0].is_some();
-            self.moored_updates(t, &snap, &mask, !gnss_used, &mut events);
+            // The position hold at every epoch, GNSS or not: without it the white
+            // noise of the fixes reaches the level through the velocity (measured
+            // on the PSINS file with 1.5 m fixes: pitch and roll 0.04° off instead
+            // of 0.02°, docs/alignment.md "Moored").
+            self.moored_updates(t, &snap, &mask, &mut events);
         }
         let (correction, estimates) = self.feedback(req, &plan, &mask, gnss_status, log_present, &mut events);
         Ok(EpochResult { correction, estimates, events })
@@ -432,17 +432,9 @@ impl EstimatorNode {
     }
 
     /// The zero-velocity and position-hold updates of a moored epoch.
-    fn moored_updates(
-        &mut self,
-        t: f64,
-        snap: &NavSnapshot,
-        mask: &EstimationMask,
-        hold_position: bool,
-        events: &mut Vec<Event>,
-    ) {
+    fn moored_updates(&mut self, t: f64, snap: &NavSnapshot, mask: &EstimationMask, events: &mut Vec<Event>) {
         let Some(m) = self.moored.as_mut() else { return };
-        let n = if hold_position { 2 } else { 1 };
-        for (k, meas) in m.measurements().iter().enumerate().take(n) {
+        for (k, meas) in m.measurements().iter().enumerate() {
             let outcome = self.estimator.update_moored(meas, snap, mask, m.noise());
             m.note(k, &outcome, meas.dof());
             let name = crate::moored::moored_kind_name(k);

@@ -1,8 +1,7 @@
 //! The moored mode (docs/alignment.md, "Moored"): after a quay alignment the
 //! navigation starts with the ship at its berth. At every filter epoch the
-//! estimator applies a zero-velocity update and — at epochs without a GNSS fix
-//! in use — a position hold at the aligned position (`estimator::moored`, σ of
-//! `[moored]`), so
+//! estimator applies a zero-velocity update and a position hold at the aligned
+//! position (`estimator::moored`, σ of `[moored]`), besides GNSS when present, so
 //! that position, velocity and attitude stay bounded for as long as the ship lies
 //! there — the fine alignment, continued.
 //!
