@@ -46,7 +46,7 @@ END_OF_STREAM = 1 << 31
 NAV_MODES = {0: "Initialising", 1: "Aligning", 2: "Navigating", 3: "Fault"}
 """``NavState.mode`` (Rust ``NavMode``); any other value is invalid."""
 
-AIDING_MODES = {0: "None", 1: "Observation", 2: "Autonomous"}
+AIDING_MODES = {0: "None", 1: "Observation", 2: "Autonomous", 3: "Moored"}
 """``NavState.aiding`` (Rust ``AidingMode``); any other value is invalid."""
 
 
