@@ -123,8 +123,12 @@ impl IntegratorNode {
             })
         };
         let s = initial_sigma.unwrap_or([f64::NAN; 6]);
+        // A navigation aligned at the quay starts moored (`crate::moored`; its
+        // configuration says how it was aligned, `NavigationStart::cfg`).
+        let moored = cfg.initial.align == crate::config::AlignMode::Quay && cfg.moored.enabled;
         let aiding = match (filter_on, have_gnss) {
             (false, _) => AidingMode::None,
+            (true, _) if moored => AidingMode::Moored,
             (true, true) => AidingMode::Observation,
             (true, false) => AidingMode::Autonomous,
         };
