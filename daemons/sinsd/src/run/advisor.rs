@@ -131,6 +131,13 @@ impl Advisor {
         } else {
             WindowState::Closed
         };
+        // A ship at its berth (moored after a quay alignment) is given no
+        // maneuver advice: it cannot turn, and its zero speed is no course to
+        // predict along.
+        if c.aiding() == Ok(AidingMode::Moored) {
+            self.latest = None;
+            return;
+        }
         let aiding = if c.aiding() == Ok(AidingMode::Observation) { Aiding::Gnss } else { Aiding::Log };
         let req = Request {
             p: StateMatrix::from_column_slice(&c.p),
