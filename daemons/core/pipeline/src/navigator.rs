@@ -71,7 +71,7 @@ impl Navigator {
     /// A configuration the libraries refuse.
     pub fn new(cfg: RunConfig, have_gnss: bool, have_log: bool) -> Result<Self, RunError> {
         let filter_on = cfg.filter_on(have_gnss, have_log);
-        let stage = match AlignmentStage::new(&cfg)? {
+        let stage = match AlignmentStage::new(&cfg, have_gnss)? {
             Some(a) => Stage::Aligning(Box::new(a)),
             None => Stage::Navigating(Box::new(NodeChain::new(&cfg, have_gnss, have_log)?)),
         };
@@ -176,7 +176,11 @@ impl Navigator {
             // alignment daemon-side sees the same bits.
             let sample = convert::imu_sample(&row, self.previous_t);
             self.previous_t = Some(row.t_s);
-            let Some(start) = a.on_imu(&sample)? else { return Ok(()) };
+            let start = a.on_imu(&sample)?;
+            for ev in a.take_events() {
+                sink.event(&ev).map_err(NavError::Output)?;
+            }
+            let Some(start) = start else { return Ok(()) };
             self.stage = Stage::Navigating(Box::new(self.hand_over(start, sink)?));
         }
         if let Stage::Navigating(n) = &mut self.stage {
@@ -193,6 +197,27 @@ impl Navigator {
         let h = &start.start.handover;
         chain.take_over(h.gyro_drift_b.into(), h.accel_bias_b.into(), h.covariance.as_slice())?;
         sink.event(&start.start.event(start.mode)).map_err(NavError::Output)?;
+        if start.moored && chain.estimator().is_some() {
+            let i = &start.start.initial;
+            let berth = (i.lat_deg.to_radians(), i.lon_deg.to_radians(), i.h_m);
+            chain.start_moored(start.cfg.moored, berth);
+            let m = &start.cfg.moored;
+            sink.event(&crate::outputs::Event {
+                t_s: start.start.t_s,
+                kind: "moored_start",
+                detail: format!(
+                    "berth lat_deg={:.7} lon_deg={:.7} h_m={:.2} sigma_v_mps={};{} sigma_pos_m={};{}",
+                    i.lat_deg,
+                    i.lon_deg,
+                    i.h_m,
+                    m.velocity_sigma_horizontal_mps,
+                    m.velocity_sigma_vertical_mps,
+                    m.position_sigma_horizontal_m,
+                    m.position_sigma_vertical_m
+                ),
+            })
+            .map_err(NavError::Output)?;
+        }
         for g in start.gnss {
             chain.push_gnss(g);
         }
@@ -237,6 +262,12 @@ impl Navigator {
     #[must_use]
     pub fn plan(&self) -> Option<Plan> {
         self.chain().and_then(NodeChain::plan)
+    }
+
+    /// The estimator node, if the filter runs and the navigation has started.
+    #[must_use]
+    pub fn estimator_node(&self) -> Option<&crate::EstimatorNode> {
+        self.chain().and_then(NodeChain::estimator_node)
     }
 
     /// The estimator, if the filter runs and the navigation has started.
@@ -301,9 +332,17 @@ mod tests {
     }
 
     fn config(align: &str) -> RunConfig {
+        // With an alignment only the position is given (the attitude and velocity
+        // keys are refused then, docs/nav-toml.md).
+        let state = if align == "given" {
+            format!(
+                "heading_deg = {HEADING_DEG}\npitch_deg = 0.0\nroll_deg = 0.0\nve_mps = 0.0\nvn_mps = 0.0\nvu_mps = 0.0\n"
+            )
+        } else {
+            String::new()
+        };
         let text = format!(
-            "[initial]\nalign = \"{align}\"\nlat_deg = {LAT_DEG}\nlon_deg = 30.0\nh_m = 0.0\n\
-             heading_deg = {HEADING_DEG}\npitch_deg = 0.0\nroll_deg = 0.0\nve_mps = 0.0\nvn_mps = 0.0\nvu_mps = 0.0\n\
+            "[initial]\nalign = \"{align}\"\nlat_deg = {LAT_DEG}\nlon_deg = 30.0\nh_m = 0.0\n{state}\
              [output]\nnav_rate_hz = 100.0\n"
         );
         RunConfig::from_toml_str(&text, "test nav.toml").expect("valid nav.toml")
@@ -424,5 +463,34 @@ mod tests {
         assert_eq!(nav.skipped_before_start(), 1, "the log sample at 1 s");
         assert_eq!(c.log_samples, 2);
         assert_eq!(c.gnss_fixes, 1);
+    }
+
+    #[test]
+    fn without_a_position_the_first_fix_gives_it_and_the_run_stays_moored() {
+        // 20 min at rest, align = "quay" without a position, fixes at 1 Hz from
+        // 0.5 s at the true position. Expected: the alignment starts after the
+        // first fix (event position_source naming it), the navigation starts
+        // moored (event moored_start, nav mode 3) and stays so (at rest: no
+        // moored_end), and the filter runs although only the fixes aid it.
+        let imu = at_rest(20 * 60 * 100 + 1);
+        let gnss: Vec<GnssRow> = (0..1200).map(|k| fix(0.5 + f64::from(k))).collect();
+        let text = format!("[initial]\nalign = \"quay\"\n[output]\nnav_rate_hz = 1.0\n");
+        let cfg = RunConfig::from_toml_str(&text, "test nav.toml").expect("valid");
+        let mut nav = Navigator::new(cfg, true, false).expect("navigator");
+        let mut sink = MemorySink::default();
+        nav.run(&mut merge_rows(&imu, Some(&gnss), None), &mut sink).expect("aligns and runs");
+        let kinds: Vec<&str> = sink.events.iter().map(|e| e.kind).collect();
+        let source = sink.events.iter().find(|e| e.kind == "position_source").expect("position_source");
+        assert!(source.detail.starts_with("gnss fix t_s=0.500 "), "{}", source.detail);
+        assert!((source.t_s - 0.5).abs() < 1e-9, "the first IMU row at or after the fix: {}", source.t_s);
+        assert!(kinds.contains(&"moored_start") && !kinds.contains(&"moored_end"), "{kinds:?}");
+        let last = sink.nav.last().expect("rows");
+        assert_eq!(last.mode, crate::outputs::NavMode::Moored);
+        let m = nav.estimator_node().and_then(crate::EstimatorNode::moored).expect("moored");
+        assert!(m.active() && m.nis()[0].count > 500, "zero-velocity updates {}", m.nis()[0].count);
+        // Without GNSS and without a position the run refuses to start.
+        let cfg = RunConfig::from_toml_str(&text, "test nav.toml").expect("valid");
+        let e = Navigator::new(cfg, false, false).expect_err("no position");
+        assert!(e.to_string().contains("needs a GNSS receiver"), "{e}");
     }
 }
