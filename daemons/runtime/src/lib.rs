@@ -46,7 +46,7 @@ pub use daemon::{Cx, Daemon, Inputs, Node, Schedule, StartError, Totals};
 pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake, WatchdogInputs};
 pub use health::HealthReporter;
 pub use logging::LogError;
-pub use message::Message;
+pub use message::{IMU_HISTORY, Message};
 pub use node::{Cleanup, NodeError, create_node, remove_global_segment};
 pub use port::{Delivery, PortConfig, PortError, Publisher, Subscriber};
 pub use signals::{Requests, SignalError, Signals};

@@ -18,15 +18,32 @@ pub trait Message: ZeroCopySend + Copy + Debug + 'static {
     /// The topic: publish-subscribe and event service names, type name, size, layout hash.
     const TOPIC: Topic;
 
+    /// Real time: the history a late-joining subscriber receives, at least (the
+    /// port's [`crate::PortConfig::history`] otherwise). The IMU stream keeps
+    /// [`IMU_HISTORY`] samples so that a restarted integrator catches up from its
+    /// saved state without losing a sample (docs/daemons.md, "Restart").
+    const REALTIME_HISTORY: usize = 1;
+
     /// The common header.
     fn header(&self) -> &Header;
     /// The common header, for the publisher to stamp sequence and publish time.
     fn header_mut(&mut self) -> &mut Header;
 }
 
+/// Samples of IMU history in real time: 20.48 s at 100 Hz, 10.24 s at 200 Hz —
+/// a restart of the integrator after `RestartSec=1` plus its start-up (≈ 0.1 s
+/// release, ≈ 1 s debug on a loaded machine) plus up to one save interval (1 s of
+/// sensor time) of samples to replay, with a margin of ≈ 5× at 200 Hz. Costs
+/// 2048 × 88 B = 180 KB per subscriber of the IMU topic.
+pub const IMU_HISTORY: usize = 2048;
+
 macro_rules! message {
     ($t:ident, $service:ident, $event:ident) => {
+        message!($t, $service, $event, 1);
+    };
+    ($t:ident, $service:ident, $event:ident, $history:expr) => {
         impl Message for $t {
+            const REALTIME_HISTORY: usize = $history;
             const TOPIC: Topic = Topic {
                 service: services::$service,
                 event: services::$event,
@@ -44,7 +61,7 @@ macro_rules! message {
     };
 }
 
-message!(ImuSample, IMU, IMU_EVENT);
+message!(ImuSample, IMU, IMU_EVENT, IMU_HISTORY);
 message!(GnssFix, GNSS, GNSS_EVENT);
 message!(LogSpeed, LOG, LOG_EVENT);
 message!(NavState, NAV_STATE, NAV_STATE_EVENT);

@@ -186,6 +186,20 @@ fn hash_key() -> Result<AttributeKey, PortError> {
         .map_err(open_err("-", "build the layout attribute key"))
 }
 
+/// `cfg` for `T`'s own topic: in real time (safe overflow) at least
+/// [`Message::REALTIME_HISTORY`] of history and a subscriber buffer that holds it
+/// (with safe overflow iceoryx2 allows a history larger than the buffer, and the
+/// oldest of it would be lost at delivery). Every port of the topic goes through
+/// here, so publisher and subscribers agree on the service's sizes. Other topics
+/// (a replay's injection services) and lockstep keep `cfg`.
+fn sized<T: Message>(cfg: &PortConfig, topic: Topic) -> PortConfig {
+    if cfg.delivery != Delivery::SafeOverflow || topic.service != T::TOPIC.service {
+        return *cfg;
+    }
+    let history = cfg.history.max(T::REALTIME_HISTORY);
+    PortConfig { history, buffer: cfg.buffer.max(history), ..*cfg }
+}
+
 /// The publish-subscribe service of `T`, opened or created with the layout hash
 /// required (and defined if created).
 fn pubsub_service<T: Message>(
@@ -397,6 +411,7 @@ impl<T: Message> Publisher<T> {
     /// services of a replay); `topic` must carry `T`'s type name, size and layout hash.
     pub fn create_on(node: &Node<Svc>, cfg: &PortConfig, topic: Topic) -> Result<Self, PortError> {
         check_topic::<T>(topic)?;
+        let cfg = &sized::<T>(cfg, topic);
         let service = topic.service;
         let factory = pubsub_service::<T>(node, cfg, topic)?;
         let strategy = match cfg.delivery {
@@ -609,6 +624,7 @@ impl<T: Message> Subscriber<T> {
         event: &'static str,
     ) -> Result<Self, PortError> {
         check_topic::<T>(topic)?;
+        let cfg = &sized::<T>(cfg, topic);
         let listener = event_service_named(node, cfg, event)?
             .listener_builder()
             .create()

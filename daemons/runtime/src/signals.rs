@@ -84,6 +84,13 @@ impl Signals {
         Ok(Self { read, fd, stop, reload, ids })
     }
 
+    /// Whether SIGTERM or SIGINT arrived and was not yet taken ([`Signals::take`]);
+    /// leaves the request pending (for a loop that polls between other waits).
+    #[must_use]
+    pub fn stop_requested(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+
     /// Empty the self-pipe and return (and clear) the pending requests. Call after
     /// the WaitSet reported this attachment, or it stays readable and the loop spins.
     pub fn take(&self) -> Requests {

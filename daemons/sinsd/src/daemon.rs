@@ -75,6 +75,10 @@ pub fn launch<C: DaemonConfig>(
     args: &CommonArgs,
     start: fn(&mut Daemon<C>) -> anyhow::Result<()>,
 ) -> ExitCode {
+    if let Err(e) = crate::system::launch::die_with_launcher() {
+        eprintln!("{name}: {e:#}");
+        return ExitCode::FAILURE;
+    }
     let mut d = match Daemon::<C>::open(name, &args.config) {
         Ok(d) => d,
         Err(e) => {

@@ -221,7 +221,8 @@ def run(args) -> None:
     iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
     cfg = iceoryx2_config(args)
     # Default signal handling: iceoryx2 catches SIGINT/SIGTERM and the WaitSet returns
-    # Interrupt/TerminationRequest, so the ports and the node are removed on a stop.
+    # TerminationRequest (after an Interrupt, any signal's EINTR), so the ports and
+    # the node are removed on a stop.
     node = (
         iox2.NodeBuilder.new()
         .name(iox2.NodeName.new("consumer-example-py"))
@@ -268,8 +269,14 @@ def run(args) -> None:
         if done:
             break
         attachments, result = waitset.wait_and_process()
-        if result in (iox2.WaitSetRunResult.Interrupt, iox2.WaitSetRunResult.TerminationRequest):
+        if result == iox2.WaitSetRunResult.TerminationRequest:
+            # SIGINT or SIGTERM: iceoryx2's handler set the flag, this call saw it.
             break
+        if result == iox2.WaitSetRunResult.Interrupt:
+            # The wait was cut short by a signal (EINTR): SIGCONT after Ctrl-Z or a
+            # debugger, or a SIGINT/SIGTERM that the next call reports as
+            # TerminationRequest. Not a stop: wait again.
+            continue
         notified = any(a.has_event_from(guard) for a in attachments)
         missed = any(a.has_missed_deadline(guard) for a in attachments)
         if notified:

@@ -162,8 +162,8 @@ fn whereabouts(cfg: &Config) -> String {
 fn create_node(cfg: &Config, name: &str) -> Result<Node<Svc>> {
     let node_name = NodeName::new(name).map_err(|e| anyhow!("invalid node name `{name}`: {e:?}"))?;
     // Default signal handling: iceoryx2 catches SIGINT/SIGTERM and the WaitSet returns
-    // Interrupt/TerminationRequest, so the ports are dropped and the node removed on a
-    // normal stop. An application that owns its signals (signal-hook) must instead
+    // TerminationRequest (after an Interrupt, which is any signal's EINTR), so the
+    // ports are dropped and the node removed on a normal stop. An application that owns its signals (signal-hook) must instead
     // disable it on the node and the WaitSet: iceoryx2 does not chain handlers.
     NodeBuilder::new()
         .name(&node_name)
@@ -394,8 +394,14 @@ fn consume(args: &Args) -> Result<()> {
                 CallbackProgression::Continue
             })
             .map_err(|e| anyhow!("WaitSet failed: {e:?}"))?;
-        if matches!(result, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-            break;
+        match result {
+            // SIGINT or SIGTERM: iceoryx2's handler set the flag, this call saw it.
+            WaitSetRunResult::TerminationRequest => break,
+            // The wait was cut short by a signal (EINTR): SIGCONT after a Ctrl-Z or a
+            // debugger, SIGWINCH, ... — or a SIGINT/SIGTERM, which the next call
+            // reports as TerminationRequest. Not a stop: wait again.
+            WaitSetRunResult::Interrupt => continue,
+            WaitSetRunResult::StopRequest | WaitSetRunResult::AllEventsHandled => {}
         }
         if notified {
             // Consume the notifications, or the WaitSet reports the listener ready

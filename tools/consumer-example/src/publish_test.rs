@@ -133,8 +133,11 @@ fn publish<T: Debug + Copy + ZeroCopySend + 'static>(
         let result = waitset
             .wait_and_process_once(|_| CallbackProgression::Continue)
             .map_err(|e| anyhow!("WaitSet failed: {e:?}"))?;
-        if matches!(result, WaitSetRunResult::Interrupt | WaitSetRunResult::TerminationRequest) {
-            break;
+        match result {
+            WaitSetRunResult::TerminationRequest => break,
+            // EINTR (SIGCONT, SIGWINCH, or a SIGINT/SIGTERM the next call reports).
+            WaitSetRunResult::Interrupt => continue,
+            WaitSetRunResult::StopRequest | WaitSetRunResult::AllEventsHandled => {}
         }
         publisher.send_copy(make(ship.next_sample())).map_err(|e| anyhow!("send failed: {e:?}"))?;
         // Pub/sub has no wake-up of its own: tell the listeners.

@@ -61,10 +61,12 @@ fn from_state(
     est: &Path,
     integ: &Path,
 ) -> anyhow::Result<(NavPoint, estimator::state::StateMatrix)> {
-    let e: pipeline::persist::EstimatorState = sinsd::persist::load(est)
-        .with_context(|| format!("{}: no readable estimator state", est.display()))?;
-    let i: pipeline::persist::IntegratorState = sinsd::persist::load(integ)
-        .with_context(|| format!("{}: no readable integrator state", integ.display()))?;
+    // `read`, not `load`: a refused file is reported and left where it is (a
+    // daemon's `load` would move it aside).
+    let e: pipeline::persist::EstimatorState =
+        sinsd::persist::read(est)?.with_context(|| format!("{}: no estimator state file", est.display()))?;
+    let i: pipeline::persist::IntegratorState = sinsd::persist::read(integ)?
+        .with_context(|| format!("{}: no integrator state file", integ.display()))?;
     let n = estimator::state::N;
     anyhow::ensure!(e.p.len() == n * n, "{}: {} covariance entries, not {}", est.display(), e.p.len(), n * n);
     let p = estimator::state::StateMatrix::from_column_slice(&e.p);

@@ -9,7 +9,7 @@ use std::time::Duration;
 use sinsd::Timing;
 use sinsd::system::launch::DaemonCommand;
 use sinsd::system::replay::{Replay, Speed};
-use sinsd::system::{SystemRun, SystemRunSummary, run_system, unique_prefix};
+use sinsd::system::{SystemRun, SystemRunSummary, run_system_until, unique_prefix};
 
 use pipeline::config::RunConfig;
 
@@ -43,7 +43,10 @@ pub fn run_daemons(
     // A bar redrawn in place on a terminal; in a log (CI, journal) a line per 10 %.
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let mut last_decile = -1_i32;
-    let result = run_system(&run, &mut sink, |t| {
+    // SIGTERM/SIGINT (`timeout`, Ctrl-C, systemd) stop the daemons and remove the
+    // run's shared memory before sinsctl exits (sinsd::system::launch, module doc).
+    let signals = runtime::Signals::register()?;
+    let result = run_system_until(&run, &mut sink, Some(&signals), |t| {
         let t0 = *t0.get_or_insert(t);
         let done = t - t0;
         let mut err = std::io::stderr();

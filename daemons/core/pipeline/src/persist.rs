@@ -40,3 +40,25 @@ pub struct IntegratorState {
     /// The last 1σ published: heading, level E/N, position E/N/U.
     pub sigma: [f64; 6],
 }
+
+/// What a state file says about the struct it holds (`sinsd::persist`): its kind
+/// (so an estimator's file given to the integrator is refused, not decoded into
+/// wrong numbers) and the version of its layout. Change `VERSION` whenever a field
+/// is added, removed, reordered or changes meaning: postcard has no field names,
+/// so a file of another layout would decode silently into other numbers.
+pub trait Persisted {
+    /// Four ASCII bytes naming the struct in the file header.
+    const KIND: [u8; 4];
+    /// The layout version written and the only one accepted.
+    const VERSION: u16;
+}
+
+impl Persisted for EstimatorState {
+    const KIND: [u8; 4] = *b"ESTM";
+    const VERSION: u16 = 1;
+}
+
+impl Persisted for IntegratorState {
+    const KIND: [u8; 4] = *b"INTG";
+    const VERSION: u16 = 1;
+}

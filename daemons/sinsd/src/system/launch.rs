@@ -1,5 +1,13 @@
 //! Start the six daemons as child processes with their own iceoryx2 prefix (for
 //! `sinsctl demo` and the tests), wait until each has reported, stop them.
+//!
+//! The launcher owns its children. Each is started with [`LAUNCHER_PID_ENV`], and
+//! a daemon that finds it asks the kernel for SIGTERM when its parent dies
+//! ([`die_with_launcher`], prctl(2) `PR_SET_PDEATHSIG`): a launcher killed by any
+//! signal, even SIGKILL, takes its daemons with it, and they remove their own
+//! shared memory as on any SIGTERM. A launcher that catches SIGTERM/SIGINT
+//! (`sinsctl demo`: `system::run_system_until`) stops them itself
+//! ([`System::stop`], also by `Drop`) and removes the prefix's segment.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -10,12 +18,41 @@ use iceoryx2::prelude::Node;
 use runtime::{PortConfig, Subscriber, Svc};
 use shared_types::messages::{Health, TIME_NONE_NS};
 
+use super::recorder::StoppedBySignal;
 use crate::config::{Sensors, Timing};
 
 /// The six daemons, in start order (consumers before producers is not needed:
 /// each waits for its inputs' publishers in lockstep).
 pub const DAEMONS: [&str; 6] =
     ["sinsd-supervisor", "sinsd-estimator", "sinsd-integrator", "sinsd-imu", "sinsd-gnss", "sinsd-log"];
+
+/// The environment variable a launcher sets to its pid in each daemon it starts
+/// ([`die_with_launcher`]); systemd sets none, so an installed daemon is unaffected.
+pub const LAUNCHER_PID_ENV: &str = "SINSD_LAUNCHER_PID";
+
+/// Started by a launcher ([`LAUNCHER_PID_ENV`]): die with it. The daemon asks for
+/// SIGTERM at its parent's death (prctl `PR_SET_PDEATHSIG`, which survives no
+/// exec, hence set here, after it), then checks that its parent is still the
+/// launcher: one that died between fork and the prctl has left the daemon to
+/// init, which would never send the signal.
+///
+/// The kernel sends the signal when the parent *thread* that forked the daemon
+/// exits; a launcher's [`System`] lives in that thread.
+///
+/// # Errors
+/// The variable is not a pid, the prctl fails, or the launcher is already gone.
+pub fn die_with_launcher() -> anyhow::Result<()> {
+    let Ok(v) = std::env::var(LAUNCHER_PID_ENV) else { return Ok(()) };
+    let launcher: i32 = v.parse().map_err(|_| anyhow::anyhow!("{LAUNCHER_PID_ENV}={v:?} is not a pid"))?;
+    rustix::process::set_parent_process_death_signal(Some(rustix::process::Signal::TERM))
+        .map_err(|e| anyhow::anyhow!("prctl(PR_SET_PDEATHSIG): {e}"))?;
+    let parent = rustix::process::Pid::as_raw(rustix::process::getppid());
+    anyhow::ensure!(
+        parent == launcher,
+        "the launcher (pid {launcher}) has exited before this daemon started"
+    );
+    Ok(())
+}
 
 /// How to start a daemon.
 #[derive(Debug, Clone)]
@@ -101,6 +138,7 @@ impl System {
             let child = spec
                 .command
                 .command(name, &cfg)
+                .env(LAUNCHER_PID_ENV, std::process::id().to_string())
                 .env("RUST_LOG", std::env::var("SINSD_LOG").unwrap_or_else(|_| "info".into()))
                 .stdin(Stdio::null())
                 .stdout(log.try_clone()?)
@@ -115,6 +153,16 @@ impl System {
     /// Wait until every daemon has published its first health report (it does so
     /// once its ports exist and, in lockstep, are connected).
     pub fn wait_ready(&mut self, health: &Subscriber<Health>, timeout: Duration) -> anyhow::Result<()> {
+        self.wait_ready_until(health, timeout, || false)
+    }
+
+    /// [`System::wait_ready`], given up with [`StoppedBySignal`] once `stopped()`.
+    pub fn wait_ready_until(
+        &mut self,
+        health: &Subscriber<Health>,
+        timeout: Duration,
+        stopped: impl Fn() -> bool,
+    ) -> anyhow::Result<()> {
         let deadline = Instant::now() + timeout;
         let mut seen = [false; DAEMONS.len()];
         while !seen.iter().all(|&s| s) {
@@ -126,6 +174,9 @@ impl System {
                 }
             })?;
             self.check_alive()?;
+            if stopped() {
+                return Err(StoppedBySignal.into());
+            }
             if Instant::now() > deadline {
                 let missing: Vec<&str> =
                     DAEMONS.iter().zip(seen).filter(|(_, s)| !s).map(|(d, _)| *d).collect();
@@ -155,9 +206,18 @@ impl System {
     /// Wait for every daemon to exit by itself (lockstep daemons stop after the end
     /// of the stream); after `timeout`, stop them.
     pub fn wait_exit(&mut self, timeout: Duration) -> anyhow::Result<()> {
+        self.wait_exit_until(timeout, || false)
+    }
+
+    /// [`System::wait_exit`], given up with [`StoppedBySignal`] once `stopped()`
+    /// (the daemons are then stopped by [`System::stop`] or `Drop`).
+    pub fn wait_exit_until(&mut self, timeout: Duration, stopped: impl Fn() -> bool) -> anyhow::Result<()> {
         let deadline = Instant::now() + timeout;
         loop {
             self.check_alive()?;
+            if stopped() {
+                return Err(StoppedBySignal.into());
+            }
             let mut running = 0;
             for (_, c) in &mut self.children {
                 if c.try_wait()?.is_none() {
@@ -192,6 +252,7 @@ impl System {
         let child = spec
             .command
             .command(name, &cfg)
+            .env(LAUNCHER_PID_ENV, std::process::id().to_string())
             .stdin(Stdio::null())
             .stdout(log.try_clone()?)
             .stderr(log)

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use pipeline::{NavSink, RunConfig};
-use runtime::{IpcConfig, PortConfig, create_node, remove_global_segment};
+use runtime::{IpcConfig, PortConfig, Signals, create_node, remove_global_segment};
 
 use crate::config::{Sensors, Timing};
 use launch::{DaemonCommand, System, SystemSpec, health_subscriber};
@@ -61,8 +61,21 @@ pub fn unique_prefix(tag: &str) -> String {
 pub fn run_system(
     run: &SystemRun,
     sink: &mut impl NavSink,
+    progress: impl FnMut(f64),
+) -> anyhow::Result<SystemRunSummary> {
+    run_system_until(run, sink, None, progress)
+}
+
+/// [`run_system`], ended early by SIGTERM or SIGINT when `signals` are given (the
+/// launcher's own handlers, `sinsctl demo`): the daemons are stopped, the run's
+/// shared memory removed, and the error is [`recorder::StoppedBySignal`].
+pub fn run_system_until(
+    run: &SystemRun,
+    sink: &mut impl NavSink,
+    signals: Option<&Signals>,
     mut progress: impl FnMut(f64),
 ) -> anyhow::Result<SystemRunSummary> {
+    let stopped = || signals.is_some_and(Signals::stop_requested);
     let cfg = RunConfig::from_file(&run.nav_toml)?;
     let streams = recording::binary::open_sensor_streams(&run.recording, None)?;
     let sensors = Sensors { gnss: streams.gnss.is_some(), log: streams.log.is_some() };
@@ -86,7 +99,7 @@ pub fn run_system(
             command: run.command.clone(),
         };
         let mut system = System::start(&spec)?;
-        system.wait_ready(&health, Duration::from_secs(60))?;
+        system.wait_ready_until(&health, Duration::from_secs(60), stopped)?;
         // The recorder's own handshake: its inputs' publishers exist now.
         for i in recorder.inputs() {
             i.connect()?;
@@ -94,7 +107,7 @@ pub fn run_system(
         let join = pipeline::output_join(&cfg, sensors.gnss, sensors.log)?;
         let start = Instant::now();
         replay.go();
-        let recorded = recorder.run(join, sink, None, |t| {
+        let recorded = recorder.run(join, sink, signals, |t| {
             progress(t);
             system.check_alive()
         });
@@ -108,7 +121,7 @@ pub fn run_system(
         let wall = start.elapsed();
         let sent = replay.join()?;
         match run.timing {
-            Timing::Lockstep => system.wait_exit(Duration::from_secs(30))?,
+            Timing::Lockstep => system.wait_exit_until(Duration::from_secs(30), stopped)?,
             Timing::Realtime => system.stop(),
         }
         Ok(SystemRunSummary { recorded, imu_samples: sent[0].1.messages, wall })

@@ -14,8 +14,15 @@ use std::time::{Duration, Instant};
 
 use iceoryx2::prelude::Node;
 use pipeline::{NavSink, OutputJoin};
-use runtime::{EventLoop, Flow, Input, LoopOptions, PortConfig, Signals, Subscriber, Svc, Systemd, Wake};
+use runtime::{
+    EventLoop, Exit, Flow, Input, LoopOptions, PortConfig, Signals, Subscriber, Svc, Systemd, Wake,
+};
 use shared_types::messages::{Estimates, Header, ManeuverState, NavState};
+
+/// A run ended by SIGTERM or SIGINT before its streams ended.
+#[derive(Debug, Clone, Copy, thiserror::Error)]
+#[error("stopped by SIGTERM or SIGINT before the end of the recording")]
+pub struct StoppedBySignal;
 
 /// The three subscriptions of a recorder (create them before the daemons start).
 #[derive(Debug)]
@@ -59,7 +66,8 @@ impl Recorder {
 
     /// Join until every stream ended (or a stop signal), writing rows into `sink`.
     /// `progress(t_s)` is called about once a second; an error from it (a daemon
-    /// died) ends the run.
+    /// died) ends the run. A stop signal ends it with [`StoppedBySignal`] (the rows
+    /// before it are written).
     pub fn run(
         &self,
         mut join: OutputJoin,
@@ -81,7 +89,7 @@ impl Recorder {
         })?;
         let inputs = self.inputs();
         let systemd = Systemd::from_env();
-        ev.run(&inputs, signals, &systemd, |wake| {
+        let exit = ev.run(&inputs, signals, &systemd, |wake| {
             if let Wake::Tick = wake {
                 for i in &inputs {
                     let _ = i.connect();
@@ -156,6 +164,12 @@ impl Recorder {
             if nav_end && man_end && est_end && navs.is_empty() { Flow::Stop } else { Flow::Continue }
         })?;
         rec.drops = self.nav.drops() + self.man.drops() + self.est.drops();
-        error.map_or(Ok(rec), Err)
+        if let Some(e) = error {
+            return Err(e);
+        }
+        if exit == Exit::Signal {
+            return Err(StoppedBySignal.into());
+        }
+        Ok(rec)
     }
 }

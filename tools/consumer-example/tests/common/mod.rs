@@ -132,6 +132,11 @@ impl Publisher {
         String::from_utf8_lossy(&err).into_owned()
     }
 
+    /// Its process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
     /// The prefix it publishes under.
     pub fn prefix(&self) -> &str {
         &self.prefix
@@ -223,4 +228,48 @@ pub fn show(out: &Output) -> String {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     )
+}
+
+/// Send `signal` (`STOP`, `CONT`, `TERM`) to `pid`.
+pub fn send(pid: u32, signal: &str) {
+    let _ = Command::new("kill").args([&format!("-{signal}"), &pid.to_string()]).status();
+}
+
+/// Run `cmd` (a consumer with `--count N`), and once it has printed its first
+/// line stop it and the publisher (`SIGSTOP`, as Ctrl-Z or a debugger would) and
+/// continue both (`SIGCONT`): each wait of theirs returns EINTR, which must not be
+/// taken for a stop. The consumer's output, run to its end.
+pub fn run_through_stop_and_continue(mut cmd: Command, publisher: &Publisher, what: &str) -> Output {
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("cannot start {what}: {e}"));
+    let stdout = child.stdout.take().expect("piped stdout");
+    let err = child.stderr.take().map(read_all);
+    let (tx, rx) = mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let mut lines = Vec::new();
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if lines.is_empty() {
+                let _ = tx.send(());
+            }
+            lines.push(line);
+        }
+        lines
+    });
+    // The first line: the consumer is subscribed and waiting in its WaitSet.
+    if rx.recv_timeout(LIMIT).is_ok() {
+        for pid in [child.id(), publisher.pid()] {
+            send(pid, "STOP");
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        for pid in [publisher.pid(), child.id()] {
+            send(pid, "CONT");
+        }
+    }
+    let status = wait_limited(&mut child, LIMIT, what);
+    let stdout = reader.join().unwrap_or_default().join("\n").into_bytes();
+    Output { status, stdout, stderr: err.and_then(|h| h.join().ok()).unwrap_or_default() }
 }

@@ -1,4 +1,5 @@
 //! The sinsctl binary's tests, one binary.
 
+mod demo_ownership;
 mod exit_codes;
 mod system_commands;
