@@ -222,6 +222,19 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// # Errors
 /// The state cannot be encoded, or a file operation fails (named with its file).
 pub fn save<T: Serialize + Persisted>(path: &Path, state: &T) -> anyhow::Result<()> {
+    save_with(path, state, true)
+}
+
+/// [`save`], with the two fsyncs only if `durable`. Without them the file
+/// survives a crash of the process (the page cache keeps the temporary file and
+/// the rename is atomic) but perhaps not a power loss: the integrator saves after
+/// each filter epoch and correction without, once a second with (a fsync on a
+/// busy disk can take tens of milliseconds, on the 100 Hz path). A file torn by a
+/// power loss is refused by its length or CRC, never decoded.
+///
+/// # Errors
+/// As [`save`].
+pub fn save_with<T: Serialize + Persisted>(path: &Path, state: &T, durable: bool) -> anyhow::Result<()> {
     let bytes = encode(state)?;
     let tmp = temp_path(path);
     let io = |what: &str, f: &Path, e: std::io::Error| anyhow::anyhow!("{what} {}: {e}", f.display());
@@ -234,10 +247,15 @@ pub fn save<T: Serialize + Persisted>(path: &Path, state: &T) -> anyhow::Result<
             .open(&tmp)
             .map_err(|e| io("creating", &tmp, e))?;
         f.write_all(&bytes).map_err(|e| io("writing", &tmp, e))?;
-        f.sync_all().map_err(|e| io("syncing", &tmp, e))?;
+        if durable {
+            f.sync_all().map_err(|e| io("syncing", &tmp, e))?;
+        }
     }
     std::fs::rename(&tmp, path)
         .map_err(|e| anyhow::anyhow!("renaming {} to {}: {e}", tmp.display(), path.display()))?;
+    if !durable {
+        return Ok(());
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

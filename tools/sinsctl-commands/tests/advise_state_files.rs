@@ -33,6 +33,13 @@ fn advise_from_state_files_uses_their_covariance_and_time() -> anyhow::Result<()
         gyro_drift_b: [0.0; 3],
         accel_bias_b: [0.0; 3],
         sigma: [0.0; 6],
+        last_epoch_t_s: 5000.0,
+        nominal_dt_s: 0.01,
+        nav_sequence: 500_000,
+        epoch_sequence: 5000,
+        corrections: 5000,
+        reset_counter: 0,
+        last_correction: None,
     };
     let (fe, fi) = (dir.path().join("estimator.state"), dir.path().join("integrator.state"));
     sinsd::persist::save(&fe, &est)?;

@@ -85,13 +85,10 @@ pub struct IntegratorNode {
     epoch_sequence: u64,
     status: Status,
     counters: PairingCounters,
-    /// A persisted state to resume from at the next IMU sample.
-    resume: Option<crate::persist::IntegratorState>,
-    /// The solution was resumed after a restart and has not been checked since:
-    /// published with the validity bits cleared and mode `Aligning`.
-    resumed: bool,
     /// Corrections received (applied or refused), for [`FilterEpoch::corrections_applied`].
     corrections: u64,
+    /// Epoch time [ns] and `nav_sequence` of the last correction applied.
+    last_correction: Option<(i64, u64)>,
     /// IMU fault classification, events and counters.
     monitor: ImuMonitor,
     /// Raw (uncompensated) mean rates `[w_ib_b, f_b]` of the last sample
@@ -150,9 +147,8 @@ impl IntegratorNode {
                 aiding,
             },
             counters: PairingCounters::default(),
-            resume: None,
-            resumed: false,
             corrections: 0,
+            last_correction: None,
             monitor: ImuMonitor::new(ImuFaultConfig::from(&cfg.imu)),
             last_raw_rates: None,
             interrupted: false,
@@ -160,14 +156,44 @@ impl IntegratorNode {
         }
     }
 
-    /// Resume from `state` at the next IMU sample (a restarted daemon). The ship
-    /// moved while the daemon was down (at 10 m/s, 10 m per second; rolling 6°
-    /// with a 6 s period, the level is off by up to the whole amplitude), so the
-    /// resumed solution is published with its validity bits cleared and mode
-    /// `Aligning` until it is re-aligned (docs/daemons.md, "Restart"): a consumer
-    /// sees the flag, never a stale attitude presented as valid.
+    /// Resume from `state`, a restarted daemon's saved solution at `state.t_s`:
+    /// the next IMU sample continues it from that time, as if the daemon had not
+    /// stopped. The samples after `t_s` come from the IMU publisher's history
+    /// (runtime `IMU_HISTORY`); if some are missing (the IMU daemon was down too),
+    /// the gap is classified as any other (`crate::imu_faults`): bridged when
+    /// short, else the solution is published not valid (mode `Aligning`) until
+    /// re-aligned (docs/daemons.md, "Restart"). Feed it no sample or measurement at
+    /// or before `t_s`: they are in the saved state already.
     pub fn resume_from(&mut self, state: crate::persist::IntegratorState) {
-        self.resume = Some(state);
+        let r = state;
+        let [w, x, y, z] = r.q_b_n;
+        let sol = integrator::NavSolution {
+            t: r.t_s,
+            lat: r.lat,
+            lon: r.lon,
+            h: r.h,
+            v_n: Vector3::from(r.v_n),
+            q_b_n: UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)),
+        };
+        let mut integ = Integrator::new(self.integ_cfg, sol);
+        integ.set_sensor_compensation(Vector3::from(r.gyro_drift_b), Vector3::from(r.accel_bias_b));
+        if let Some(max_dt) = self.cfg.imu.max_dt_s {
+            integ.set_max_dt(max_dt);
+        }
+        self.status.sigma_heading = r.sigma[0];
+        self.status.sigma_level_n = [r.sigma[1], r.sigma[2]];
+        self.status.sigma_pos_n = [r.sigma[3], r.sigma[4], r.sigma[5]];
+        self.integ = Some(integ);
+        self.t_start = r.t_s;
+        self.last_epoch_t = r.last_epoch_t_s.min(r.t_s);
+        if r.nominal_dt_s > 0.0 && r.nominal_dt_s.is_finite() {
+            self.monitor.note_interval(r.nominal_dt_s);
+        }
+        self.nav_sequence = r.nav_sequence;
+        self.epoch_sequence = r.epoch_sequence;
+        self.corrections = r.corrections;
+        self.reset_counter = r.reset_counter;
+        self.last_correction = r.last_correction;
     }
 
     /// The state to persist (`None` before the first sample).
@@ -194,7 +220,20 @@ impl IntegratorNode {
                 self.status.sigma_pos_n[1],
                 self.status.sigma_pos_n[2],
             ],
+            last_epoch_t_s: self.last_epoch_t,
+            nominal_dt_s: self.monitor.nominal_dt().unwrap_or(0.0),
+            nav_sequence: self.nav_sequence,
+            epoch_sequence: self.epoch_sequence,
+            corrections: self.corrections,
+            reset_counter: self.reset_counter,
+            last_correction: self.last_correction,
         })
+    }
+
+    /// Epoch time [ns] and `nav_sequence` of the last correction applied.
+    #[must_use]
+    pub fn last_correction(&self) -> Option<(i64, u64)> {
+        self.last_correction
     }
 
     /// The integrator, once the first IMU sample has been seen.
@@ -478,30 +517,6 @@ impl IntegratorNode {
     }
 
     fn start(&mut self, t: f64) {
-        if let Some(r) = self.resume.take() {
-            let [w, x, y, z] = r.q_b_n;
-            let sol = integrator::NavSolution {
-                t,
-                lat: r.lat,
-                lon: r.lon,
-                h: r.h,
-                v_n: Vector3::from(r.v_n),
-                q_b_n: UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)),
-            };
-            let mut integ = Integrator::new(self.integ_cfg, sol);
-            integ.set_sensor_compensation(Vector3::from(r.gyro_drift_b), Vector3::from(r.accel_bias_b));
-            if let Some(max_dt) = self.cfg.imu.max_dt_s {
-                integ.set_max_dt(max_dt);
-            }
-            self.status.sigma_heading = r.sigma[0];
-            self.status.sigma_level_n = [r.sigma[1], r.sigma[2]];
-            self.status.sigma_pos_n = [r.sigma[3], r.sigma[4], r.sigma[5]];
-            self.integ = Some(integ);
-            self.t_start = t;
-            self.last_epoch_t = t;
-            self.resumed = true;
-            return;
-        }
         let i = self.cfg.initial;
         let mut integ = Integrator::from_ship_attitude(
             self.integ_cfg,
@@ -553,7 +568,7 @@ impl IntegratorNode {
         n.set_attitude_b_n(&q);
         n.set_mode(NavMode::Navigating);
         n.header.reset_counter = self.reset_counter;
-        if self.resumed || self.interrupted {
+        if self.interrupted {
             n.header.flags = 0;
             n.set_mode(NavMode::Aligning);
         }
@@ -668,6 +683,7 @@ impl IntegratorNode {
             d_h: c.d_h,
         });
         integ.set_sensor_compensation(Vector3::from(c.gyro_drift_b), Vector3::from(c.accel_bias_b));
+        self.last_correction = Some((c.header.sensor_time_ns, c.nav_sequence));
         self.status = Status {
             sigma_heading: c.sigma_heading,
             sigma_level_n: c.sigma_level_n,

@@ -39,6 +39,23 @@ pub struct IntegratorState {
     pub accel_bias_b: [f64; 3],
     /// The last 1σ published: heading, level E/N, position E/N/U.
     pub sigma: [f64; 6],
+    /// Time of the last filter epoch requested [s] (the next epoch's interval
+    /// starts there).
+    pub last_epoch_t_s: f64,
+    /// The IMU's nominal sample interval [s] (0: not learnt yet), so that the
+    /// first sample after a restart is classified as a regular one or a gap.
+    pub nominal_dt_s: f64,
+    /// Sequence of the next `NavState` (a consumer sees no jump after a restart).
+    pub nav_sequence: u64,
+    /// Sequence of the next `FilterEpoch`.
+    pub epoch_sequence: u64,
+    /// Corrections received (`FilterEpoch::corrections_applied`).
+    pub corrections: u64,
+    /// `Header::reset_counter` of the published states.
+    pub reset_counter: u32,
+    /// Epoch time [ns] and `nav_sequence` of the last correction applied: the
+    /// correction service's history hands it to a restarted integrator again.
+    pub last_correction: Option<(i64, u64)>,
 }
 
 /// What a state file says about the struct it holds (`sinsd::persist`): its kind

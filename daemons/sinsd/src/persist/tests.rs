@@ -18,6 +18,13 @@ fn integ() -> IntegratorState {
         gyro_drift_b: [1e-8, -2e-8, 3e-8],
         accel_bias_b: [1e-4, 0.0, -1e-4],
         sigma: [1e-3, 1e-4, 1e-4, 5.0, 5.0, 2.0],
+        last_epoch_t_s: 1234.0,
+        nominal_dt_s: 0.01,
+        nav_sequence: 123_450,
+        epoch_sequence: 1234,
+        corrections: 1233,
+        reset_counter: 2,
+        last_correction: Some((1_233_000_000_000, 123_300)),
     }
 }
 
@@ -71,8 +78,11 @@ fn round_trip_is_exact_and_leaves_one_private_file() {
     let bytes = std::fs::read(&p).expect("bytes");
     assert_eq!(&bytes[..12], b"SINSDSTFINTG");
     assert_eq!(u16::from_le_bytes([bytes[12], bytes[13]]), 1);
-    // 20 header + postcard payload (23 f64 at 8 bytes each: postcard writes f64 raw) + 4 CRC.
-    assert_eq!(bytes.len(), 20 + 23 * 8 + 4);
+    // 20 header + postcard payload + 4 CRC. Postcard writes an f64 raw (25 of
+    // them: 8 bytes each) and an integer as a varint of 7 bits a byte (123 450: 3
+    // bytes, 1234 and 1233: 2, 2: 1; the option: a tag byte, then i64 zigzag
+    // 2 466 000 000 000 < 2^42: 6 bytes, and 123 300: 3).
+    assert_eq!(bytes.len(), 20 + 25 * 8 + (3 + 2 + 2 + 1) + (1 + 6 + 3) + 4);
     assert_eq!(names(dir.path()), ["integrator.state"], "no temporary file left");
     let mode = std::fs::metadata(&p).expect("meta").permissions().mode() & 0o777;
     assert_eq!(mode, 0o600);
@@ -123,12 +133,12 @@ fn another_daemons_file_is_refused() {
 fn a_torn_write_is_refused() {
     let full = encode(&integ()).expect("encode");
     // Cut inside the payload, as a write interrupted by a power loss without the
-    // rename would leave it (the header says 184 payload bytes: 208 in all).
-    assert_refused(&full[..100], "state file FILE: 100 bytes, its header says 208 (truncated or torn)");
+    // rename would leave it (the header says 218 payload bytes: 242 in all).
+    assert_refused(&full[..100], "state file FILE: 100 bytes, its header says 242 (truncated or torn)");
     assert_refused(&full[..15], "state file FILE: 15 bytes, its header says 24 (truncated or torn)");
     let mut longer = full.clone();
     longer.push(0);
-    assert_refused(&longer, "state file FILE: 209 bytes, its header says 208 (truncated or torn)");
+    assert_refused(&longer, "state file FILE: 243 bytes, its header says 242 (truncated or torn)");
 }
 
 #[test]

@@ -57,28 +57,32 @@ fn start(d: &mut Daemon<config::Integrator>) -> anyhow::Result<()> {
     let ports = Ports::open(d)?;
     let mut node = pipeline::IntegratorNode::new(&nav_cfg, filter_on, sensors.gnss, initial_sigma);
     let state_file = d.cfg.state_file.as_deref().map(|f| d.resolve(f));
-    let resumed = resume(&mut node, state_file.as_ref());
-    // A restarted integrator resumes its saved solution instead of re-aligning.
+    let resumed_at = resume(&mut node, state_file.as_ref());
+    // A restarted integrator continues its saved solution (caught up from the IMU
+    // history) instead of re-aligning.
     let aligning = match AlignmentStage::new(&nav_cfg).map_err(|e| BadConfig(e.into()))? {
-        Some(stage) if !resumed => Some(Aligning { stage, published: 0, reported: None }),
+        Some(stage) if resumed_at.is_none() => Some(Aligning { stage, published: 0, reported: None }),
         _ => None,
     };
     let mut it = Integrator::new(&ports, node, aligning, filter_on, sensors, d.lockstep(), state_file);
+    it.resumed_at_ns = resumed_at;
+    it.resumed_correction = it.node.last_correction();
     d.serve(&mut it)?;
     Ok(())
 }
 
-/// Resume the saved solution, if there is one; `true` if resumed.
-fn resume(node: &mut pipeline::IntegratorNode, state_file: Option<&PathBuf>) -> bool {
-    let Some(f) = state_file else { return false };
-    let Some(state) = crate::persist::load::<pipeline::persist::IntegratorState>(f) else { return false };
+/// Resume the saved solution, if there is one; its sensor time [ns] if resumed.
+fn resume(node: &mut pipeline::IntegratorNode, state_file: Option<&PathBuf>) -> Option<i64> {
+    let f = state_file?;
+    let state = crate::persist::load::<pipeline::persist::IntegratorState>(f)?;
+    let t_ns = shared_types::units::seconds_to_ns(state.t_s);
     tracing::warn!(
         file = %f.display(),
         t_s = state.t_s,
-        "resuming from the saved solution: published as not valid (mode Aligning) until re-aligned"
+        "resuming from the saved solution: the IMU samples after it come from the IMU publisher's history"
     );
     node.resume_from(state);
-    true
+    Some(t_ns)
 }
 
 /// The integrator's ports (the node borrows them; the loop holds their listeners).
@@ -175,6 +179,14 @@ struct Integrator<'a> {
     corr_in: &'a Subscriber<Correction>,
     state_file: Option<PathBuf>,
     last_saved_ns: Option<i64>,
+    /// Sensor time of the resumed state: samples and measurements at or before it
+    /// (the IMU history, the GNSS and log history of one) are in it already.
+    resumed_at_ns: Option<i64>,
+    /// IMU samples of the history skipped for that reason.
+    skipped_imu: u64,
+    /// The last correction in the resumed state: it, and any older, come again
+    /// from the correction service's history and are in the state already.
+    resumed_correction: Option<(i64, u64)>,
 }
 
 impl<'a> runtime::Node<'a> for Integrator<'a> {
@@ -264,6 +276,9 @@ impl<'a> Integrator<'a> {
             corr_in: &ports.corr_in,
             state_file,
             last_saved_ns: None,
+            resumed_at_ns: None,
+            skipped_imu: 0,
+            resumed_correction: None,
         }
     }
 
@@ -309,23 +324,42 @@ impl<'a> Integrator<'a> {
     fn receive_imu(&mut self) -> anyhow::Result<usize> {
         let room = if self.lockstep { LOCKSTEP_IMU_QUEUE.saturating_sub(self.imu.len()) } else { usize::MAX };
         let input = self.imu_in;
-        Ok(receive_n(input, room, |s| {
+        let resumed_at = self.resumed_at_ns;
+        let mut skipped = 0;
+        let n = receive_n(input, room, |s| {
             if s.header.has(Header::END_OF_STREAM) {
                 self.imu_ended = true;
+            } else if resumed_at.is_some_and(|r| s.header.sensor_time_ns <= r) {
+                skipped += 1;
             } else {
                 self.imu.push_back(s);
             }
-        })?)
+        })?;
+        if skipped > 0 {
+            if self.skipped_imu == 0 {
+                tracing::info!(
+                    skipped,
+                    "IMU history before the resumed state skipped (integrated before the restart)"
+                );
+            }
+            self.skipped_imu += skipped;
+        }
+        Ok(n)
     }
 
     fn receive_gnss(&mut self, horizon: Option<i64>) -> anyhow::Result<usize> {
         let input = self.gnss_in;
+        let resumed_at = self.resumed_at_ns;
         Ok(receive_up_to(input, horizon, self.gnss.latest_ns, |g| {
             if g.header.has(Header::END_OF_STREAM) {
                 self.gnss.ended = true;
                 return;
             }
             self.gnss.latest_ns = Some(g.header.sensor_time_ns);
+            if resumed_at.is_some_and(|r| g.header.sensor_time_ns <= r) {
+                // Paired before the restart (due at a sample at or before the state).
+                return;
+            }
             if let Some(a) = self.aligning.as_mut() {
                 a.stage.push_gnss(g);
             } else if self.filter_on && self.have_gnss && !self.node.push_gnss(g) {
@@ -337,12 +371,16 @@ impl<'a> Integrator<'a> {
     fn receive_log(&mut self, horizon: Option<i64>) -> anyhow::Result<usize> {
         let input = self.log_in;
         let use_log = self.filter_on && self.have_log;
+        let resumed_at = self.resumed_at_ns;
         Ok(receive_up_to(input, horizon, self.log.latest_ns, |l| {
             if l.header.has(Header::END_OF_STREAM) {
                 self.log.ended = true;
                 return;
             }
             self.log.latest_ns = Some(l.header.sensor_time_ns);
+            if resumed_at.is_some_and(|r| l.header.sensor_time_ns <= r) {
+                return;
+            }
             if let Some(a) = self.aligning.as_mut().filter(|_| use_log) {
                 a.stage.push_log(l);
             } else if use_log && !self.node.push_log(l) {
@@ -367,9 +405,16 @@ impl<'a> Integrator<'a> {
             }
             self.waiting = None;
         }
+        if self.resumed_correction.is_some_and(|r| (c.header.sensor_time_ns, c.nav_sequence) <= r) {
+            tracing::info!(nav_sequence = c.nav_sequence, "correction already in the resumed state, skipped");
+            return Ok(());
+        }
         if !self.node.apply(c) {
             tracing::warn!(nav_sequence = c.nav_sequence, "correction with a non-finite value refused");
         }
+        // The corrected state at once: a restart must not lose a correction the
+        // estimator counts as applied.
+        self.save_state_now()?;
         Ok(())
     }
 
@@ -411,6 +456,8 @@ impl<'a> Integrator<'a> {
         if self.lockstep {
             self.waiting = Some(e);
         }
+        // A restart must not request this epoch a second time.
+        self.save_state_now()?;
         Ok(true)
     }
 
@@ -443,6 +490,17 @@ impl<'a> Integrator<'a> {
                     );
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The state a restart resumes from, now (after an epoch or a correction:
+    /// about twice a second at 1 Hz epochs).
+    fn save_state_now(&mut self) -> anyhow::Result<()> {
+        if let Some(f) = &self.state_file
+            && let Some(state) = self.node.save()
+        {
+            crate::persist::save_with(f, &state, false)?;
         }
         Ok(())
     }

@@ -4,9 +4,12 @@
 //! * `kill -9` of the estimator mid-run: the attitude keeps flowing at the IMU
 //!   rate; the restarted estimator resumes from its state file (its covariance is
 //!   the one it had, not the initial one);
-//! * `kill -9` of the integrator: restarted, it resumes from its last state and
-//!   publishes it with the validity bits cleared (mode `Aligning`), never a stale
-//!   attitude presented as valid;
+//! * `kill -9` of the integrator, restarted after 1 s at 5× (the drill of issue
+//!   20): it resumes its saved state and catches up from the IMU publisher's
+//!   history — no sample lost, valid, the same solution;
+//! * `kill -9` of the integrator with an outage longer than that history (30×,
+//!   1.5 s): it resumes its last state and publishes it with the validity bits
+//!   cleared (mode `Aligning`), never a stale attitude presented as valid;
 //! * a consumer that stops reading does not slow the integrator.
 
 use std::path::{Path, PathBuf};
@@ -37,6 +40,10 @@ struct Harness {
 
 impl Harness {
     fn start(minutes: f64) -> (Self, Subscriber<NavState>, Subscriber<Estimates>) {
+        Self::start_at(minutes, SPEED)
+    }
+
+    fn start_at(minutes: f64, speed: f64) -> (Self, Subscriber<NavState>, Subscriber<Estimates>) {
         let tmp = tempfile::tempdir().expect("tmp");
         let rec = tmp.path().join("rec");
         let scenario =
@@ -49,7 +56,7 @@ impl Harness {
         let nav = Subscriber::<NavState>::create(&node, &ports).expect("nav sub");
         let est = Subscriber::<Estimates>::create(&node, &ports).expect("est sub");
         let health = health_subscriber(&node).expect("health");
-        let mut replay = Replay::prepare(&rec, &iox, ports, Speed::Times(SPEED)).expect("replay");
+        let mut replay = Replay::prepare(&rec, &iox, ports, Speed::Times(speed)).expect("replay");
         let spec = SystemSpec {
             work: tmp.path().join("daemons"),
             nav_toml: rec.join("nav.toml"),
@@ -167,7 +174,9 @@ fn killed_integrator_resumes_flagged_not_valid() {
     let last = *before.last().expect("navigation before the kill");
     assert!(last.header.has(NavState::ATTITUDE_VALID) && last.mode() == Ok(NavMode::Navigating));
     h.kill("sinsd-integrator");
-    std::thread::sleep(Duration::from_millis(500));
+    // 1.5 s at 30× is 45 s of sensor time, more than the IMU history holds
+    // (runtime::IMU_HISTORY, 20.48 s at 100 Hz): samples are truly lost.
+    std::thread::sleep(Duration::from_millis(1500));
     let _ = nav.drain(|_| {});
     let spec = h.spec.clone();
     h.system().restart(&spec, "sinsd-integrator").expect("restart");
@@ -207,4 +216,95 @@ fn a_consumer_that_stops_reading_does_not_slow_the_integrator() {
     );
     assert!(stuck.has_pending().expect("pending"), "the stuck consumer's queue holds samples");
     drop(stuck);
+}
+
+/// The crash drill for the integrator (issue 20, "Done when"): replay at 5×,
+/// `kill -9` mid-run, restart after 1 s as `Restart=on-failure` with
+/// `RestartSec=1` would. 1 s of wall time plus the start-up is 5–10 s of sensor
+/// time, inside the IMU history (20.48 s at 100 Hz), so the restarted integrator
+/// integrates every sample after its saved state: the states it publishes again
+/// for the times it had already published are the same solution, its sequence
+/// numbers continue, and it is valid from its first state on.
+///
+/// Bounds from the physics, not from timing: a state re-integrated from the saved
+/// one over the same samples differs only by the coning history the restart
+/// forgets (≪ 1 µrad over a second of a ship's rates) and the last correction
+/// if it came after the save; both far below 0.1 σ of the heading (σ ≈ 1e-3 rad
+/// two minutes into GNSS). So the heading at an overlapping sequence number must
+/// agree to 0.1 published σ, and no sensor time may be missing after the restart.
+#[test]
+fn crash_drill_killed_integrator_catches_up_without_losing_a_sample() {
+    let (mut h, nav, _est) = Harness::start_at(10.0, 5.0);
+    // 24 s of wall time at 5× = 120 s of sensor time: converged in GNSS mode.
+    let before = collect(&nav, Duration::from_secs(24));
+    let last = *before.last().expect("navigation before the kill");
+    assert!(last.header.has(NavState::HEADING_VALID) && last.mode() == Ok(NavMode::Navigating));
+    h.kill("sinsd-integrator");
+    let mut before = before;
+    before.extend(collect(&nav, Duration::from_millis(1000)));
+    let spec = h.spec.clone();
+    h.system().restart(&spec, "sinsd-integrator").expect("restart");
+    let after = collect(&nav, Duration::from_secs(8));
+    let first = *after.first().expect("navigation after the restart");
+    let last = *before.last().expect("before");
+    // Valid from the first state on, no jump announced.
+    assert!(
+        first.header.has(NavState::ATTITUDE_VALID | NavState::HEADING_VALID),
+        "flags {:#x}",
+        first.header.flags
+    );
+    assert_eq!(first.mode(), Ok(NavMode::Navigating));
+    assert_eq!(first.header.reset_counter, last.header.reset_counter);
+    // It resumed at or before the last state published before the kill (the
+    // state file is at most one epoch or one second old), not after a gap.
+    assert!(
+        first.header.sequence <= last.header.sequence + 1,
+        "first sequence after the restart {} after the last before it {}",
+        first.header.sequence,
+        last.header.sequence
+    );
+    // Every IMU sample after the saved state was integrated: consecutive states
+    // 10 ms apart (the IMU interval) until the stream of the test ends.
+    for w in after.windows(2) {
+        let dt = w[1].header.sensor_time_ns - w[0].header.sensor_time_ns;
+        let ds = w[1].header.sequence.wrapping_sub(w[0].header.sequence);
+        assert!(
+            ds != 1 || dt == 10_000_000,
+            "sample missing after the restart: {} ns between sequences {} and {}",
+            dt,
+            w[0].header.sequence,
+            w[1].header.sequence
+        );
+    }
+    let received_seqs: std::collections::BTreeSet<u64> = after.iter().map(|n| n.header.sequence).collect();
+    let (lo, hi) = (first.header.sequence, after.last().expect("after").header.sequence);
+    let lost = (lo..=hi).filter(|q| !received_seqs.contains(q)).count();
+    // The test's own subscriber may lose samples on a loaded machine (safe
+    // overflow, 256 samples = 0.5 s at 5×); the integrator's sequence has no gap
+    // (checked above where two consecutive arrived). Most must have arrived.
+    assert!(lost * 10 < (hi - lo) as usize, "{lost} of {} sequences not received", hi - lo);
+    // The same solution at the sequences published both before and after.
+    let by_seq: std::collections::HashMap<u64, NavState> =
+        before.iter().map(|n| (n.header.sequence, *n)).collect();
+    let mut overlap = 0;
+    for a in &after {
+        if let Some(b) = by_seq.get(&a.header.sequence) {
+            overlap += 1;
+            assert_eq!(a.header.sensor_time_ns, b.header.sensor_time_ns);
+            let d = shared_types::conventions::wrap_pi(a.heading - b.heading).abs();
+            assert!(
+                d <= 0.1 * b.sigma_heading,
+                "heading at sequence {} differs by {d} rad, σ {}",
+                a.header.sequence,
+                b.sigma_heading
+            );
+        }
+    }
+    eprintln!(
+        "drill: {} states before, {} after; first after the restart: sequence {} (last before {}), {overlap} overlapping",
+        before.len(),
+        after.len(),
+        first.header.sequence,
+        last.header.sequence
+    );
 }

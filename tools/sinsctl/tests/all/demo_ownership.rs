@@ -46,17 +46,19 @@ fn is_daemon(pid: u32) -> bool {
     state != "Z" && (cmd.contains("sinsd-") || cmd.contains("daemon"))
 }
 
-/// Wait until the demo navigates (its nav.csv has a data row) and its six daemons run.
+/// Wait until the demo navigates (its first progress line, "  0%  0.00 h of 0.02 h",
+/// printed once the recorder has rows) and its six daemons run.
 fn wait_running(demo: &mut Child, out: &Path) -> Vec<u32> {
     let start = Instant::now();
-    let nav = out.join("run/nav.csv");
     loop {
         assert!(demo.try_wait().expect("wait").is_none(), "demo exited early: {}", log(out));
-        let rows =
-            std::fs::read_to_string(&nav).map_or(0, |t| t.lines().filter(|l| !l.starts_with('#')).count());
+        let navigating = log(out).lines().any(|l| l.contains("% ") && l.contains(" h of "));
         let kids = children(demo.id());
-        if rows >= 2 && kids.len() == 6 {
+        if navigating && kids.len() == 6 {
             return kids;
+        }
+        if navigating && start.elapsed() > Duration::from_secs(20) {
+            panic!("demo navigating but {} of 6 daemons found as its children: {kids:?}", kids.len());
         }
         assert!(start.elapsed() < LIMIT, "demo not navigating after {LIMIT:?}: {}", log(out));
         std::thread::sleep(Duration::from_millis(100));
