@@ -69,7 +69,40 @@ pub fn create_node(name: &str, cfg: &IoxConfig) -> Result<(Node<Svc>, Cleanup), 
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Svc>()
         .map_err(|e| NodeError::Create { name: name.to_string(), message: format!("{e:?}") })?;
+    if let Err(e) = restrict_global_segment(cfg) {
+        tracing::warn!("cannot restrict the iceoryx2 global segment to mode 0600: {e}");
+    }
     Ok((node, cleanup))
+}
+
+/// iceoryx2 0.10 creates the per-prefix global management segment (a node
+/// counter) with mode 0666, against the policy of deploy/README.md (every
+/// segment 0600, one user for the whole system): another local user could write
+/// the counter of the live system. Once our node exists the segment does, and
+/// its owner narrows it to 0600 (its other segments are 0600 already). Returns
+/// the number of files changed; files of another owner are left alone.
+///
+/// # Errors
+/// `/dev/shm` cannot be read or a mode cannot be set.
+pub fn restrict_global_segment(cfg: &IoxConfig) -> std::io::Result<usize> {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let prefix = cfg.global.prefix.to_string();
+    let suffix = cfg.global.node.global_mgmt_suffix.to_string();
+    let me = std::fs::metadata("/proc/self")?.uid();
+    let mut changed = 0;
+    for entry in std::fs::read_dir("/dev/shm")? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !(name.starts_with(&prefix) && name.ends_with(&suffix)) {
+            continue;
+        }
+        let meta = entry.metadata()?;
+        if meta.uid() == me && meta.mode() & 0o077 != 0 {
+            std::fs::set_permissions(entry.path(), std::fs::Permissions::from_mode(0o600))?;
+            changed += 1;
+        }
+    }
+    Ok(changed)
 }
 
 /// Remove the per-prefix global management segment `/dev/shm/<prefix>…node.<version>.global_mgmt`

@@ -16,6 +16,7 @@ pub mod monitor;
 pub mod record;
 pub mod report;
 pub mod run;
+pub mod same_user;
 pub mod simulate;
 pub mod status;
 pub mod system;

@@ -87,6 +87,7 @@ pub fn monitor(
         opts.rate_hz
     );
     let iox = ipc.iceoryx2(config_file)?;
+    crate::same_user::check_live_system(&iox.global.prefix.to_string(), "monitor")?;
     let (node, _) = create_node("sinsctl-monitor", &iox)?;
     let nav: Subscriber<NavState> = realtime_hint(Subscriber::create(&node, &PortConfig::realtime()))?;
     let period = Duration::from_secs_f64(1.0 / opts.rate_hz);

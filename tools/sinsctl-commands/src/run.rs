@@ -143,7 +143,17 @@ pub fn run(dir: &Path, cfg: RunConfig, out: &Path) -> anyhow::Result<RunSummary>
 
 /// Load `nav.toml` (or `DIR/nav.toml` when no path is given) and run.
 pub fn run_with_config_file(dir: &Path, config: Option<&Path>, out: &Path) -> anyhow::Result<RunSummary> {
+    // Missing files said once, each as what it is (issue 20, item 5): the config
+    // error's own text would repeat the OS error, and a missing recording
+    // directory would be reported as its missing `nav.toml`.
+    anyhow::ensure!(dir.is_dir(), "{}: no such recording directory", dir.display());
     let cfg_path = config.map_or_else(|| dir.join("nav.toml"), Path::to_path_buf);
+    anyhow::ensure!(
+        cfg_path.is_file(),
+        "{}: no such navigation config{}",
+        cfg_path.display(),
+        if config.is_none() { " (the recording's own; give another with --config)" } else { "" }
+    );
     let cfg = RunConfig::from_file(&cfg_path)?;
     run(dir, cfg, out)
 }

@@ -117,6 +117,7 @@ pub fn status(
 ) -> anyhow::Result<StatusSummary> {
     let iox = ipc.iceoryx2(config_file)?;
     // Listing happens inside create_node, before our own node exists.
+    crate::same_user::check_live_system(&iox.global.prefix.to_string(), "status")?;
     let (node, cleanup) = create_node("sinsctl-status", &iox)?;
     let health: Subscriber<Health> = Subscriber::create(&node, &PortConfig::realtime())?;
     // Optional: a lockstep system's advisory port has no history and cannot be

@@ -338,3 +338,34 @@ fn a_sparse_subscriber_is_notified_once_per_batch() -> anyhow::Result<()> {
     assert!(batched.consume_notifications()? > 0, "END_OF_STREAM notifies at once");
     Ok(())
 }
+
+/// Issue 20, item 7: iceoryx2 0.10 creates the per-prefix `global_mgmt` segment
+/// world-writable (0666); the runtime's node narrows it to 0600 (deploy/README.md:
+/// every segment of the system 0600), and every other segment of the prefix is
+/// 0600 already.
+#[test]
+fn every_shared_memory_segment_of_a_node_is_private() -> anyhow::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    let domain = crate::common::Domain::new("perm")?;
+    let (node, _) = runtime::create_node("perm-test", &domain.cfg)?;
+    let publisher = runtime::Publisher::<shared_types::messages::Health>::create(
+        &node,
+        &runtime::PortConfig::realtime(),
+    )?;
+    let prefix = domain.cfg.global.prefix.to_string();
+    let mut modes = Vec::new();
+    for e in std::fs::read_dir("/dev/shm")?.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(&prefix) {
+            modes.push((name, e.metadata()?.permissions().mode() & 0o777));
+        }
+    }
+    assert!(modes.iter().any(|(n, _)| n.ends_with("global_mgmt")), "{modes:?}");
+    assert!(modes.len() >= 3, "{modes:?}");
+    for (name, mode) in &modes {
+        assert_eq!(*mode, 0o600, "{name}");
+    }
+    drop(publisher);
+    drop(node);
+    Ok(())
+}

@@ -235,8 +235,10 @@ fn a_consumer_that_stops_reading_does_not_slow_the_integrator() {
 #[test]
 fn crash_drill_killed_integrator_catches_up_without_losing_a_sample() {
     let (mut h, nav, _est) = Harness::start_at(10.0, 5.0);
-    // 24 s of wall time at 5× = 120 s of sensor time: converged in GNSS mode.
-    let before = collect(&nav, Duration::from_secs(24));
+    // 24.3 s of wall time at 5× ≈ 121.5 s of sensor time: converged in GNSS mode,
+    // and killed between two saves (they follow the 1 Hz epochs), so that some
+    // states are published a second time.
+    let before = collect(&nav, Duration::from_millis(24_300));
     let last = *before.last().expect("navigation before the kill");
     assert!(last.header.has(NavState::HEADING_VALID) && last.mode() == Ok(NavMode::Navigating));
     h.kill("sinsd-integrator");

@@ -2,4 +2,5 @@
 
 mod demo_ownership;
 mod exit_codes;
+mod run_missing_files;
 mod system_commands;
