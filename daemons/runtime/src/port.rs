@@ -191,9 +191,10 @@ fn hash_key() -> Result<AttributeKey, PortError> {
 /// (with safe overflow iceoryx2 allows a history larger than the buffer, and the
 /// oldest of it would be lost at delivery). Every port of the topic goes through
 /// here, so publisher and subscribers agree on the service's sizes. Other topics
-/// (a replay's injection services) and lockstep keep `cfg`.
+/// (a replay's injection services), lockstep and a port that asks for no history
+/// at all keep `cfg`.
 fn sized<T: Message>(cfg: &PortConfig, topic: Topic) -> PortConfig {
-    if cfg.delivery != Delivery::SafeOverflow || topic.service != T::TOPIC.service {
+    if cfg.delivery != Delivery::SafeOverflow || topic.service != T::TOPIC.service || cfg.history == 0 {
         return *cfg;
     }
     let history = cfg.history.max(T::REALTIME_HISTORY);

@@ -92,12 +92,14 @@ fn foreign_imu_service(
 ) -> anyhow::Result<
     iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, ImuSample, ()>,
 > {
+    // The sizes of the IMU topic in real time (runtime::IMU_HISTORY of history,
+    // a buffer that holds it): only the layout differs.
     let cfg = PortConfig::realtime();
     let builder = node
         .service_builder(&ServiceName::new(services::IMU)?)
         .publish_subscribe::<ImuSample>()
-        .history_size(cfg.history)
-        .subscriber_max_buffer_size(cfg.buffer)
+        .history_size(runtime::IMU_HISTORY)
+        .subscriber_max_buffer_size(runtime::IMU_HISTORY.max(cfg.buffer))
         .max_publishers(cfg.max_publishers)
         .max_subscribers(cfg.max_subscribers)
         .enable_safe_overflow(true);
