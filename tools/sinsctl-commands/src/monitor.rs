@@ -58,7 +58,10 @@ pub(crate) fn realtime_hint<T: Message>(
     r.map_err(|e| {
         let lockstep = matches!(&e, PortError::Open { message, .. }
             if message.contains("IncompatibleOverflowBehavior")
-                || message.contains("DoesNotSupportRequestedMinHistorySize"));
+                || message.contains("DoesNotSupportRequestedMinHistorySize")
+                // The IMU topic in real time asks for runtime::IMU_HISTORY of buffer,
+                // more than a lockstep service's 256.
+                || message.contains("DoesNotSupportRequestedMinBufferSize"));
         let e = anyhow::Error::from(e);
         if lockstep {
             e.context(format!(
