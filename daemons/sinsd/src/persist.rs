@@ -264,6 +264,34 @@ pub fn save_with<T: Serialize + Persisted>(path: &Path, state: &T, durable: bool
     Ok(())
 }
 
+/// Wall time between two durable saves of a daemon ([`DurableEvery`]).
+pub const DURABLE_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// Chooses which saves are durable: at most one per [`DURABLE_EVERY`] of wall
+/// time, so that a fast replay (30×: 30 saves a second) does not fsync twice per
+/// save on the daemon's path (a fsync on a busy disk takes milliseconds to tens of
+/// them); every save is crash-safe ([`save_with`]).
+#[derive(Debug, Default)]
+pub struct DurableEvery {
+    last: Option<std::time::Instant>,
+}
+
+impl DurableEvery {
+    /// Save `state` to `path`, durably if the last durable save is old enough.
+    ///
+    /// # Errors
+    /// As [`save`].
+    pub fn save<T: Serialize + Persisted>(&mut self, path: &Path, state: &T) -> anyhow::Result<()> {
+        let now = std::time::Instant::now();
+        let durable = self.last.is_none_or(|l| now.duration_since(l) >= DURABLE_EVERY);
+        save_with(path, state, durable)?;
+        if durable {
+            self.last = Some(now);
+        }
+        Ok(())
+    }
+}
+
 /// Read the state of `path` without touching it: `Ok(None)` if there is none.
 ///
 /// # Errors

@@ -63,6 +63,7 @@ fn start(d: &mut Daemon<config::Estimator>) -> anyhow::Result<()> {
         have_gnss,
         lockstep: d.lockstep(),
         state_file,
+        durable: crate::persist::DurableEvery::default(),
         ports: &ports,
         pending_epochs: VecDeque::new(),
         pending_maneuvers: VecDeque::new(),
@@ -109,6 +110,8 @@ struct Estimator<'p> {
     have_gnss: bool,
     lockstep: bool,
     state_file: Option<std::path::PathBuf>,
+    /// At most one fsynced save per wall second (persist.rs).
+    durable: crate::persist::DurableEvery,
     ports: &'p Ports,
     pending_epochs: VecDeque<FilterEpoch>,
     pending_maneuvers: VecDeque<ManeuverState>,
@@ -256,7 +259,7 @@ impl Estimator<'_> {
             p.cov_out.flush()?;
         }
         if let Some(f) = &self.state_file {
-            crate::persist::save(f, &node.save(req.t_s))?;
+            self.durable.save(f, &node.save(req.t_s))?;
         }
         self.epochs_done += 1;
         Ok(())

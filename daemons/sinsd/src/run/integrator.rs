@@ -179,6 +179,8 @@ struct Integrator<'a> {
     corr_in: &'a Subscriber<Correction>,
     state_file: Option<PathBuf>,
     last_saved_ns: Option<i64>,
+    /// At most one fsynced save per wall second (persist.rs).
+    durable: crate::persist::DurableEvery,
     /// Sensor time of the resumed state: samples and measurements at or before it
     /// (the IMU history, the GNSS and log history of one) are in it already.
     resumed_at_ns: Option<i64>,
@@ -276,6 +278,7 @@ impl<'a> Integrator<'a> {
             corr_in: &ports.corr_in,
             state_file,
             last_saved_ns: None,
+            durable: crate::persist::DurableEvery::default(),
             resumed_at_ns: None,
             skipped_imu: 0,
             resumed_correction: None,
@@ -512,7 +515,7 @@ impl<'a> Integrator<'a> {
             && let Some(state) = self.node.save()
         {
             self.last_saved_ns = Some(t);
-            crate::persist::save(f, &state)?;
+            self.durable.save(f, &state)?;
         }
         Ok(())
     }
