@@ -58,7 +58,10 @@ pub(crate) fn realtime_hint<T: Message>(
     r.map_err(|e| {
         let lockstep = matches!(&e, PortError::Open { message, .. }
             if message.contains("IncompatibleOverflowBehavior")
-                || message.contains("DoesNotSupportRequestedMinHistorySize"));
+                || message.contains("DoesNotSupportRequestedMinHistorySize")
+                // The IMU topic in real time asks for runtime::IMU_HISTORY of buffer,
+                // more than a lockstep service's 256.
+                || message.contains("DoesNotSupportRequestedMinBufferSize"));
         let e = anyhow::Error::from(e);
         if lockstep {
             e.context(format!(
@@ -87,6 +90,7 @@ pub fn monitor(
         opts.rate_hz
     );
     let iox = ipc.iceoryx2(config_file)?;
+    crate::same_user::check_live_system(&iox.global.prefix.to_string(), "monitor")?;
     let (node, _) = create_node("sinsctl-monitor", &iox)?;
     let nav: Subscriber<NavState> = realtime_hint(Subscriber::create(&node, &PortConfig::realtime()))?;
     let period = Duration::from_secs_f64(1.0 / opts.rate_hz);
