@@ -190,3 +190,48 @@ pub fn load(file: &Path) -> Result<WebConfig, ConfigError> {
 pub fn example_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../deploy/config/web.toml")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(text: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let p = dir.path().join("web.toml");
+        std::fs::write(&p, text).expect("write");
+        (dir, p)
+    }
+
+    #[test]
+    fn the_shipped_example_is_valid_and_listens_on_localhost() -> Result<(), ConfigError> {
+        let c = load(&example_path())?;
+        assert_eq!(c.http.addr().map(|a| a.ip().is_loopback()), Ok(true));
+        assert_eq!(c.http, HttpConfig::default(), "the example spells out the defaults");
+        assert_eq!(c.page, PageConfig::default());
+        Ok(())
+    }
+
+    #[test]
+    fn bad_files_name_the_key() {
+        for (text, key) in [
+            ("timing = \"lockstep\"\n", "timing"),
+            ("[http]\nlisten = \"localhost\"\n", "http.listen"),
+            ("[http]\nupdate_hz = 0.5\n", "http.update_hz"),
+            ("[http]\nmax_clients = 0\n", "http.max_clients"),
+            ("[http]\nmax_header_bytes = 100\n", "http.max_header_bytes"),
+            ("[http]\nheader_timeout_s = -1.0\n", "http.header_timeout_s"),
+            ("[page]\nstale_after_s = 0.0\n", "page.stale_after_s"),
+            ("[http]\nport = 80\n", "port"),
+            ("nav = \"nav.toml\"\n", "nav"),
+        ] {
+            let (_d, p) = write(text);
+            let e = load(&p).expect_err(key);
+            let m = e.to_string();
+            assert!(m.contains(key) && m.contains("web.toml"), "{key}: {m}");
+        }
+        // A key of another daemon names it.
+        let (_d, p) = write("[output]\nudp = \"127.0.0.1:1\"\n");
+        let m = load(&p).expect_err("output").to_string();
+        assert!(m.contains("sinsd-nmea-out"), "{m}");
+    }
+}

@@ -295,6 +295,18 @@ async fn connection(
     limits: Limits,
     mut closing: watch::Receiver<bool>,
 ) {
+    // A second handle on the socket, for the 408 that hyper does not send when
+    // its header timeout closes the connection.
+    let (stream, spare) = match stream.into_std().and_then(|s| {
+        let spare = s.try_clone()?;
+        Ok((tokio::net::TcpStream::from_std(s)?, spare))
+    }) {
+        Ok(p) => p,
+        Err(e) => {
+            tracing::warn!(%peer, "connection: {e}");
+            return;
+        }
+    };
     let progress = Arc::new(Progress::default());
     let io = TokioIo::new(Watched::new(stream, progress.clone()));
     let mut builder = hyper::server::conn::http1::Builder::new();
@@ -311,6 +323,9 @@ async fn connection(
             r = conn.as_mut() => {
                 if let Err(e) = r {
                     tracing::debug!(%peer, "connection: {e}");
+                    if e.is_timeout() && progress.request_pending() {
+                        request_timeout(spare, peer).await;
+                    }
                 }
                 return;
             }
@@ -323,6 +338,23 @@ async fn connection(
             _ = closing.changed() => return,
         }
     }
+}
+
+/// A request head that did not arrive in time (slowloris): 408, then close.
+async fn request_timeout(spare: std::net::TcpStream, peer: SocketAddr) {
+    let Ok(mut s) = tokio::net::TcpStream::from_std(spare) else { return };
+    let body = "408: the request head did not arrive within http.header_timeout_s\n";
+    let msg = format!(
+        "HTTP/1.1 408 Request Timeout\r\ncontent-type: text/plain; charset=utf-8\r\nconnection: close\r\n\
+         content-length: {}\r\n\r\n{body}",
+        body.len()
+    );
+    let write = async {
+        s.write_all(msg.as_bytes()).await?;
+        s.shutdown().await
+    };
+    let _ = tokio::time::timeout(Duration::from_secs(2), write).await;
+    tracing::debug!(%peer, "request head timed out: 408");
 }
 
 /// More clients than `max_clients`: a 503 that says so, then close.

@@ -26,11 +26,17 @@ pub struct Progress {
     last_io_ms: AtomicI64,
     /// When a write first returned `Pending` with no write completed since; `-1`: none.
     write_pending_since_ms: AtomicI64,
+    /// Bytes arrived since the last write: a request head is (partly) in.
+    read_since_write: std::sync::atomic::AtomicBool,
 }
 
 impl Default for Progress {
     fn default() -> Self {
-        Self { last_io_ms: AtomicI64::new(now_ms()), write_pending_since_ms: AtomicI64::new(-1) }
+        Self {
+            last_io_ms: AtomicI64::new(now_ms()),
+            write_pending_since_ms: AtomicI64::new(-1),
+            read_since_write: std::sync::atomic::AtomicBool::new(false),
+        }
     }
 }
 
@@ -59,6 +65,13 @@ impl Progress {
         }
     }
 
+    /// Whether the client sent bytes since the last response bytes went out (a
+    /// header timeout then cut a request short, rather than an idle keep-alive).
+    #[must_use]
+    pub fn request_pending(&self) -> bool {
+        self.read_since_write.load(Ordering::Relaxed)
+    }
+
     fn moved(&self) {
         self.last_io_ms.store(now_ms(), Ordering::Relaxed);
     }
@@ -67,6 +80,7 @@ impl Progress {
         match r {
             Poll::Ready(Ok(n)) if *n > 0 => {
                 self.moved();
+                self.read_since_write.store(false, Ordering::Relaxed);
                 self.write_pending_since_ms.store(-1, Ordering::Relaxed);
             }
             Poll::Pending => {
@@ -103,6 +117,7 @@ impl<S: AsyncRead + Unpin> AsyncRead for Watched<S> {
         let r = Pin::new(&mut me.inner).poll_read(cx, buf);
         if matches!(r, Poll::Ready(Ok(()))) && buf.filled().len() > before {
             me.progress.moved();
+            me.progress.read_since_write.store(true, Ordering::Relaxed);
         }
         r
     }
