@@ -73,7 +73,7 @@ function renderNav(n) {
   setText('sigma-heading', sigma(n.sigma_heading_deg, 3, '°'));
   setText('sigma-pitch', sigma(n.sigma_pitch_deg, 3, '°'));
   setText('sigma-roll', sigma(n.sigma_roll_deg, 3, '°'));
-  setText('sigma-rot', sigma(n.sigma_rot_deg_min, 3, '°/min'));
+  setText('sigma-rot', (n.sigma_rot_deg_min === null ? '' : '± ' + n.sigma_rot_deg_min.toPrecision(2) + '°/min'));
   const t = $('nav-time'); t.dataset.t = String(n.t_s); t.textContent = 't = ' + n.t_s.toFixed(2) + ' s';
   setText('lat', dm(n.lat_deg, 'N', 'S')); $('lat').dataset.value = n.lat_deg === null ? '' : String(n.lat_deg);
   setText('lon', dm(n.lon_deg, 'E', 'W')); $('lon').dataset.value = n.lon_deg === null ? '' : String(n.lon_deg);
