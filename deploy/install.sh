@@ -21,8 +21,8 @@ repo=$(cd "$(dirname "$0")/.." && pwd)
 deploy=$repo/deploy
 daemons=(imu gnss log integrator estimator supervisor)
 # Installed but not part of sinsd.target: enabled by hand where a consumer wants
-# NMEA (deploy/optional/, docs/nmea.md).
-optional=(nmea-out)
+# NMEA (deploy/optional/, docs/nmea.md) or the status page (docs/daemons.md "sinsd-web").
+optional=(nmea-out web)
 
 build=1
 dry_run=0
@@ -120,7 +120,7 @@ fi
 
 if ((build)); then
     if ((dry_run)) || command -v cargo >/dev/null 2>&1; then
-        (cd "$repo" && run cargo build --release -p sinsd -p sinsctl)
+        (cd "$repo" && run cargo build --release -p sinsd -p sinsd-web -p sinsctl)
     else
         echo "install.sh: cargo not found (under sudo?): build first, then use --no-build" >&2
         exit 1
@@ -129,7 +129,7 @@ fi
 if ((!dry_run)); then
     for b in "${daemons[@]/#/sinsd-}" "${optional[@]/#/sinsd-}" sinsctl; do
         if [[ ! -x $release_dir/$b ]]; then
-            echo "install.sh: $release_dir/$b is missing: cargo build --release -p sinsd -p sinsctl" >&2
+            echo "install.sh: $release_dir/$b is missing: cargo build --release -p sinsd -p sinsd-web -p sinsctl" >&2
             exit 1
         fi
     done
