@@ -131,6 +131,10 @@ pub enum Command {
         /// No daemons: navigate in process (`sinsctl run`).
         #[arg(long)]
         in_process: bool,
+        /// Serve the status page at http://ADDR/ while the daemons run (with
+        /// --speed), e.g. `--web 127.0.0.1:8080`.
+        #[arg(long, value_name = "ADDR")]
+        web: Option<String>,
     },
     /// Publish a recording into a running system (the ingest daemons with
     /// `[source] kind = "inject"`).
@@ -298,9 +302,9 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
             state: state.as_deref().and_then(state_files),
         }),
         Command::Report { out_dir, truth } => crate::report::report(&out_dir, &truth).map(drop),
-        Command::Demo { out, hours, scenario, recording, config, lockstep: _, speed, in_process } => {
+        Command::Demo { out, hours, scenario, recording, config, lockstep: _, speed, in_process, web } => {
             let mode = demo_mode(in_process, speed)?;
-            crate::demo::demo(&crate::demo::DemoArgs { out, hours, scenario, recording, config, mode })
+            crate::demo::demo(&crate::demo::DemoArgs { out, hours, scenario, recording, config, mode, web })
         }
         Command::Replay { dir, speed, lockstep, prefix, iceoryx2_config } => {
             replay(&dir, &speed, lockstep, &ipc(prefix, iceoryx2_config))

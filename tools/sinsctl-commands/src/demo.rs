@@ -38,6 +38,9 @@ pub struct DemoArgs {
     pub config: Option<PathBuf>,
     /// How to run.
     pub mode: DemoMode,
+    /// Serve the status page (`sinsd-web`) at this address while the daemons run
+    /// (real time only).
+    pub web: Option<String>,
 }
 
 /// Simulate (or take) a recording, navigate it with the six daemons (or in
@@ -46,6 +49,15 @@ pub struct DemoArgs {
 /// comparison.
 pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
     let out = &a.out;
+    if let Some(addr) = &a.web {
+        anyhow::ensure!(
+            matches!(a.mode, DemoMode::Speed(_)),
+            "--web needs --speed N: the page shows a system running in real time \
+             (lockstep runs as fast as it can, --in-process has no daemons)"
+        );
+        addr.parse::<std::net::SocketAddr>()
+            .with_context(|| format!("--web {addr:?}: not an IP address and port (e.g. 127.0.0.1:8080)"))?;
+    }
     let (rec, duration_s) = match &a.recording {
         Some(r) => (r.clone(), None),
         None => {
@@ -88,7 +100,15 @@ pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
                 }
                 _ => (Timing::Lockstep, Speed::Max, "six daemons in lockstep".to_owned()),
             };
-            let s = super::system::run_daemons(&rec, &nav_toml, &run_dir, timing, speed, duration_s)?;
+            let s = super::system::run_daemons(
+                &rec,
+                &nav_toml,
+                &run_dir,
+                timing,
+                speed,
+                duration_s,
+                a.web.as_deref(),
+            )?;
             (s.imu_samples, how)
         }
     };

@@ -8,8 +8,9 @@ use std::time::Duration;
 
 use sinsd::Timing;
 use sinsd::system::launch::DaemonCommand;
+use sinsd::system::launch::ExtraDaemon;
 use sinsd::system::replay::{Replay, Speed};
-use sinsd::system::{SystemRun, SystemRunSummary, run_system, unique_prefix};
+use sinsd::system::{SystemRun, SystemRunSummary, run_system_with, unique_prefix};
 
 use pipeline::config::RunConfig;
 
@@ -23,6 +24,7 @@ pub fn run_daemons(
     timing: Timing,
     speed: Speed,
     duration_s: Option<f64>,
+    web: Option<&str>,
 ) -> anyhow::Result<SystemRunSummary> {
     let cfg = RunConfig::from_file(nav_toml)?;
     let streams = recording::binary::open_sensor_streams(rec, None)?;
@@ -39,11 +41,15 @@ pub fn run_daemons(
         command: DaemonCommand::beside(&exe),
         prefix: unique_prefix("demo"),
     };
+    let extra: Vec<ExtraDaemon> = web.map(|addr| web_daemon(&exe, &run.prefix, addr)).into_iter().collect();
+    if let Some(addr) = web {
+        println!("status page: http://{addr}/ (sinsd-web, for as long as the demo runs)");
+    }
     let mut t0 = None;
     // A bar redrawn in place on a terminal; in a log (CI, journal) a line per 10 %.
     let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let mut last_decile = -1_i32;
-    let result = run_system(&run, &mut sink, |t| {
+    let result = run_system_with(&run, &extra, &mut sink, |t| {
         let t0 = *t0.get_or_insert(t);
         let done = t - t0;
         let mut err = std::io::stderr();
@@ -101,6 +107,24 @@ pub fn run_daemons(
     Ok(s)
 }
 
+/// `sinsd-web` on `addr` for the demo's system (prefix `prefix`): the binary beside
+/// sinsctl if it is there and not older, else `sinsctl daemon sinsd-web`.
+fn web_daemon(exe: &Path, prefix: &str, addr: &str) -> ExtraDaemon {
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let command = match exe.parent() {
+        Some(dir) if modified(&dir.join(sinsd_web::NAME)).is_some_and(|t| Some(t) >= modified(exe)) => {
+            DaemonCommand::Binaries(dir.to_path_buf())
+        }
+        _ => DaemonCommand::MultiCall(exe.to_path_buf()),
+    };
+    let config_text = format!(
+        "# Written by sinsctl demo --web (docs/daemons.md \"sinsd-web\").\ntiming = \"realtime\"\n\
+         stall_timeout_s = 5.0\n\n[ipc]\nprefix = {prefix:?}\n\n[log]\nlevel = \"info\"\njournald = \"off\"\n\n\
+         [http]\nlisten = {addr:?}\n"
+    );
+    ExtraDaemon { name: sinsd_web::NAME, command, config_text }
+}
+
 /// `sinsctl replay DIR`: publish a recording into a running system.
 pub fn replay(
     dir: &Path,
@@ -124,12 +148,20 @@ pub fn replay(
 
 /// `sinsctl daemon NAME --config FILE`: run a daemon body in this process.
 pub fn daemon(name: &str, config: &Path) -> std::process::ExitCode {
+    if name == sinsd_web::NAME {
+        let args = runtime::CommonArgs { config: config.to_path_buf() };
+        return sinsd::daemon::main_with(sinsd_web::NAME, &args, sinsd_web::body);
+    }
     let Some((static_name, body)) = sinsd::system::launch::DAEMONS
         .iter()
         .find(|d| **d == name)
         .and_then(|d| sinsd::daemon::body(d).map(|b| (*d, b)))
     else {
-        eprintln!("sinsctl: no daemon `{name}` (one of {})", sinsd::system::launch::DAEMONS.join(", "));
+        eprintln!(
+            "sinsctl: no daemon `{name}` (one of {}, {})",
+            sinsd::system::launch::DAEMONS.join(", "),
+            sinsd_web::NAME
+        );
         return std::process::ExitCode::from(2);
     };
     sinsd::daemon::main_with(static_name, &runtime::CommonArgs { config: config.to_path_buf() }, body)

@@ -63,6 +63,17 @@ impl DaemonCommand {
     }
 }
 
+/// A daemon started beside the six ([`System::spawn_extra`]).
+#[derive(Debug, Clone)]
+pub struct ExtraDaemon {
+    /// Its name (`sinsd-web`).
+    pub name: &'static str,
+    /// How to start it.
+    pub command: DaemonCommand,
+    /// Its whole config file.
+    pub config_text: String,
+}
+
 /// What the system runs on.
 #[derive(Debug, Clone)]
 pub struct SystemSpec {
@@ -176,6 +187,26 @@ impl System {
             }
             std::thread::sleep(Duration::from_millis(10));
         }
+    }
+
+    /// Start one more daemon beside the six (e.g. `sinsd-web` for `sinsctl demo
+    /// --web`): its config `config_text` written to `work/NAME.toml`, its log to
+    /// `work/NAME.log`; it is checked and stopped with the others.
+    pub fn spawn_extra(&mut self, d: &ExtraDaemon) -> anyhow::Result<()> {
+        let cfg = self.work.join(format!("{}.toml", d.name));
+        fs::write(&cfg, &d.config_text)?;
+        let log = fs::File::create(self.work.join(format!("{}.log", d.name)))?;
+        let child = d
+            .command
+            .command(d.name, &cfg)
+            .env("RUST_LOG", std::env::var("SINSD_LOG").unwrap_or_else(|_| "info".into()))
+            .stdin(Stdio::null())
+            .stdout(log.try_clone()?)
+            .stderr(log)
+            .spawn()
+            .map_err(|e| anyhow::anyhow!("cannot start {} ({:?}): {e}", d.name, d.command))?;
+        self.children.push((d.name, child));
+        Ok(())
     }
 
     /// The process id of a daemon.

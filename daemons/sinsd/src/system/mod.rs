@@ -61,6 +61,17 @@ pub fn unique_prefix(tag: &str) -> String {
 pub fn run_system(
     run: &SystemRun,
     sink: &mut impl NavSink,
+    progress: impl FnMut(f64),
+) -> anyhow::Result<SystemRunSummary> {
+    run_system_with(run, &[], sink, progress)
+}
+
+/// [`run_system`] with more daemons beside the six (`sinsctl demo --web`): they
+/// start once the six are ready, before the replay, and stop with them.
+pub fn run_system_with(
+    run: &SystemRun,
+    extra: &[launch::ExtraDaemon],
+    sink: &mut impl NavSink,
     mut progress: impl FnMut(f64),
 ) -> anyhow::Result<SystemRunSummary> {
     let cfg = RunConfig::from_file(&run.nav_toml)?;
@@ -87,6 +98,9 @@ pub fn run_system(
         };
         let mut system = System::start(&spec)?;
         system.wait_ready(&health, Duration::from_secs(60))?;
+        for d in extra {
+            system.spawn_extra(d)?;
+        }
         // The recorder's own handshake: its inputs' publishers exist now.
         for i in recorder.inputs() {
             i.connect()?;
