@@ -41,13 +41,21 @@ pub enum Variant {
     FilterOn,
     /// `[filter] enabled = false`.
     FilterOff,
+    /// `FilterOn` with `sinsd-web` beside the six daemons and [`WEB_CLIENTS`]
+    /// browsers' worth of SSE streams reading its page (issue 21: the web daemon
+    /// must not slow the 100 Hz path).
+    Web50,
 }
+
+/// SSE clients of the `web50` variant.
+pub const WEB_CLIENTS: usize = 50;
 
 impl Variant {
     fn name(self) -> &'static str {
         match self {
             Self::FilterOn => "filter-on",
             Self::FilterOff => "filter-off",
+            Self::Web50 => "filter-on-web50",
         }
     }
 }
@@ -107,7 +115,7 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     let mut blocks = Vec::new();
     for b in 0..a.blocks {
         for &v in &a.variants {
-            let nav = if v == Variant::FilterOn { &nav_on } else { &nav_off };
+            let nav = if v == Variant::FilterOff { &nav_off } else { &nav_on };
             eprintln!(
                 "block {}/{} {}: {per_block} samples ({duration_s:.0} s real time), load {:.2}",
                 b + 1,
@@ -332,6 +340,17 @@ fn run_block(
         };
         let mut system = System::start(&spec)?;
         system.wait_ready(&health, Duration::from_secs(60))?;
+        let web = if variant == Variant::Web50 {
+            Some(crate::web::WebLoad::start(
+                &mut system,
+                command,
+                &prefixes[0],
+                WEB_CLIENTS,
+                Arc::clone(&stop),
+            )?)
+        } else {
+            None
+        };
         // As many samples as the recording has rows (the t0 row included).
         let n = per_block + 1;
         let bare =
@@ -357,6 +376,18 @@ fn run_block(
         let load_after = common::loadavg();
         drop(load);
         system.check_alive()?;
+        if let Some(w) = web {
+            let r = w.finish(&system);
+            eprintln!(
+                "  sinsd-web: {} clients, {} SSE events/client (median), {:.1} kB/s/client, RSS {} kB (peak {} kB), CPU {:.1} % of a core",
+                r.clients,
+                r.events_median,
+                r.bytes_per_s_per_client / 1e3,
+                r.rss_kb,
+                r.rss_peak_kb,
+                r.cpu_percent
+            );
+        }
         let mut paths = Vec::new();
         for r in results {
             paths.push(r?);

@@ -15,6 +15,7 @@ mod latency;
 mod probe;
 mod resources;
 mod throughput;
+mod web;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -44,6 +45,8 @@ struct Cli {
 enum VariantArg {
     FilterOn,
     FilterOff,
+    /// filter-on with sinsd-web and 50 SSE clients.
+    FilterOnWeb50,
 }
 
 #[derive(Debug, Subcommand)]
@@ -149,6 +152,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 .map(|v| match v {
                     VariantArg::FilterOn => latency::Variant::FilterOn,
                     VariantArg::FilterOff => latency::Variant::FilterOff,
+                    VariantArg::FilterOnWeb50 => latency::Variant::Web50,
                 })
                 .collect(),
             out,
