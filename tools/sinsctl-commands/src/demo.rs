@@ -168,3 +168,32 @@ fn print_summary(summary: &report::ReportSummary) {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(mode: DemoMode, web: &str) -> DemoArgs {
+        DemoArgs {
+            out: std::env::temp_dir().join("sinsctl-demo-web-args-never-written"),
+            hours: 0.01,
+            scenario: None,
+            recording: None,
+            config: None,
+            mode,
+            web: Some(web.to_string()),
+        }
+    }
+
+    #[test]
+    fn web_needs_real_time_and_an_address() {
+        // Both are refused before anything is simulated or started.
+        for mode in [DemoMode::Lockstep, DemoMode::InProcess] {
+            let e = demo(&args(mode, "127.0.0.1:8080")).expect_err("not real time");
+            assert!(format!("{e:#}").contains("--web needs --speed N"), "{e:#}");
+        }
+        let e = demo(&args(DemoMode::Speed(10.0), "localhost")).expect_err("no port");
+        assert!(format!("{e:#}").contains("--web \"localhost\": not an IP address and port"), "{e:#}");
+        assert!(!args(DemoMode::Lockstep, "x").out.exists());
+    }
+}
