@@ -181,11 +181,14 @@ fn every_shipped_config_parses() -> anyhow::Result<()> {
             "nav.toml" => {
                 RunConfig::from_file(&p)?;
             }
+            // sinsd-web's (daemons/web, which depends on this crate): its own test
+            // `config::tests::the_shipped_example_is_valid_and_listens_on_localhost` parses it.
+            "web.toml" => {}
             other => anyhow::bail!("deploy/config/{other}: no daemon reads it (add it to this test)"),
         }
         seen.push(name);
     }
-    assert_eq!(seen.len(), 8, "{seen:?}");
+    assert_eq!(seen.len(), 9, "{seen:?}");
     Ok(())
 }
 
