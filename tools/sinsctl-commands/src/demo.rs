@@ -38,6 +38,9 @@ pub struct DemoArgs {
     pub config: Option<PathBuf>,
     /// How to run.
     pub mode: DemoMode,
+    /// Serve the status page (`sinsd-web`) at this address while the daemons run
+    /// (real time only).
+    pub web: Option<String>,
 }
 
 /// Simulate (or take) a recording, navigate it with the six daemons (or in
@@ -46,6 +49,15 @@ pub struct DemoArgs {
 /// comparison.
 pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
     let out = &a.out;
+    if let Some(addr) = &a.web {
+        anyhow::ensure!(
+            matches!(a.mode, DemoMode::Speed(_)),
+            "--web needs --speed N: the page shows a system running in real time \
+             (lockstep runs as fast as it can, --in-process has no daemons)"
+        );
+        addr.parse::<std::net::SocketAddr>()
+            .with_context(|| format!("--web {addr:?}: not an IP address and port (e.g. 127.0.0.1:8080)"))?;
+    }
     let (rec, duration_s) = match &a.recording {
         Some(r) => (r.clone(), None),
         None => {
@@ -88,7 +100,15 @@ pub fn demo(a: &DemoArgs) -> anyhow::Result<()> {
                 }
                 _ => (Timing::Lockstep, Speed::Max, "six daemons in lockstep".to_owned()),
             };
-            let s = super::system::run_daemons(&rec, &nav_toml, &run_dir, timing, speed, duration_s)?;
+            let s = super::system::run_daemons(
+                &rec,
+                &nav_toml,
+                &run_dir,
+                timing,
+                speed,
+                duration_s,
+                a.web.as_deref(),
+            )?;
             (s.imu_samples, how)
         }
     };
@@ -147,5 +167,34 @@ fn print_summary(summary: &report::ReportSummary) {
             cell(keys[3].0, true),
             cell(keys[4].0, true)
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(mode: DemoMode, web: &str) -> DemoArgs {
+        DemoArgs {
+            out: std::env::temp_dir().join("sinsctl-demo-web-args-never-written"),
+            hours: 0.01,
+            scenario: None,
+            recording: None,
+            config: None,
+            mode,
+            web: Some(web.to_string()),
+        }
+    }
+
+    #[test]
+    fn web_needs_real_time_and_an_address() {
+        // Both are refused before anything is simulated or started.
+        for mode in [DemoMode::Lockstep, DemoMode::InProcess] {
+            let e = demo(&args(mode, "127.0.0.1:8080")).expect_err("not real time");
+            assert!(format!("{e:#}").contains("--web needs --speed N"), "{e:#}");
+        }
+        let e = demo(&args(DemoMode::Speed(10.0), "localhost")).expect_err("no port");
+        assert!(format!("{e:#}").contains("--web \"localhost\": not an IP address and port"), "{e:#}");
+        assert!(!args(DemoMode::Lockstep, "x").out.exists());
     }
 }

@@ -63,14 +63,17 @@ pub fn run_system(
     sink: &mut impl NavSink,
     progress: impl FnMut(f64),
 ) -> anyhow::Result<SystemRunSummary> {
-    run_system_until(run, sink, None, progress)
+    run_system_until(run, &[], sink, None, progress)
 }
 
-/// [`run_system`], ended early by SIGTERM or SIGINT when `signals` are given (the
+/// [`run_system`] with more daemons beside the six (`extra`, `sinsctl demo
+/// --web`: they start once the six are ready, before the replay, and stop with
+/// them), ended early by SIGTERM or SIGINT when `signals` are given (the
 /// launcher's own handlers, `sinsctl demo`): the daemons are stopped, the run's
 /// shared memory removed, and the error is [`recorder::StoppedBySignal`].
 pub fn run_system_until(
     run: &SystemRun,
+    extra: &[launch::ExtraDaemon],
     sink: &mut impl NavSink,
     signals: Option<&Signals>,
     mut progress: impl FnMut(f64),
@@ -100,6 +103,9 @@ pub fn run_system_until(
         };
         let mut system = System::start(&spec)?;
         system.wait_ready_until(&health, Duration::from_secs(60), stopped)?;
+        for d in extra {
+            system.spawn_extra(d)?;
+        }
         // The recorder's own handshake: its inputs' publishers exist now.
         for i in recorder.inputs() {
             i.connect()?;
