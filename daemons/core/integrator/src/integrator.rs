@@ -2,6 +2,7 @@
 
 use crate::config::{DEFAULT_MAX_DT_S, IntegratorConfig, VerticalChannel};
 use crate::coning::MultiSample;
+use crate::earth_terms::EarthTerms;
 use crate::error::StepError;
 use crate::rotation::quat_from_rotation_vector;
 use crate::types::{ImuIncrement, NavCorrection, NavSolution};
@@ -9,6 +10,7 @@ use crate::vertical::VerticalLoop;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use shared_types::conventions::{Attitude, ship_rate_relative_to_nav, wrap_pi};
 use shared_types::earth;
+use std::cell::Cell;
 
 /// Previous samples used by the coning/sculling compensation (module
 /// [`crate::coning`]): the current increment plus two previous ones, residual
@@ -33,6 +35,19 @@ pub struct Integrator {
     w_ib_b: Vector3<f64>,
     f_b: Vector3<f64>,
     f_n: Vector3<f64>,
+    /// What the outputs derive from the attitude (`C_b^n`, `C_o^n`, the Euler
+    /// angles), computed once per state on first use: a navigator asks for
+    /// `C_b^n` up to four times and for the attitude twice per sample. `None`
+    /// after every change of `sol.q_b_n`.
+    derived: Cell<Option<Derived>>,
+}
+
+/// Attitude-derived quantities of one state (see [`Integrator::derived`]).
+#[derive(Debug, Clone, Copy)]
+struct Derived {
+    c_b_n: Matrix3<f64>,
+    c_o_n: Matrix3<f64>,
+    attitude: Attitude,
 }
 
 impl Integrator {
@@ -52,7 +67,22 @@ impl Integrator {
             w_ib_b: Vector3::zeros(),
             f_b: Vector3::zeros(),
             f_n: Vector3::zeros(),
+            derived: Cell::new(None),
         }
+    }
+
+    /// `C_b^n`, `C_o^n` and the ship's Euler angles of the current state, computed
+    /// at most once per state: the same operations as before the cache (so the
+    /// same bits), only not repeated.
+    fn derived(&self) -> Derived {
+        if let Some(d) = self.derived.get() {
+            return d;
+        }
+        let c_b_n = self.sol.q_b_n.to_rotation_matrix().into_inner();
+        let c_o_n = self.config.mounting.c_o_n(&c_b_n);
+        let d = Derived { c_b_n, c_o_n, attitude: Attitude::from_c_o_n(&c_o_n) };
+        self.derived.set(Some(d));
+        d
     }
 
     /// An integrator starting from the ship's attitude: `C_b^n = C_o^n C_b^o`
@@ -128,22 +158,23 @@ impl Integrator {
         let v_mid = s.v_n + self.accel_n_last * half;
         let h_mid = s.h + v_mid.z * half;
         let lat_mid = s.lat + v_mid.y * half / (self.r_meridian_last + s.h);
-        let radii = earth::radii(lat_mid);
-        let w_ie = earth::earth_rate_n(lat_mid);
-        let w_en = earth::transport_rate_n(lat_mid, h_mid, &v_mid);
+        // One sin_cos for every Earth term (earth_terms.rs: bit for bit the
+        // shared_types::earth functions, which each took the sine again).
+        let e = EarthTerms::at(lat_mid, h_mid, &v_mid);
+        let (w_ie, w_en) = (e.w_ie_n, e.w_en_n);
         let w_in = w_ie + w_en;
         let zeta = w_in * dt;
 
         // Velocity (Savage eq. 7.2.2.2-22): Δv_sf^n = (I − ½[ζ×]) C_b^n(k−1) Δv_sf^b.
         let dv_b_n = s.q_b_n * dv_sf_b;
         let dv_sf_n = dv_b_n - 0.5 * zeta.cross(&dv_b_n);
-        let g_n = earth::gravity_n(lat_mid, h_mid);
+        let g_n = Vector3::new(0.0, 0.0, -e.gravity(h_mid));
         let coriolis = (2.0 * w_ie + w_en).cross(&v_mid);
         let mut dv_n = dv_sf_n + (g_n - coriolis) * dt;
 
         // Vertical channel (config.rs, VerticalDamping).
-        let r_m = radii.meridian + h_mid;
-        let r_n = radii.prime_vertical + h_mid;
+        let r_m = e.meridian + h_mid;
+        let r_n = e.prime_vertical + h_mid;
         let vc = if self.vertical.damping.is_some() {
             let omega_s2 = -g_n.z / (r_m * r_n).sqrt();
             self.vertical.correction(s.h, dt, omega_s2)
@@ -156,7 +187,7 @@ impl Integrator {
         // Position: trapezoidal velocity, radii at mid-interval (Savage §7.3).
         let v_avg = 0.5 * (s.v_n + v_new);
         let lat_new = s.lat + v_avg.y * dt / r_m;
-        let mut lon_new = s.lon + v_avg.x * dt / (r_n * lat_mid.cos());
+        let mut lon_new = s.lon + v_avg.x * dt / (r_n * e.cos_lat);
         if lon_new.abs() > std::f64::consts::PI {
             lon_new = wrap_pi(lon_new);
         }
@@ -170,7 +201,8 @@ impl Integrator {
         self.sol = NavSolution { t, lat: lat_new, lon: lon_new, h: h_new, v_n: v_new, q_b_n };
         self.vertical.accel_error = vc.accel_error;
         self.accel_n_last = dv_n / dt;
-        self.r_meridian_last = radii.meridian;
+        self.r_meridian_last = e.meridian;
+        self.derived.set(None);
         self.w_ib_b = dtheta / dt;
         self.f_b = dv / dt;
         self.f_n = dv_sf_n / dt;
@@ -186,13 +218,13 @@ impl Integrator {
     /// `C_b^n`, IMU to navigation axes.
     #[must_use]
     pub fn c_b_n(&self) -> Matrix3<f64> {
-        self.sol.q_b_n.to_rotation_matrix().into_inner()
+        self.derived().c_b_n
     }
 
     /// Ship heading, pitch and roll: `C_o^n = C_b^n (C_b^o)ᵀ`.
     #[must_use]
     pub fn ship_attitude(&self) -> Attitude {
-        Attitude::from_c_o_n(&self.config.mounting.c_o_n(&self.c_b_n()))
+        self.derived().attitude
     }
 
     /// Mean compensated gyro rate over the last step, IMU axes \[rad/s\] (zero before
@@ -221,7 +253,7 @@ impl Integrator {
     #[must_use]
     pub fn w_in_n(&self) -> Vector3<f64> {
         let s = &self.sol;
-        earth::earth_rate_n(s.lat) + earth::transport_rate_n(s.lat, s.h, &s.v_n)
+        EarthTerms::at(s.lat, s.h, &s.v_n).w_in_n()
     }
 
     /// Ship's `[K̇, ψ̇, θ̇]` \[rad/s\] from the last step's gyro rate (method.md eq. 1,
@@ -229,9 +261,9 @@ impl Integrator {
     #[must_use]
     pub fn euler_rates(&self) -> [f64; 3] {
         let c_b_o = &self.config.mounting.c_b_o;
-        let c_o_n = self.config.mounting.c_o_n(&self.c_b_n());
-        let w_no_o = ship_rate_relative_to_nav(&self.w_ib_b, c_b_o, &c_o_n, &self.w_in_n());
-        Attitude::from_c_o_n(&c_o_n).euler_rates(&w_no_o)
+        let d = self.derived();
+        let w_no_o = ship_rate_relative_to_nav(&self.w_ib_b, c_b_o, &d.c_o_n, &self.w_in_n());
+        d.attitude.euler_rates(&w_no_o)
     }
 
     /// Full-state feedback: remove the estimated error (computed − true):
@@ -246,6 +278,7 @@ impl Integrator {
         s.lat -= c.d_lat;
         s.lon = wrap_pi(s.lon - c.d_lon);
         s.h -= c.d_h;
+        self.derived.set(None);
     }
 
     /// Gyro drift \[rad/s\] and accelerometer bias \[m/s²\], IMU axes, subtracted from

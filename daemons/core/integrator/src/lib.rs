@@ -19,6 +19,7 @@
 
 mod config;
 pub mod coning;
+pub mod earth_terms;
 mod error;
 mod integrator;
 pub mod rotation;

@@ -201,6 +201,39 @@ pub enum RecordingError {
         /// Why it is refused.
         reason: &'static str,
     },
+    /// `t_s` beyond the nanosecond clock of the messages (i64 ns, ±292 years;
+    /// [`crate::table::MAX_TIME_S`]): it could not be converted without overflow.
+    #[error(
+        "{}:{line}: column {column}: time {time:e} s is beyond the nanosecond clock (|t_s| ≤ {limit:e} s)",
+        file.display()
+    )]
+    TimeOutOfRange {
+        /// The file.
+        file: PathBuf,
+        /// The row's line.
+        line: u64,
+        /// The time column (`t_s`).
+        column: String,
+        /// The time \[s\].
+        time: f64,
+        /// The largest accepted |t_s| \[s\].
+        limit: f64,
+    },
+    /// A row of valid numbers that no sensor can produce (an IMU increment
+    /// beyond the documented instrument limits, `imu_limits.rs`).
+    #[error("{}:{line}: column {column}: {reason}", file.display())]
+    Implausible {
+        /// The file.
+        file: PathBuf,
+        /// The row's line.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The value.
+        value: f64,
+        /// Why, with the limit.
+        reason: String,
+    },
     /// A writer was given an invalid header (empty, duplicate or with a
     /// separator in a name) or a comment with a line break.
     #[error("{}: invalid header or comment: {reason}", file.display())]
@@ -232,6 +265,8 @@ impl RecordingError {
             | Self::NotFinite { file, .. }
             | Self::BlankField { file, .. }
             | Self::TimeNotIncreasing { file, .. }
+            | Self::TimeOutOfRange { file, .. }
+            | Self::Implausible { file, .. }
             | Self::Write { file, .. }
             | Self::WrongRowLength { file, .. }
             | Self::BadValue { file, .. }
@@ -256,6 +291,8 @@ impl RecordingError {
             | Self::NotFinite { line, .. }
             | Self::BlankField { line, .. }
             | Self::TimeNotIncreasing { line, .. }
+            | Self::TimeOutOfRange { line, .. }
+            | Self::Implausible { line, .. }
             | Self::WrongRowLength { line, .. }
             | Self::BadValue { line, .. } => Some(*line),
             Self::Open { .. } | Self::MissingFile { .. } | Self::Write { .. } | Self::BadHeader { .. } => {
@@ -275,6 +312,8 @@ impl RecordingError {
             | Self::NotFinite { column, .. }
             | Self::BlankField { column, .. }
             | Self::TimeNotIncreasing { column, .. }
+            | Self::TimeOutOfRange { column, .. }
+            | Self::Implausible { column, .. }
             | Self::BadValue { column, .. } => Some(column),
             _ => None,
         }

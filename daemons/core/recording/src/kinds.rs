@@ -13,6 +13,30 @@ pub trait RowKind: Sized {
     fn from_slots(slots: &[f64]) -> Self;
     /// Writes the row into `out` (length `COLUMNS.len()`), NaN for `None`.
     fn to_slots(&self, out: &mut [f64]);
+    /// A row of valid numbers that is physically impossible (e.g. an IMU
+    /// increment beyond any instrument's range, `imu_limits.rs`); `previous_t` is
+    /// the previous row's time. The CSV reader reports it as
+    /// [`crate::RecordingError::Implausible`]. Default: no check.
+    fn implausible(&self, previous_t: Option<f64>) -> Option<Implausible> {
+        let _ = previous_t;
+        None
+    }
+    /// The stream is a long sensor log whose last line, without a line break,
+    /// may have been cut by a recorder stopping mid-row: the reader drops and
+    /// reports such a line instead of reading a possibly shortened number
+    /// (docs/formats.md). Default: the last line may lack its line break.
+    const DROP_UNTERMINATED_LAST_LINE: bool = false;
+}
+
+/// Why a row is physically impossible ([`RowKind::implausible`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Implausible {
+    /// The column at fault.
+    pub column: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// Why, with the limit and where it is documented.
+    pub reason: String,
 }
 
 /// `None` for the NaN that marks an absent optional value.
@@ -41,8 +65,12 @@ impl RowKind for ImuRow {
         Column::required_nan_fault("dv_y_mps"),
         Column::required_nan_fault("dv_z_mps"),
     ];
+    const DROP_UNTERMINATED_LAST_LINE: bool = true;
     fn from_slots(s: &[f64]) -> Self {
         Self { t_s: s[0], dtheta_rad: [s[1], s[2], s[3]], dv_mps: [s[4], s[5], s[6]] }
+    }
+    fn implausible(&self, previous_t: Option<f64>) -> Option<Implausible> {
+        crate::imu_limits::check(self, previous_t)
     }
     fn to_slots(&self, out: &mut [f64]) {
         out[0] = self.t_s;

@@ -28,6 +28,7 @@
 
 pub mod binary;
 pub mod error;
+pub mod imu_limits;
 pub mod kinds;
 mod lines;
 pub mod reader;
@@ -37,7 +38,7 @@ pub mod table;
 pub mod writer;
 
 pub use error::RecordingError;
-pub use kinds::{RowKind, SENSOR_COLUMNS, estimates_columns};
+pub use kinds::{Implausible, RowKind, SENSOR_COLUMNS, estimates_columns};
 pub use lines::MAX_LINE_BYTES;
 pub use reader::{GnssReader, ImuReader, LogReader, NavReader, RowLocator, RowReader, SensorTruthReader};
 pub use recording::{FileKind, Recording};

@@ -27,6 +27,13 @@ pub(crate) struct LineSource<R> {
     buf: Vec<u8>,
     file: PathBuf,
     line: u64,
+    /// Blank lines skipped so far, and the first one's number.
+    blank_lines: u64,
+    first_blank_line: Option<u64>,
+    /// Drop (and record) a last line without a line break instead of returning it.
+    drop_unterminated: bool,
+    /// The line number of a dropped unterminated last line.
+    dropped_unterminated: Option<u64>,
 }
 
 impl<R: Read> LineSource<R> {
@@ -37,7 +44,28 @@ impl<R: Read> LineSource<R> {
             buf: Vec::with_capacity(256),
             file,
             line: 0,
+            blank_lines: 0,
+            first_blank_line: None,
+            drop_unterminated: false,
+            dropped_unterminated: None,
         }
+    }
+
+    /// From now on, a last line without a line break is dropped (recorded in
+    /// [`LineSource::dropped_unterminated`]) instead of returned: a recorder that
+    /// stopped mid-row leaves a line whose last number may be cut short.
+    pub(crate) fn drop_unterminated_last_line(&mut self) {
+        self.drop_unterminated = true;
+    }
+
+    /// Line number of the unterminated last line dropped, if any.
+    pub(crate) fn dropped_unterminated(&self) -> Option<u64> {
+        self.dropped_unterminated
+    }
+
+    /// Blank lines skipped so far and the first one's line number.
+    pub(crate) fn blank_lines(&self) -> (u64, Option<u64>) {
+        (self.blank_lines, self.first_blank_line)
     }
 
     /// The file name used in errors.
@@ -65,7 +93,8 @@ impl<R: Read> LineSource<R> {
                 return Ok(None);
             }
             let mut end = self.buf.len();
-            if self.buf[end - 1] == b'\n' {
+            let terminated = self.buf[end - 1] == b'\n';
+            if terminated {
                 end -= 1;
             } else if n as u64 == limit {
                 return Err(RecordingError::LineTooLong {
@@ -79,19 +108,39 @@ impl<R: Read> LineSource<R> {
             }
             let start = if self.line == 1 && self.buf[..end].starts_with(BOM) { BOM.len() } else { 0 };
             let content = &self.buf[start..end];
-            if is_skipped(content) {
-                continue;
+            match classify(content) {
+                Skip::Blank => {
+                    self.blank_lines += 1;
+                    self.first_blank_line.get_or_insert(self.line);
+                    continue;
+                }
+                Skip::Comment => continue,
+                Skip::No => {}
+            }
+            if !terminated && self.drop_unterminated {
+                self.dropped_unterminated = Some(self.line);
+                return Ok(None);
             }
             return Ok(Some(&self.buf[start..end]));
         }
     }
 }
 
-/// A whole-line comment (first non-blank byte is `#`) or a blank line.
-fn is_skipped(line: &[u8]) -> bool {
+/// Whether a line is skipped, and why.
+enum Skip {
+    /// Only spaces and tabs (or nothing).
+    Blank,
+    /// A whole-line comment: the first non-blank byte is `#`.
+    Comment,
+    /// A content line.
+    No,
+}
+
+fn classify(line: &[u8]) -> Skip {
     match line.iter().find(|&&b| b != b' ' && b != b'\t') {
-        None => true,
-        Some(&b) => b == b'#',
+        None => Skip::Blank,
+        Some(&b'#') => Skip::Comment,
+        Some(_) => Skip::No,
     }
 }
 

@@ -20,6 +20,8 @@ use crate::table::{Engine, TableReader, Wanted};
 pub struct RowReader<K, R = File> {
     engine: Engine<R>,
     slots: Vec<f64>,
+    /// Time of the previous row, for [`RowKind::implausible`].
+    previous_t: Option<f64>,
     kind: PhantomData<K>,
 }
 
@@ -53,9 +55,33 @@ impl<K: RowKind, R: Read> RowReader<K, R> {
     /// # Errors
     /// The header is missing or invalid, or lacks a required column.
     pub fn from_reader(file: impl Into<PathBuf>, reader: R) -> Result<Self, RecordingError> {
-        let engine = Engine::new(file.into(), reader, &Wanted::Known(K::COLUMNS))?;
+        let mut engine = Engine::new(file.into(), reader, &Wanted::Known(K::COLUMNS))?;
+        if K::DROP_UNTERMINATED_LAST_LINE {
+            engine.drop_unterminated_last_line();
+        }
         let slots = vec![f64::NAN; engine.n_slots()];
-        Ok(Self { engine, slots, kind: PhantomData })
+        Ok(Self { engine, slots, previous_t: None, kind: PhantomData })
+    }
+
+    /// Blank lines skipped so far (docs/formats.md: ignored, but counted and
+    /// reported) and the first one's line number.
+    #[must_use]
+    pub fn blank_lines(&self) -> (u64, Option<u64>) {
+        self.engine.blank_lines()
+    }
+
+    /// Line number of an unterminated last line that was dropped (`imu.csv`:
+    /// [`RowKind::DROP_UNTERMINATED_LAST_LINE`]).
+    #[must_use]
+    pub fn dropped_unterminated_line(&self) -> Option<u64> {
+        self.engine.dropped_unterminated()
+    }
+
+    /// What was skipped or dropped without an error, one sentence each (also
+    /// logged as warnings at the end of the file).
+    #[must_use]
+    pub fn notices(&self) -> Vec<String> {
+        self.engine.notices()
     }
 
     /// Header columns this reader does not know (accepted, not parsed).
@@ -94,7 +120,21 @@ impl<K: RowKind, R: Read> Iterator for RowReader<K, R> {
 
     fn next(&mut self) -> Option<Self::Item> {
         match self.engine.next_into(&mut self.slots)? {
-            Ok(()) => Some(Ok(K::from_slots(&self.slots))),
+            Ok(()) => {
+                let row = K::from_slots(&self.slots);
+                if let Some(bad) = row.implausible(self.previous_t) {
+                    self.engine.finish();
+                    return Some(Err(RecordingError::Implausible {
+                        file: self.engine.file().to_path_buf(),
+                        line: self.engine.line(),
+                        column: bad.column.to_owned(),
+                        value: bad.value,
+                        reason: bad.reason,
+                    }));
+                }
+                self.previous_t = Some(self.engine.last_time());
+                Some(Ok(row))
+            }
             Err(e) => Some(Err(e)),
         }
     }

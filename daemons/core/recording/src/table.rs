@@ -12,6 +12,11 @@ use crate::lines::LineSource;
 /// The time column every file carries, strictly increasing within a file.
 pub const TIME_COLUMN: &str = "t_s";
 
+/// Largest accepted `|t_s|` \[s\]: the messages carry time as i64 nanoseconds
+/// (`shared_types::units::seconds_to_ns`), which end at 9.22e9 s (292 years);
+/// 9.2e9 s keeps the rounding to the nearest ns inside the range.
+pub const MAX_TIME_S: f64 = 9.2e9;
+
 /// A column a reader knows by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Column {
@@ -130,6 +135,53 @@ impl<R: Read> Engine<R> {
         &self.layout.ignored
     }
 
+    /// Drop (and report) a last data line without a line break
+    /// ([`crate::RowKind::DROP_UNTERMINATED_LAST_LINE`]).
+    pub(crate) fn drop_unterminated_last_line(&mut self) {
+        self.src.drop_unterminated_last_line();
+    }
+
+    /// `t_s` of the row read last (−∞ before the first).
+    pub(crate) fn last_time(&self) -> f64 {
+        self.prev_time
+    }
+
+    /// Stop yielding rows (after an error found by the caller).
+    pub(crate) fn finish(&mut self) {
+        self.finished = true;
+    }
+
+    /// Blank lines skipped so far and the first one's line number.
+    pub(crate) fn blank_lines(&self) -> (u64, Option<u64>) {
+        self.src.blank_lines()
+    }
+
+    /// Line number of the unterminated last line dropped, if any.
+    pub(crate) fn dropped_unterminated(&self) -> Option<u64> {
+        self.src.dropped_unterminated()
+    }
+
+    /// What the reader skipped or dropped without an error (blank lines, an
+    /// unterminated last line), one sentence each naming the file; also logged
+    /// as warnings when the end of the file is reached.
+    pub(crate) fn notices(&self) -> Vec<String> {
+        let file = self.file().display();
+        let mut out = Vec::new();
+        if let (n @ 1.., Some(first)) = self.blank_lines() {
+            out.push(format!(
+                "{file}: {n} blank line{} skipped (the first is line {first}); blank lines are ignored (docs/formats.md)",
+                if n == 1 { "" } else { "s" }
+            ));
+        }
+        if let Some(line) = self.dropped_unterminated() {
+            out.push(format!(
+                "{file}:{line}: last line has no line break, dropped: a recorder that stopped mid-row may \
+                 have cut its last number short (docs/formats.md)"
+            ));
+        }
+        out
+    }
+
     /// Number of slots [`Engine::next_into`] fills.
     pub(crate) fn n_slots(&self) -> usize {
         self.layout.n_slots
@@ -157,6 +209,9 @@ impl<R: Read> Engine<R> {
             Ok(true) => Some(Ok(())),
             Ok(false) => {
                 self.finished = true;
+                for notice in self.notices() {
+                    tracing::warn!("{notice}");
+                }
                 None
             }
             Err(e) => {
@@ -172,6 +227,15 @@ impl<R: Read> Engine<R> {
             return Err(self.fault_error(fault));
         }
         let t = slots[self.layout.time_slot];
+        if t.abs() > MAX_TIME_S {
+            return Err(RecordingError::TimeOutOfRange {
+                file: self.file().to_path_buf(),
+                line: self.line(),
+                column: TIME_COLUMN.to_owned(),
+                time: t,
+                limit: MAX_TIME_S,
+            });
+        }
         if t <= self.prev_time {
             return Err(RecordingError::TimeNotIncreasing {
                 file: self.file().to_path_buf(),

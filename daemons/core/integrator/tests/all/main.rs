@@ -5,6 +5,7 @@ mod common;
 
 mod coning;
 mod correction;
+mod earth_terms;
 mod error_responses;
 mod moving;
 mod schuler;

@@ -3,7 +3,7 @@
 //! one of docs/formats.md (checked against hand-computed offsets, not against
 //! the writer); CSV → binary → CSV reproduces the CSV writer's bytes.
 
-use crate::common::{any_finite, maybe, times};
+use crate::common::{any_finite, any_increment, maybe, times};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use recording::binary::{
@@ -17,8 +17,9 @@ fn imu_rows(rng: &mut ChaCha8Rng, n: usize) -> Vec<ImuRow> {
         .into_iter()
         .map(|t_s| ImuRow {
             t_s,
-            dtheta_rad: [any_finite(rng), any_finite(rng), any_finite(rng)],
-            dv_mps: [any_finite(rng), any_finite(rng), any_finite(rng)],
+            // Steps ≥ 1e-9 s: 1e-8 rad and 1e-6 m/s are inside 2000 deg/s and 200 g.
+            dtheta_rad: [any_increment(rng, 1e-8), any_increment(rng, 1e-8), any_increment(rng, 1e-8)],
+            dv_mps: [any_increment(rng, 1e-6), any_increment(rng, 1e-6), any_increment(rng, 1e-6)],
         })
         .collect()
 }

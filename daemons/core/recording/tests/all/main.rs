@@ -7,6 +7,7 @@ mod binary_fuzz;
 mod binary_malformed;
 mod binary_roundtrip;
 mod fuzz;
+mod imu_input;
 mod malformed;
 mod recording_dir;
 mod roundtrip;

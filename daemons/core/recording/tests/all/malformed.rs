@@ -189,7 +189,11 @@ fn malformed_imu_cases() {
         case("header only is an empty recording", H, K(0)),
         case("UTF-8 BOM before the header", format!("\u{feff}{H}0,0,0,0,0,0,0\n"), K(1)),
         case("CRLF line endings", H.replace('\n', "\r\n") + "0,0,0,0,0,0,0\r\n1,0,0,0,0,0,0\r\n", K(2)),
-        case("no newline at the end", with_header("0,0,0,0,0,0,0\n1,0,0,0,0,0,0"), K(2)),
+        case(
+            "no newline at the end: the last line is dropped and reported (tests/all/imu_input.rs)",
+            with_header("0,0,0,0,0,0,0\n1,0,0,0,0,0,0"),
+            K(1),
+        ),
         case(
             "comments and blank lines count in line numbers",
             format!("# sim v1\n{H}\n# mid\n  # indented\n0,0,0,0,0,0,0\n\n1,0,0,0,0,x,0\n"),
@@ -368,10 +372,11 @@ fn table_reader_gives_columns_by_name_and_nan_for_blank_extras() {
 #[test]
 fn number_spellings_of_the_contract() {
     // docs/formats.md lists these as valid; the values are the decimal ones.
-    let input = with_header("12,-0.5,.5,5.,1e-7,+2.5E3,-0\n");
+    // (+2.5E2 m/s: a first row is bounded by 200 g over 1 s, imu_limits.rs.)
+    let input = with_header("12,-0.5,.5,5.,1e-7,+2.5E2,-0\n");
     let (rows, err) = read_imu(&input);
     assert!(err.is_none(), "{err:?}");
-    let expected = ImuRow { t_s: 12.0, dtheta_rad: [-0.5, 0.5, 5.0], dv_mps: [1e-7, 2500.0, -0.0] };
+    let expected = ImuRow { t_s: 12.0, dtheta_rad: [-0.5, 0.5, 5.0], dv_mps: [1e-7, 250.0, -0.0] };
     assert_eq!(rows, [expected]);
     assert!(rows[0].dv_mps[2].is_sign_negative(), "-0 keeps its sign");
     // No end-of-line comments, no hex, no thousands separators.

@@ -2,7 +2,7 @@
 //! including awkward values (subnormals, −0.0, extremes, 17-digit values).
 //! Writers must refuse what the readers would reject.
 
-use crate::common::{any_finite, maybe, times};
+use crate::common::{any_finite, any_increment, maybe, times};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use recording::{
@@ -45,8 +45,9 @@ fn every_row_kind_roundtrips_bit_exactly() {
         .iter()
         .map(|&t_s| ImuRow {
             t_s,
-            dtheta_rad: [any_finite(r), any_finite(r), any_finite(r)],
-            dv_mps: [any_finite(r), any_finite(r), any_finite(r)],
+            // Steps ≥ 1e-6 s: inside 2000 deg/s and 200 g (recording::imu_limits).
+            dtheta_rad: [any_increment(r, 1e-5), any_increment(r, 1e-5), any_increment(r, 1e-5)],
+            dv_mps: [any_increment(r, 1e-3), any_increment(r, 1e-3), any_increment(r, 1e-3)],
         })
         .collect();
     roundtrip(&imu, "imu.csv");

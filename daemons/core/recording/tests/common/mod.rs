@@ -35,3 +35,17 @@ pub fn times(rng: &mut ChaCha8Rng, n: usize, min_step_s: f64) -> Vec<f64> {
 pub fn maybe(rng: &mut ChaCha8Rng) -> Option<f64> {
     if rng.random_bool(0.3) { None } else { Some(any_finite(rng)) }
 }
+
+/// A random finite increment of magnitude at most `cap`: [`any_finite`] when it
+/// is within `cap`, otherwise its sign and mantissa bits scaled into
+/// `[cap/2, cap)`, so the values stay bit-diverse but physically possible for
+/// the IMU reader's limits (recording::imu_limits; `cap` below limit × the
+/// shortest interval of the rows).
+pub fn any_increment(rng: &mut ChaCha8Rng, cap: f64) -> f64 {
+    let v = any_finite(rng);
+    if v.abs() <= cap {
+        return v;
+    }
+    let unit = f64::from_bits((v.to_bits() & 0x800F_FFFF_FFFF_FFFF) | (1023_u64 << 52));
+    unit * 0.5 * cap
+}
