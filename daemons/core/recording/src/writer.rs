@@ -33,6 +33,9 @@ pub struct CsvWriter<W: Write = File> {
     lines: u64,
     /// Per column: a NaN is written as `NaN` ([`crate::Column::nan_is_fault`]).
     nan_ok: Vec<bool>,
+    /// The row being formatted, handed to the buffered writer in one piece (a
+    /// `write_all` per field cost more than the copy; docs/benchmarks.md).
+    row: Vec<u8>,
 }
 
 impl CsvWriter<File> {
@@ -71,6 +74,7 @@ impl<W: Write> CsvWriter<W> {
             prev_time: f64::NEG_INFINITY,
             lines: 0,
             nan_ok: Vec::new(),
+            row: Vec::with_capacity(512),
         };
         let header = w.columns.join(",");
         w.put(header.as_bytes())?;
@@ -157,18 +161,21 @@ impl<W: Write> CsvWriter<W> {
         }
         // ryu's buffer is a plain stack array; making one per row costs nothing.
         let mut fmt = ryu::Buffer::new();
+        let mut row = std::mem::take(&mut self.row);
+        row.clear();
         for (i, v) in fields.enumerate() {
             if i > 0 {
-                self.put(b",")?;
+                row.push(b',');
             }
             if let Some(v) = v {
                 let text = if v.is_nan() { "NaN" } else { fmt.format_finite(v) };
-                self.out
-                    .write_all(text.as_bytes())
-                    .map_err(|source| RecordingError::Write { file: self.file.clone(), source })?;
+                row.extend_from_slice(text.as_bytes());
             }
         }
-        self.put(b"\n")?;
+        row.push(b'\n');
+        let written = self.put(&row);
+        self.row = row;
+        written?;
         self.lines = line;
         if let Some(t) = time {
             self.prev_time = t;
