@@ -10,7 +10,7 @@ use crate::vertical::VerticalLoop;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use shared_types::conventions::{Attitude, ship_rate_relative_to_nav, wrap_pi};
 use shared_types::earth;
-use std::cell::Cell;
+use std::cell::OnceCell;
 
 /// Previous samples used by the coning/sculling compensation (module
 /// [`crate::coning`]): the current increment plus two previous ones, residual
@@ -37,9 +37,10 @@ pub struct Integrator {
     f_n: Vector3<f64>,
     /// What the outputs derive from the attitude (`C_b^n`, `C_o^n`, the Euler
     /// angles), computed once per state on first use: a navigator asks for
-    /// `C_b^n` up to four times and for the attitude twice per sample. `None`
-    /// after every change of `sol.q_b_n`.
-    derived: Cell<Option<Derived>>,
+    /// `C_b^n` up to four times and for the attitude twice per sample. Emptied
+    /// at every change of `sol.q_b_n`. (A `OnceCell`, read by reference: a
+    /// `Cell<Option<_>>` copied the 176 bytes at every use.)
+    derived: OnceCell<Derived>,
 }
 
 /// Attitude-derived quantities of one state (see [`Integrator::derived`]).
@@ -67,22 +68,19 @@ impl Integrator {
             w_ib_b: Vector3::zeros(),
             f_b: Vector3::zeros(),
             f_n: Vector3::zeros(),
-            derived: Cell::new(None),
+            derived: OnceCell::new(),
         }
     }
 
     /// `C_b^n`, `C_o^n` and the ship's Euler angles of the current state, computed
     /// at most once per state: the same operations as before the cache (so the
     /// same bits), only not repeated.
-    fn derived(&self) -> Derived {
-        if let Some(d) = self.derived.get() {
-            return d;
-        }
-        let c_b_n = self.sol.q_b_n.to_rotation_matrix().into_inner();
-        let c_o_n = self.config.mounting.c_o_n(&c_b_n);
-        let d = Derived { c_b_n, c_o_n, attitude: Attitude::from_c_o_n(&c_o_n) };
-        self.derived.set(Some(d));
-        d
+    fn derived(&self) -> &Derived {
+        self.derived.get_or_init(|| {
+            let c_b_n = self.sol.q_b_n.to_rotation_matrix().into_inner();
+            let c_o_n = self.config.mounting.c_o_n(&c_b_n);
+            Derived { c_b_n, c_o_n, attitude: Attitude::from_c_o_n(&c_o_n) }
+        })
     }
 
     /// An integrator starting from the ship's attitude: `C_b^n = C_o^n C_b^o`
@@ -202,7 +200,7 @@ impl Integrator {
         self.vertical.accel_error = vc.accel_error;
         self.accel_n_last = dv_n / dt;
         self.r_meridian_last = e.meridian;
-        self.derived.set(None);
+        self.derived = OnceCell::new();
         self.w_ib_b = dtheta / dt;
         self.f_b = dv / dt;
         self.f_n = dv_sf_n / dt;
@@ -278,7 +276,7 @@ impl Integrator {
         s.lat -= c.d_lat;
         s.lon = wrap_pi(s.lon - c.d_lon);
         s.h -= c.d_h;
-        self.derived.set(None);
+        self.derived = OnceCell::new();
     }
 
     /// Gyro drift \[rad/s\] and accelerometer bias \[m/s²\], IMU axes, subtracted from

@@ -34,6 +34,8 @@ pub(crate) struct LineSource<R> {
     drop_unterminated: bool,
     /// The line number of a dropped unterminated last line.
     dropped_unterminated: Option<u64>,
+    /// Bytes of the line returned last in place, consumed at the next call.
+    pending: usize,
 }
 
 impl<R: Read> LineSource<R> {
@@ -48,6 +50,7 @@ impl<R: Read> LineSource<R> {
             first_blank_line: None,
             drop_unterminated: false,
             dropped_unterminated: None,
+            pending: 0,
         }
     }
 
@@ -79,35 +82,43 @@ impl<R: Read> LineSource<R> {
     }
 
     /// The next content line, or `None` at the end of the file.
+    ///
+    /// A line that lies whole in the reader's buffer (all but one per 256 KiB)
+    /// is returned in place, without copying it out (docs/benchmarks.md, issue
+    /// 22); a line that straddles the buffer's end, or the unterminated last
+    /// one, is assembled in `buf`.
     pub(crate) fn next_line(&mut self) -> Result<Option<&[u8]>, RecordingError> {
         loop {
-            self.buf.clear();
-            self.line += 1;
-            // `take` bounds how much one line may buffer; +1 so that a line of
-            // exactly MAX_LINE_BYTES followed by '\n' still fits.
-            let limit = MAX_LINE_BYTES as u64 + 1;
-            let n = (&mut self.reader).take(limit).read_until(b'\n', &mut self.buf).map_err(|source| {
-                RecordingError::Read { file: self.file.clone(), line: self.line, source }
-            })?;
-            if n == 0 {
-                return Ok(None);
+            if self.pending > 0 {
+                self.reader.consume(self.pending);
+                self.pending = 0;
             }
-            let mut end = self.buf.len();
-            let terminated = self.buf[end - 1] == b'\n';
-            if terminated {
-                end -= 1;
-            } else if n as u64 == limit {
-                return Err(RecordingError::LineTooLong {
+            self.line += 1;
+            let newline = {
+                let avail = self.reader.fill_buf().map_err(|source| RecordingError::Read {
                     file: self.file.clone(),
                     line: self.line,
-                    limit: MAX_LINE_BYTES,
-                });
-            }
-            if end > 0 && self.buf[end - 1] == b'\r' {
-                end -= 1;
-            }
-            let start = if self.line == 1 && self.buf[..end].starts_with(BOM) { BOM.len() } else { 0 };
-            let content = &self.buf[start..end];
+                    source,
+                })?;
+                if avail.is_empty() {
+                    return Ok(None);
+                }
+                memchr::memchr(b'\n', avail)
+            };
+            let (start, end, terminated, in_place) = match newline {
+                // The buffer (256 KiB) is below MAX_LINE_BYTES: no length check needed.
+                Some(i) => {
+                    self.pending = i + 1;
+                    let (start, end) = content_range(&self.reader.buffer()[..i], self.line);
+                    (start, end, true, true)
+                }
+                None => {
+                    let (end, terminated) = self.read_copied()?;
+                    let (start, end) = content_range(&self.buf[..end], self.line);
+                    (start, end, terminated, false)
+                }
+            };
+            let content = if in_place { &self.reader.buffer()[start..end] } else { &self.buf[start..end] };
             match classify(content) {
                 Skip::Blank => {
                     self.blank_lines += 1;
@@ -121,9 +132,48 @@ impl<R: Read> LineSource<R> {
                 self.dropped_unterminated = Some(self.line);
                 return Ok(None);
             }
-            return Ok(Some(&self.buf[start..end]));
+            return Ok(Some(if in_place {
+                &self.reader.buffer()[start..end]
+            } else {
+                &self.buf[start..end]
+            }));
         }
     }
+
+    /// The slow path: the current line copied into `buf` (without its `\n`);
+    /// returns its length and whether it ended with a line break.
+    fn read_copied(&mut self) -> Result<(usize, bool), RecordingError> {
+        self.buf.clear();
+        // `take` bounds how much one line may buffer; +1 so that a line of
+        // exactly MAX_LINE_BYTES followed by '\n' still fits.
+        let limit = MAX_LINE_BYTES as u64 + 1;
+        let n = (&mut self.reader)
+            .take(limit)
+            .read_until(b'\n', &mut self.buf)
+            .map_err(|source| RecordingError::Read { file: self.file.clone(), line: self.line, source })?;
+        let end = self.buf.len();
+        if n > 0 && self.buf[end - 1] == b'\n' {
+            return Ok((end - 1, true));
+        }
+        if n as u64 == limit {
+            return Err(RecordingError::LineTooLong {
+                file: self.file.clone(),
+                line: self.line,
+                limit: MAX_LINE_BYTES,
+            });
+        }
+        Ok((end, false))
+    }
+}
+
+/// The content of a line without its `\r` and, on line 1, a leading BOM.
+fn content_range(line: &[u8], number: u64) -> (usize, usize) {
+    let mut end = line.len();
+    if end > 0 && line[end - 1] == b'\r' {
+        end -= 1;
+    }
+    let start = if number == 1 && line[..end].starts_with(BOM) { BOM.len() } else { 0 };
+    (start, end)
 }
 
 /// Whether a line is skipped, and why.
@@ -163,6 +213,43 @@ mod tests {
         // Expected values written by hand from the input.
         let got = lines(b"\xEF\xBB\xBFa,b\r\n# c\n\n  \t\n1,2\r\n  # indented comment\n3,4");
         assert_eq!(got, vec![(1, b"a,b".to_vec()), (5, b"1,2".to_vec()), (7, b"3,4".to_vec())]);
+    }
+
+    #[test]
+    fn lines_across_buffer_refills_are_whole() {
+        // Expected lines from a plain split: 1 MiB of rows of varying length, so
+        // lines straddle the 256 KiB buffer's end at many offsets (slow path),
+        // with CRLF, comments and blank lines mixed in.
+        let mut data = Vec::new();
+        let mut expected = Vec::new();
+        let mut line: u64 = 0;
+        let mut blanks = 0;
+        while data.len() < 4 * BUFFER_BYTES + 1000 {
+            line += 1;
+            let text = match line % 7 {
+                0 => String::new(),
+                3 => "# comment".to_owned(),
+                _ => format!("{line},{}", "9".repeat((line % 97) as usize)),
+            };
+            let eol = if line % 5 == 0 { "\r\n" } else { "\n" };
+            data.extend_from_slice(text.as_bytes());
+            data.extend_from_slice(eol.as_bytes());
+            if line % 7 == 0 {
+                blanks += 1;
+            } else if line % 7 != 3 {
+                expected.push((line, text.into_bytes()));
+            }
+        }
+        let got = lines(&data);
+        assert_eq!(got.len(), expected.len());
+        assert!(
+            got == expected,
+            "first difference at {:?}",
+            got.iter().zip(&expected).position(|(a, b)| a != b)
+        );
+        let mut src = LineSource::new("t.csv".into(), &data[..]);
+        while let Ok(Some(_)) = src.next_line() {}
+        assert_eq!(src.blank_lines(), (blanks, Some(7)));
     }
 
     #[test]
