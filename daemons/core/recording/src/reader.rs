@@ -20,6 +20,8 @@ use crate::table::{Engine, TableReader, Wanted};
 pub struct RowReader<K, R = File> {
     engine: Engine<R>,
     slots: Vec<f64>,
+    /// Time of the previous row, for [`RowKind::implausible`].
+    previous_t: Option<f64>,
     kind: PhantomData<K>,
     /// A row failed its bounds: nothing more is yielded.
     failed: bool,
@@ -55,7 +57,7 @@ impl<K: RowKind, R: Read> RowReader<K, R> {
     /// # Errors
     /// The header is missing or invalid, or lacks a required column.
     pub fn from_reader(file: impl Into<PathBuf>, reader: R) -> Result<Self, RecordingError> {
-        let engine = Engine::new(file.into(), reader, &Wanted::Known(K::COLUMNS))?;
+        let mut engine = Engine::new(file.into(), reader, &Wanted::Known(K::COLUMNS))?;
         if let Some(c) = K::IN_HEADER.iter().find(|c| !engine.names().iter().any(|n| n == *c)) {
             return Err(RecordingError::MissingColumn {
                 file: engine.file().to_path_buf(),
@@ -63,8 +65,32 @@ impl<K: RowKind, R: Read> RowReader<K, R> {
                 column: (*c).to_owned(),
             });
         }
+        if K::DROP_UNTERMINATED_LAST_LINE {
+            engine.drop_unterminated_last_line();
+        }
         let slots = vec![f64::NAN; engine.n_slots()];
-        Ok(Self { engine, slots, kind: PhantomData, failed: false })
+        Ok(Self { engine, slots, previous_t: None, kind: PhantomData, failed: false })
+    }
+
+    /// Blank lines skipped so far (docs/formats.md: ignored, but counted and
+    /// reported) and the first one's line number.
+    #[must_use]
+    pub fn blank_lines(&self) -> (u64, Option<u64>) {
+        self.engine.blank_lines()
+    }
+
+    /// Line number of an unterminated last line that was dropped (`imu.csv`:
+    /// [`RowKind::DROP_UNTERMINATED_LAST_LINE`]).
+    #[must_use]
+    pub fn dropped_unterminated_line(&self) -> Option<u64> {
+        self.engine.dropped_unterminated()
+    }
+
+    /// What was skipped or dropped without an error, one sentence each (also
+    /// logged as warnings at the end of the file).
+    #[must_use]
+    pub fn notices(&self) -> Vec<String> {
+        self.engine.notices()
     }
 
     /// Header columns this reader does not know (accepted, not parsed).
@@ -108,19 +134,29 @@ impl<K: RowKind, R: Read> Iterator for RowReader<K, R> {
         match self.engine.next_into(&mut self.slots)? {
             Ok(()) => {
                 let row = K::from_slots(&self.slots);
-                match row.out_of_bounds() {
-                    None => Some(Ok(row)),
-                    Some((column, value, bounds)) => {
-                        self.failed = true;
-                        Some(Err(RecordingError::OutOfBounds {
-                            file: self.engine.file().to_path_buf(),
-                            line: self.engine.line(),
-                            column: column.to_owned(),
-                            value,
-                            bounds,
-                        }))
-                    }
+                if let Some((column, value, bounds)) = row.out_of_bounds() {
+                    self.failed = true;
+                    return Some(Err(RecordingError::OutOfBounds {
+                        file: self.engine.file().to_path_buf(),
+                        line: self.engine.line(),
+                        column: column.to_owned(),
+                        value,
+                        bounds,
+                    }));
                 }
+                if let Some(bad) = row.implausible(self.previous_t) {
+                    self.engine.finish();
+                    self.failed = true;
+                    return Some(Err(RecordingError::Implausible {
+                        file: self.engine.file().to_path_buf(),
+                        line: self.engine.line(),
+                        column: bad.column.to_owned(),
+                        value: bad.value,
+                        reason: bad.reason,
+                    }));
+                }
+                self.previous_t = Some(self.engine.last_time());
+                Some(Ok(row))
             }
             Err(e) => Some(Err(e)),
         }
