@@ -51,7 +51,7 @@ fn the_worker_publishes_the_libraries_ranking() {
         lat: point.lat,
         lon: point.lon,
         h: point.h,
-        v_n: [i.ve_mps, i.vn_mps, 0.0],
+        v_n: [point.speed_mps * point.heading.sin(), point.speed_mps * point.heading.cos(), 0.0],
         heading: point.heading,
         ..NavState::default()
     };
