@@ -787,6 +787,7 @@ pub fn mode_name(n: &NavState) -> &'static str {
         Ok(NavMode::Navigating) => match n.aiding() {
             Ok(AidingMode::Observation) => "observation",
             Ok(AidingMode::Autonomous) => "autonomous",
+            Ok(AidingMode::Moored) => "moored",
             _ => "no aiding",
         },
     }

@@ -155,8 +155,10 @@ pub struct AlignmentPhase {
     cfg: RunConfig,
     /// Speed over ground that counts as under way (`auto`) \[m/s\].
     underway_mps: f64,
-    /// The first fix: decides `auto` and gives a missing position.
+    /// The first fix with a valid position: gives a missing position.
     first_fix: Option<(f64, Fix)>,
+    /// The first fix that also has a velocity: decides `auto`.
+    first_velocity_fix: Option<(f64, Fix)>,
     /// Time of the first IMU row.
     t_first: Option<f64>,
     /// Events for the run's `events.csv` (position source, auto decision).
@@ -200,6 +202,7 @@ impl AlignmentPhase {
             cfg: cfg.clone(),
             underway_mps: cfg.moored.departure_speed_mps,
             first_fix: None,
+            first_velocity_fix: None,
             t_first: None,
             events,
         }))
@@ -268,21 +271,30 @@ impl AlignmentPhase {
     /// Queue a GNSS row (used at sea at the next IMU row; at the quay only the
     /// first valid fix, for a position `[initial]` does not give and for `auto`).
     pub fn push_gnss(&mut self, row: &GnssRow) {
-        let fix = Fix {
-            lat: row.lat_deg * DEG,
-            lon: row.lon_deg * DEG,
-            h: row.h_m,
-            v_n: Vector3::from(row.v_enu_mps),
-        };
-        let valid = [row.lat_deg, row.lon_deg, row.h_m, row.v_enu_mps[0], row.v_enu_mps[1]]
-            .iter()
-            .all(|v| v.is_finite())
+        // A fix gives the position when its latitude and longitude are valid; a
+        // receiver that reports no height (GLL, RMC-only, a blank GGA altitude:
+        // docs/nmea.md) gives the height reference of `[vertical]`, the height the
+        // filter holds a ship at anyway. Only a fix with a velocity can tell `auto`
+        // whether the ship is under way, and only such a fix feeds the sea
+        // alignment (its velocity is the alignment's measurement).
+        let position_ok = row.lat_deg.is_finite()
+            && row.lon_deg.is_finite()
             && row.lat_deg.abs() <= 89.0
             && row.sigma_pos_m.is_none_or(|s| s.is_finite() && s <= MAX_POSITION_FIX_SIGMA_M);
-        if valid && self.first_fix.is_none() {
+        if !position_ok {
+            return;
+        }
+        let h = if row.h_m.is_finite() { row.h_m } else { self.cfg.vertical.h_ref_m };
+        let fix =
+            Fix { lat: row.lat_deg * DEG, lon: row.lon_deg * DEG, h, v_n: Vector3::from(row.v_enu_mps) };
+        if self.first_fix.is_none() {
             self.first_fix = Some((row.t_s, fix));
         }
-        if self.mode == AlignMode::Sea {
+        let has_velocity = row.v_enu_mps[0].is_finite() && row.v_enu_mps[1].is_finite();
+        if has_velocity && self.first_velocity_fix.is_none() {
+            self.first_velocity_fix = Some((row.t_s, fix));
+        }
+        if self.mode == AlignMode::Sea && has_velocity && row.h_m.is_finite() {
             self.pending.push(fix);
         }
     }
@@ -293,7 +305,7 @@ impl AlignmentPhase {
         let first = self.first_fix;
         if self.mode == AlignMode::Auto {
             let waited = self.t_first.is_some_and(|t0| t - t0 >= AUTO_GNSS_WAIT_S);
-            match first {
+            match self.first_velocity_fix {
                 Some((tf, f)) => {
                     let sog = f.v_n.x.hypot(f.v_n.y);
                     let underway = sog >= self.underway_mps;
@@ -312,13 +324,13 @@ impl AlignmentPhase {
                         ),
                     });
                 }
-                None if waited && self.position.is_some() => {
+                None if waited && (self.position.is_some() || first.is_some()) => {
                     self.mode = AlignMode::Quay;
                     self.events.push(Event {
                         t_s: t,
                         kind: "align_mode",
                         detail: format!(
-                            "auto -> quay: no valid GNSS fix in the first {AUTO_GNSS_WAIT_S:.0} s, the ship is taken to be at rest"
+                            "auto -> quay: no GNSS fix with a velocity in the first {AUTO_GNSS_WAIT_S:.0} s, the ship is taken to be at rest"
                         ),
                     });
                 }

@@ -493,4 +493,40 @@ mod tests {
         let e = Navigator::new(cfg, false, false).expect_err("no position");
         assert!(e.to_string().contains("needs a GNSS receiver"), "{e}");
     }
+
+    #[test]
+    fn a_fix_without_height_and_velocity_gives_the_position_and_auto_aligns_at_the_quay() {
+        // A GLL-only receiver (docs/nmea.md): position, no height, no velocity.
+        // Expected: the position comes from the first fix with the height of
+        // [vertical] h_ref_m (12 m here), and `auto`, with no fix that has a
+        // velocity in its first AUTO_GNSS_WAIT_S, aligns at the quay.
+        let imu = at_rest(15 * 60 * 100 + 1);
+        let gnss: Vec<GnssRow> = (0..900)
+            .map(|k| GnssRow { h_m: f64::NAN, v_enu_mps: [f64::NAN; 3], ..fix(0.5 + f64::from(k)) })
+            .collect();
+        let text = "[initial]\nalign = \"auto\"\n[vertical]\nh_ref_m = 12.0\n[output]\nnav_rate_hz = 1.0\n";
+        let cfg = RunConfig::from_toml_str(text, "test nav.toml").expect("valid");
+        let mut nav = Navigator::new(cfg, true, false).expect("navigator");
+        let mut sink = MemorySink::default();
+        nav.run(&mut merge_rows(&imu, Some(&gnss), None), &mut sink).expect("aligns and runs");
+        let detail = |kind: &str| {
+            sink.events.iter().find(|e| e.kind == kind).map(|e| e.detail.clone()).unwrap_or_default()
+        };
+        assert!(
+            detail("position_source").starts_with("gnss fix t_s=0.500 "),
+            "{}",
+            detail("position_source")
+        );
+        assert!(detail("position_source").ends_with("h_m=12.00"), "{}", detail("position_source"));
+        assert!(
+            detail("align_mode").starts_with("auto -> quay: no GNSS fix with a velocity"),
+            "{}",
+            detail("align_mode")
+        );
+        let last = sink.nav.last().expect("rows");
+        assert_eq!(last.mode, crate::outputs::NavMode::Moored);
+        // At rest and moored: the height stays at the reference within the
+        // position hold's vertical σ (2 m, estimator/src/moored.rs), ×3.
+        assert!((last.row.h_m - 12.0).abs() < 6.0, "h {}", last.row.h_m);
+    }
 }

@@ -247,3 +247,20 @@ fn the_event_list_keeps_the_last_fifty() {
     assert_eq!(s.events.len(), EVENTS_KEPT);
     assert!(s.events.last().is_some_and(|e| e.text.contains("pid 159")));
 }
+
+#[test]
+fn the_mode_word_of_each_aiding() {
+    // The page's badge words (docs/daemons.md): the aiding while navigating.
+    let mut n = nav(1.0);
+    for (aiding, word) in [
+        (AidingMode::Observation, "observation"),
+        (AidingMode::Autonomous, "autonomous"),
+        (AidingMode::Moored, "moored"),
+        (AidingMode::None, "no aiding"),
+    ] {
+        n.set_aiding(aiding);
+        assert_eq!(mode_name(&n), word, "{aiding:?}");
+    }
+    n.set_mode(NavMode::Aligning);
+    assert_eq!(mode_name(&n), "aligning");
+}
