@@ -3,7 +3,7 @@
 position fix (GGA/GNS/RMC/GLL) against the gnss.csv rows `sinsctl import-nmea` writes.
 
     target/pyvenv/bin/python tools/nmea-check/nmea_table.py \
-        --sinsctl target/debug/sinsctl /work/shared/data/nmea-real/gpsd/*.log
+        --sinsctl target/debug/sinsctl GPSD/test/daemon/*.log   # GPSD: a gpsd checkout
 
 An epoch is one UTC time of day (rounded to 1 ms) in a log; it is pynmea2-valid when
 one of its GGA/GNS/RMC/GLL sentences parses in pynmea2 (checksum checked) with a
