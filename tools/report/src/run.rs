@@ -185,13 +185,7 @@ pub fn run_report(
         plots,
         notes,
     };
-    let json_path = report_dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary)
-        .map_err(|source| ReportError::Json { file: json_path.clone(), source })?;
-    std::fs::write(&json_path, json).map_err(|source| ReportError::Write { file: json_path, source })?;
-    let md_path = report_dir.join("report.md");
-    std::fs::write(&md_path, crate::markdown::render(&summary, &order))
-        .map_err(|source| ReportError::Write { file: md_path, source })?;
+    crate::summary::write_report_files(&report_dir, &summary, crate::markdown::render(&summary, &order))?;
     Ok(summary)
 }
 

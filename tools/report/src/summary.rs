@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 
+use crate::error::ReportError;
 use crate::sensors::SigmaReference;
 use crate::stats::Stats;
 use crate::windows::Window;
@@ -75,4 +76,23 @@ impl WindowSummary {
     pub fn get(&self, key: &str) -> Option<&Stats> {
         self.quantities.get(key).map(|q| &q.stats)
     }
+}
+
+/// Write a report's two files into `report_dir`: `summary.json` (the
+/// machine-readable `summary`) and `report.md` (`markdown`), for the reports
+/// with truth (`run.rs`) and without (`real.rs`) alike.
+///
+/// # Errors
+/// The summary cannot be serialised, or a file cannot be written.
+pub fn write_report_files(
+    report_dir: &std::path::Path,
+    summary: &impl serde::Serialize,
+    markdown: String,
+) -> Result<(), ReportError> {
+    let json_path = report_dir.join("summary.json");
+    let json = serde_json::to_string_pretty(summary)
+        .map_err(|source| ReportError::Json { file: json_path.clone(), source })?;
+    std::fs::write(&json_path, json).map_err(|source| ReportError::Write { file: json_path, source })?;
+    let md_path = report_dir.join("report.md");
+    std::fs::write(&md_path, markdown).map_err(|source| ReportError::Write { file: md_path, source })
 }

@@ -34,20 +34,6 @@ use sinsd::system::unique_prefix;
 
 use crate::cdp::Browser;
 
-/// The sinsd daemon binaries beside this test's target directory.
-fn daemon_binaries() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable");
-    let dir = exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf();
-    for d in sinsd::system::launch::DAEMONS {
-        assert!(
-            dir.join(d).is_file(),
-            "daemon binary {} missing: build it with `cargo build -p sinsd` (or run the whole test suite)",
-            dir.join(d).display()
-        );
-    }
-    dir
-}
-
 fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").and_then(|l| l.local_addr()).expect("free port").port()
 }
@@ -152,7 +138,7 @@ fn the_page_follows_the_replay_and_shows_a_killed_sensor_daemon_stale() {
             timing: Timing::Realtime,
             sensors: Sensors { gnss: true, log: true },
             prefix: prefix.clone(),
-            command: DaemonCommand::Binaries(daemon_binaries()),
+            command: DaemonCommand::Binaries(e2e_tests::daemon_binaries()),
         };
         let mut system = System::start(&spec).expect("daemons");
         system.wait_ready(&health, Duration::from_secs(60)).expect("daemons ready");
