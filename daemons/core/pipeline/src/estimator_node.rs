@@ -438,27 +438,7 @@ impl EstimatorNode {
             let outcome = self.estimator.update_moored(meas, snap, mask, m.noise());
             m.note(k, &outcome, meas.dof());
             let name = crate::moored::moored_kind_name(k);
-            match outcome {
-                UpdateOutcome::Accepted { .. } => {}
-                UpdateOutcome::Rejected { nis, threshold } => {
-                    self.counters.gate_rejections += 1;
-                    events.push(Event {
-                        t_s: t,
-                        kind: "gate_rejected",
-                        detail: format!("{name} nis={nis:.1} threshold={threshold:.1}"),
-                    });
-                }
-                UpdateOutcome::Skipped(r) => {
-                    events.push(Event {
-                        t_s: t,
-                        kind: "measurement_skipped",
-                        detail: format!("{name} {r:?}"),
-                    });
-                }
-                UpdateOutcome::Failed(e) => {
-                    events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
-                }
-            }
+            report_outcome(t, name, &outcome, &mut self.counters.gate_rejections, events);
         }
     }
 
@@ -581,25 +561,7 @@ impl EstimatorNode {
             n.count += 1;
             n.dof_sum += m.dof() as u64;
         }
-        match outcome {
-            UpdateOutcome::Accepted { .. } => {}
-            UpdateOutcome::Rejected { nis, threshold } => {
-                self.counters.gate_rejections += 1;
-                events.push(Event {
-                    t_s: t,
-                    kind: "gate_rejected",
-                    detail: format!("{} nis={nis:.1} threshold={threshold:.1}", kind_name(m.kind())),
-                });
-            }
-            UpdateOutcome::Skipped(r) => events.push(Event {
-                t_s: t,
-                kind: "measurement_skipped",
-                detail: format!("{} {r:?}", kind_name(m.kind())),
-            }),
-            UpdateOutcome::Failed(e) => {
-                events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
-            }
-        }
+        report_outcome(t, kind_name(m.kind()), &outcome, &mut self.counters.gate_rejections, events);
     }
 
     /// Full-state feedback (method.md): the integrator takes the navigation
@@ -809,5 +771,34 @@ pub fn describe_schedule_event(ev: &ScheduleEvent) -> (&'static str, String) {
         ScheduleEvent::WindowClosed { .. } => ("window_closed", String::new()),
         ScheduleEvent::Frozen { .. } => ("frozen", "drift and bias estimates frozen".into()),
         ScheduleEvent::Unfrozen { .. } => ("unfrozen", "drift and bias estimation on".into()),
+    }
+}
+
+/// The event of an update that was not accepted (`gate_rejected`, counted;
+/// `measurement_skipped`; `filter_error`), named `name`: one rule for the
+/// GNSS/log/height updates and the moored ones.
+fn report_outcome(
+    t: f64,
+    name: &str,
+    outcome: &UpdateOutcome,
+    gate_rejections: &mut u64,
+    events: &mut Vec<Event>,
+) {
+    match outcome {
+        UpdateOutcome::Accepted { .. } => {}
+        UpdateOutcome::Rejected { nis, threshold } => {
+            *gate_rejections += 1;
+            events.push(Event {
+                t_s: t,
+                kind: "gate_rejected",
+                detail: format!("{name} nis={nis:.1} threshold={threshold:.1}"),
+            });
+        }
+        UpdateOutcome::Skipped(r) => {
+            events.push(Event { t_s: t, kind: "measurement_skipped", detail: format!("{name} {r:?}") });
+        }
+        UpdateOutcome::Failed(e) => {
+            events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() });
+        }
     }
 }
