@@ -8,5 +8,6 @@ mod faults;
 mod imu_fault_events;
 mod imu_frame_source;
 mod nmea_daemon;
+mod nmea_out_roundtrip;
 mod nmea_out_serial;
 mod nmea_sources;
