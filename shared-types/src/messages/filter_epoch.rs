@@ -24,10 +24,11 @@ use super::log_speed::LogSpeed;
 ///
 /// Matrices are row-major. `header.sequence` numbers the epochs; the estimator's
 /// [`super::Correction`] repeats `nav_sequence`. `header.flags`: [`FilterEpoch::HAS_GNSS`],
-/// [`FilterEpoch::HAS_LOG`], and [`Header::END_OF_STREAM`] after the last IMU sample
+/// [`FilterEpoch::HAS_LOG`], [`FilterEpoch::GAP_RESET`] (with `gap_sigma` and
+/// `header.reset_counter` = the integrator's), and [`Header::END_OF_STREAM`] after the last IMU sample
 /// of a replay (no epoch; the estimator flushes and says so downstream).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.FilterEpoch.v1"))]
+#[cfg_attr(feature = "ipc", derive(ZeroCopySend), type_name("sinsd.FilterEpoch.v2"))]
 #[repr(C)]
 pub struct FilterEpoch {
     /// Common header; `sensor_time_ns` is the epoch time.
@@ -73,9 +74,17 @@ pub struct FilterEpoch {
     pub gnss: GnssFix,
     /// The epoch's log sample. `[@invalid meaningless unless HAS_LOG]`
     pub log: LogSpeed,
+    /// After an IMU gap the integrator recovered (docs/faults-imu.md, "Gap
+    /// recovery"): the 1σ of what the gap changed, in the error state's order
+    /// φ_E, φ_N, φ_U, δv_E, δv_N, δv_U, δr_E, δr_N, δr_U. φ_E and φ_N are the
+    /// re-level's 1σ and replace the filter's level block (the re-level's error
+    /// does not depend on the one before); the other seven are added to the
+    /// filter's variances (errors the gap added, independent of the ones before).
+    /// `[rad, m/s, m]` `[@frame ENU]` `[@invalid meaningless unless GAP_RESET]`
+    pub gap_sigma: [f64; 9],
 }
 
-message_layout!(FilterEpoch, size = 560, align = 8, chain = [Header, GnssFix, LogSpeed], {
+message_layout!(FilterEpoch, size = 632, align = 8, chain = [Header, GnssFix, LogSpeed], {
     header: Header = "Header" @ 0,
     nav_sequence: u64 = "u64" @ 32,
     corrections_applied: u64 = "u64" @ 40,
@@ -94,6 +103,7 @@ message_layout!(FilterEpoch, size = 560, align = 8, chain = [Header, GnssFix, Lo
     accel_bias_b: [f64; 3] = "f64[3]" @ 352,
     gnss: GnssFix = "GnssFix" @ 376,
     log: LogSpeed = "LogSpeed" @ 512,
+    gap_sigma: [f64; 9] = "f64[9]" @ 560,
 });
 
 #[cfg(test)]
@@ -112,12 +122,21 @@ impl super::layout::TypeCode for LogSpeed {
 
 impl FilterEpoch {
     /// iceoryx2 type name of this payload.
-    pub const TYPE_NAME: &'static str = "sinsd.FilterEpoch.v1";
+    pub const TYPE_NAME: &'static str = "sinsd.FilterEpoch.v2";
 
     /// `header.flags`: `gnss` holds the epoch's GNSS fix.
     pub const HAS_GNSS: u32 = 1 << 0;
     /// `header.flags`: `log` holds the epoch's log sample.
     pub const HAS_LOG: u32 = 1 << 1;
+    /// `header.flags`: the integrator carried its solution across an IMU gap
+    /// (re-levelled, heading extrapolated): reset the filter by `gap_sigma`.
+    pub const GAP_RESET: u32 = 1 << 2;
+
+    /// The gap reset of the epoch, if any (`gap_sigma`).
+    #[must_use]
+    pub fn gap_reset(&self) -> Option<&[f64; 9]> {
+        self.header.has(Self::GAP_RESET).then_some(&self.gap_sigma)
+    }
 
     /// The GNSS fix of the epoch, if any.
     #[must_use]
@@ -154,6 +173,7 @@ impl Default for FilterEpoch {
             accel_bias_b: [f64::NAN; 3],
             gnss: GnssFix::default(),
             log: LogSpeed::default(),
+            gap_sigma: [f64::NAN; 9],
         }
     }
 }

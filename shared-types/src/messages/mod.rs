@@ -8,7 +8,7 @@
 //! | [`GnssFix`] | 136 | GNSS source → estimator | 1 Hz | lat, lon, h, v ENU, 1σ, fix quality, satellites |
 //! | [`LogSpeed`] | 48 | log source → estimator | 1 Hz | speed through water, ship axes (long., trans.) |
 //! | [`NavState`] | 264 | integrator → supervisor, consumers, recorder | 100 Hz | position, velocity, `q_b_n`, heading/pitch/roll and their rates, 1σ, mode, aiding |
-//! | [`FilterEpoch`] | 560 | integrator → estimator | 1 Hz | nav solution and interval means at a filter epoch, the epoch's GNSS fix and log sample |
+//! | [`FilterEpoch`] | 632 | integrator → estimator | 1 Hz | nav solution and interval means at a filter epoch, the epoch's GNSS fix and log sample |
 //! | [`Correction`] | 216 | estimator → integrator | 1 Hz | φ, δv, δlat, δlon, δh, total drift and bias, 1σ, aiding |
 //! | [`Estimates`] | 328 | estimator → monitors, recorder | 1 Hz | 17 states (method.md eq. 5) and 1σ, mode, gate counters |
 //! | [`ManeuverState`] | 96 | supervisor → estimator, recorder | 100 Hz | turn flag, smoothed K̇, sideslip rate, turn events and times |

@@ -122,6 +122,14 @@ impl NavState {
     pub const VELOCITY_VALID: u32 = 1 << 2;
     /// `header.flags`: `lat`, `lon`, `h` are fit for use.
     pub const POSITION_VALID: u32 = 1 << 3;
+    /// `header.flags`: degraded, not invalid. The solution was carried across an
+    /// IMU gap in which samples were lost (docs/faults-imu.md, "Gap recovery"):
+    /// it is the best there is and its 1σ (`sigma_*`) says how good; the
+    /// `ATTITUDE_VALID` / `HEADING_VALID` bits stay cleared while their σ is above
+    /// the valid threshold (0.1° level, 0.5° heading) and come back by themselves,
+    /// with this bit cleared, once the filter has brought the σ below it. A
+    /// reader that does not know this bit sees the attitude invalid meanwhile.
+    pub const DEGRADED: u32 = 1 << 4;
     /// All four validity bits.
     pub const VALID_MASK: u32 =
         Self::ATTITUDE_VALID | Self::HEADING_VALID | Self::VELOCITY_VALID | Self::POSITION_VALID;

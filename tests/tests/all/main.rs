@@ -7,6 +7,7 @@ mod daemons_lockstep;
 mod epochs;
 mod faults;
 mod faults_integrity;
+mod gap_recovery;
 mod ideal_free_inertial;
 mod imu_faults;
 mod imu_frames_convert;

@@ -32,6 +32,7 @@
 #![allow(clippy::many_single_char_names)]
 
 pub mod config;
+pub mod covariance_reset;
 pub mod error_model;
 pub mod filter;
 pub mod measurement;

@@ -84,6 +84,9 @@ pub struct EstimatorNode {
     restored: bool,
     /// The moored mode after a quay alignment (`crate::moored`), once started.
     moored: Option<crate::moored::MooredHold>,
+    /// Covariance resets after IMU gaps (`Header::reset_counter` of the
+    /// corrections and estimates).
+    resets: u32,
 }
 
 impl EstimatorNode {
@@ -114,6 +117,7 @@ impl EstimatorNode {
             outstanding: std::collections::VecDeque::new(),
             restored: false,
             moored: None,
+            resets: 0,
         })
     }
 
@@ -253,7 +257,12 @@ impl EstimatorNode {
         let x = self.estimator.state();
         let sg = self.estimator.sigma();
         let mut e = Estimates {
-            header: Header { sensor_time_ns: t_ns, sequence: self.sequence, ..Header::default() },
+            header: Header {
+                sensor_time_ns: t_ns,
+                sequence: self.sequence,
+                reset_counter: self.resets,
+                ..Header::default()
+            },
             ..Estimates::default()
         };
         let att = [(Estimates::ATT_U, 2), (Estimates::ATT_E, 0), (Estimates::ATT_N, 1)];
@@ -367,6 +376,9 @@ impl EstimatorNode {
         let snap =
             NavSnapshot { c_b_n: from_row_major(&req.c_b_n), f_n: Vector3::from(req.f_n), ..mean_snap };
         self.predict(req, &mean_snap, &mut events);
+        if let Some(sigma) = req.gap_reset() {
+            self.gap_reset(t, sigma, &snap, &mut events);
+        }
         let gnss = req.gnss();
         let gnss_ok = match gnss {
             Some(g) if self.icfg.enabled => self.check_gnss(t, g, &snap, &mut events),
@@ -422,6 +434,50 @@ impl EstimatorNode {
             self.schedule.set_origin(req.t_s - req.dt_s);
         }
         self.counters.epochs += 1;
+    }
+
+    /// The covariance reset of an IMU gap the integrator recovered
+    /// (`estimator::covariance_reset`): the level replaced by the re-level's σ
+    /// plus the tilt of the residual accelerometer bias (the re-level took the
+    /// compensated specific force: δf_N/g tilts φ_E, δf_E/g tilts φ_N, with the
+    /// bias covariance carried to ENU by C_b^n), heading, velocity and position
+    /// inflated. An event either way; a refused reset leaves P as it was.
+    fn gap_reset(&mut self, t: f64, sigma: &[f64; 9], snap: &NavSnapshot, events: &mut Vec<Event>) {
+        let p_bias = self.estimator.covariance().fixed_view::<3, 3>(BIAS.idx, BIAS.idx).into_owned();
+        let p_f = snap.c_b_n * p_bias * snap.c_b_n.transpose();
+        let g = shared_types::earth::gravity(snap.lat, snap.h);
+        let mut s = *sigma;
+        s[0] = s[0].hypot(p_f[(1, 1)].max(0.0).sqrt() / g);
+        s[1] = s[1].hypot(p_f[(0, 0)].max(0.0).sqrt() / g);
+        let reset = estimator::covariance_reset::GapReset::from_sigma(&s);
+        let applied = reset.map(|r| {
+            let mut p = *self.estimator.covariance();
+            r.apply(&mut p);
+            let x = *self.estimator.state();
+            self.estimator.set_state(x, p).map_err(|e| e.to_string())
+        });
+        match applied {
+            Ok(Ok(())) => {
+                self.resets = self.resets.wrapping_add(1);
+                let sg = self.estimator.sigma();
+                events.push(Event {
+                    t_s: t,
+                    kind: "filter_gap_reset",
+                    detail: format!(
+                        "IMU gap: level 1-sigma {:.4}/{:.4} deg, heading {:.3} deg, position {:.1}/{:.1} m",
+                        sg[ATT.at(0)].to_degrees(),
+                        sg[ATT.at(1)].to_degrees(),
+                        sg[ATT.at(2)].to_degrees(),
+                        sg[POS.at(0)],
+                        sg[POS.at(1)]
+                    ),
+                });
+            }
+            Ok(Err(e)) => {
+                events.push(Event { t_s: t, kind: "filter_error", detail: format!("gap reset: {e}") })
+            }
+            Err(e) => events.push(Event { t_s: t, kind: "filter_error", detail: e.to_string() }),
+        }
     }
 
     /// The moored mode's departure tests at this epoch; whether it is still moored.
@@ -616,6 +672,7 @@ impl EstimatorNode {
                 Header {
                     sensor_time_ns: req.header.sensor_time_ns,
                     sequence: self.sequence,
+                    reset_counter: self.resets,
                     ..Header::default()
                 },
                 req.nav_sequence,

@@ -31,6 +31,7 @@ use shared_types::units::{DEG, seconds_to_ns};
 
 use crate::config::{RunConfig, VerticalMode};
 use crate::convert::time_s;
+use crate::gap_recovery::{self, MotionHistory};
 use crate::imu_faults::{ImuFaultConfig, ImuFaultCounters, ImuFaultKind, ImuMonitor, Verdict};
 use crate::interval_means::IntervalMeans;
 use crate::outputs::Event;
@@ -101,6 +102,28 @@ pub struct IntegratorNode {
     /// `Header::reset_counter` of the published states: +1 at each jump of the
     /// state or of its time base (restart, dead-reckoned gap).
     reset_counter: u32,
+    /// The last seconds of the solution, for carrying it across a gap
+    /// (`crate::gap_recovery`).
+    history: MotionHistory,
+    /// Carried across a gap: published degraded until the filter's σ is back
+    /// under the valid thresholds.
+    recovering: Option<Recovery>,
+    /// The estimator's reset for the next epoch (`FilterEpoch::gap_sigma`).
+    pending_reset: Option<[f64; 9]>,
+    /// Gap recovery events, drained with the IMU fault events.
+    recovery_events: Vec<Event>,
+}
+
+/// A solution carried across an IMU gap (`crate::gap_recovery`).
+#[derive(Debug, Clone, Copy)]
+struct Recovery {
+    /// Time of the first sample after the gap [s].
+    since_t: f64,
+    /// Time of the epoch that carried the reset [ns], once sent.
+    reset_epoch_ns: Option<i64>,
+    /// A correction computed after the reset has been applied: the published σ
+    /// is the reset filter's.
+    filter_sigma: bool,
 }
 
 impl IntegratorNode {
@@ -157,6 +180,10 @@ impl IntegratorNode {
             last_raw_rates: None,
             interrupted: false,
             reset_counter: 0,
+            history: MotionHistory::default(),
+            recovering: None,
+            pending_reset: None,
+            recovery_events: Vec::new(),
         }
     }
 
@@ -302,7 +329,16 @@ impl IntegratorNode {
     /// oldest beyond [`crate::imu_faults::MAX_QUEUED_EVENTS`] are dropped (the
     /// faults are logged, rate-limited, either way).
     pub fn take_events(&mut self) -> Vec<Event> {
-        self.monitor.take_events()
+        let mut events = self.monitor.take_events();
+        events.append(&mut self.recovery_events);
+        events
+    }
+
+    /// Whether the solution is carried across an IMU gap and not yet back under
+    /// the valid thresholds (published with `NavState::DEGRADED`).
+    #[must_use]
+    pub fn degraded(&self) -> bool {
+        self.recovering.is_some()
     }
 
     /// Whether an interruption has invalidated the solution for the rest of the run.
@@ -351,6 +387,17 @@ impl IntegratorNode {
             }
             Verdict::TooLong { covers_gap, nominal_dt } => {
                 let gap = t - t_last.unwrap_or(t);
+                let limit = self.monitor.config().max_bridged_gap_s;
+                if let Some(how) = self.recover_gap(s, t, covers_gap, nominal_dt)? {
+                    self.monitor.report(
+                        ImuFaultKind::GapTooLong,
+                        t,
+                        format!("{gap:.3} s without IMU data (limit {limit:.3} s) {how}"),
+                    );
+                    let mut n = self.nav_state();
+                    self.recovery_flags(&mut n);
+                    return Ok(n);
+                }
                 let how = self.long_gap(s, t, covers_gap, nominal_dt)?;
                 self.interrupted = true;
                 self.monitor.report(
@@ -389,7 +436,9 @@ impl IntegratorNode {
                 );
             }
         }
-        Ok(self.nav_state())
+        let mut n = self.nav_state();
+        self.recovery_flags(&mut n);
+        Ok(n)
     }
 
     /// One integrator step with raw increments over `(solution().t, t]`.
@@ -474,7 +523,120 @@ impl IntegratorNode {
             ..sol
         };
         self.rebase(moved);
+        self.interrupted = true;
         Ok("dead-reckoned with the last velocity, attitude held")
+    }
+
+    /// Carry the solution across a gap ending with sample `s` at `t` in which
+    /// samples were lost (`crate::gap_recovery`): heading, velocity and position
+    /// extrapolated along the trend of the last seconds, the attitude re-levelled
+    /// from the sample's specific force, the σ grown by the bounds of what the
+    /// gap can have hidden, the estimator's reset queued for the next epoch, the
+    /// outputs degraded until the filter's σ is back under the valid thresholds.
+    /// `None` (handled as before: invalid until re-aligned) without the filter,
+    /// with an increment spanning the gap, after an interruption, with too short
+    /// a history or a gap over `gap_recovery::MAX_RECOVERED_GAP_S`.
+    fn recover_gap(
+        &mut self,
+        s: &ImuSample,
+        t: f64,
+        covers_gap: bool,
+        nominal_dt: f64,
+    ) -> Result<Option<String>, StepError> {
+        if !self.filter_on || covers_gap || self.interrupted {
+            return Ok(None);
+        }
+        let Some(integ) = self.integ.as_ref() else { return Ok(None) };
+        let sol = *integ.solution();
+        // The sample's increment covers only its own interval, which starts
+        // one nominal interval before it: the gap is what lies before that.
+        let t_own = t - nominal_dt;
+        let gap_s = t_own - sol.t;
+        let Some(plan) = gap_recovery::plan(&self.history, gap_s) else { return Ok(None) };
+        let (_, bias) = integ.sensor_compensation();
+        let f_b = Vector3::from(s.delta_velocity_b) / nominal_dt - bias;
+        let turned = gap_recovery::turn_heading(&integ.c_b_n(), plan.heading_change);
+        let levelled = gap_recovery::relevel(&turned, &f_b, plan.accel);
+        let q_b_n = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(levelled));
+        let v1 = sol.v_n + Vector3::new(plan.dv[0], plan.dv[1], 0.0);
+        let (de, dn) = ((sol.v_n.x + 0.5 * plan.dv[0]) * gap_s, (sol.v_n.y + 0.5 * plan.dv[1]) * gap_s);
+        let r = shared_types::earth::radii(sol.lat);
+        let carried = integrator::NavSolution {
+            t: t_own,
+            lat: sol.lat + dn / (r.meridian + sol.h),
+            lon: shared_types::conventions::wrap_pi(
+                sol.lon + de / ((r.prime_vertical + sol.h) * sol.lat.cos()),
+            ),
+            h: sol.h,
+            v_n: v1,
+            q_b_n,
+        };
+        // The epoch interval keeps running across the gap: the estimator
+        // predicts its covariance over the whole of it.
+        let last_epoch_t = self.last_epoch_t;
+        self.rebase(carried);
+        self.last_epoch_t = last_epoch_t;
+        // Measurements timed inside the gap have no IMU state to pair with (and
+        // would reach the filter seconds late, as stale fixes).
+        let keep_after = t_own - crate::merge::PAIRING_TOLERANCE_S;
+        for q in [&mut self.gnss as &mut dyn QueueLen, &mut self.log] {
+            self.counters.discarded += q.drop_before(keep_after);
+        }
+        self.step_raw(t, Vector3::from(s.delta_angle_b), Vector3::from(s.delta_velocity_b))?;
+        let st = &mut self.status;
+        st.sigma_heading = st.sigma_heading.hypot(plan.sigma_heading);
+        st.sigma_level_n = [plan.sigma_level; 2];
+        st.sigma_pos_n[0] = st.sigma_pos_n[0].hypot(plan.sigma_pos[0]);
+        st.sigma_pos_n[1] = st.sigma_pos_n[1].hypot(plan.sigma_pos[1]);
+        self.pending_reset = Some(plan.reset_sigma());
+        self.recovering = Some(Recovery { since_t: t, reset_epoch_ns: None, filter_sigma: false });
+        self.history.clear();
+        Ok(Some(format!(
+            "recovered: heading carried {:+.3} deg along the trend of the last seconds, velocity and \
+             position extrapolated, re-levelled from the specific force{}; heading 1-sigma +{:.3} deg, \
+             level {:.4} deg; outputs degraded until the filter re-converges",
+            plan.heading_change.to_degrees(),
+            if plan.accelerating { " less the predicted acceleration (ship accelerating)" } else { "" },
+            plan.sigma_heading.to_degrees(),
+            plan.sigma_level.to_degrees(),
+        )))
+    }
+
+    /// The degraded state of a recovery (validity bits per σ threshold, the
+    /// `DEGRADED` bit), its end once the filter's σ is under the thresholds, and
+    /// the motion history of a solution in use.
+    fn recovery_flags(&mut self, n: &mut NavState) {
+        if let Some(r) = self.recovering {
+            let heading_ok = self.status.sigma_heading <= gap_recovery::VALID_SIGMA_HEADING_RAD;
+            let level_ok =
+                self.status.sigma_level_n.iter().all(|s| *s <= gap_recovery::VALID_SIGMA_LEVEL_RAD);
+            if r.filter_sigma && heading_ok && level_ok {
+                self.recovering = None;
+                let t = time_s(&n.header);
+                self.recovery_events.push(Event {
+                    t_s: t,
+                    kind: "imu_gap_recovered",
+                    detail: format!(
+                        "valid again {:.1} s after the gap: heading 1-sigma {:.3} deg, level {:.4}/{:.4} deg",
+                        t - r.since_t,
+                        self.status.sigma_heading.to_degrees(),
+                        self.status.sigma_level_n[0].to_degrees(),
+                        self.status.sigma_level_n[1].to_degrees()
+                    ),
+                });
+            } else {
+                n.header.flags |= NavState::DEGRADED;
+                if !heading_ok || !r.filter_sigma {
+                    n.header.flags &= !NavState::HEADING_VALID;
+                }
+                if !level_ok || !r.filter_sigma {
+                    n.header.flags &= !NavState::ATTITUDE_VALID;
+                }
+            }
+        }
+        if !self.interrupted {
+            self.history.observe(time_s(&n.header), n.heading, n.v_n[0], n.v_n[1]);
+        }
     }
 
     /// The stream restarted on a new time base at `first_t`: the state is held
@@ -507,7 +669,6 @@ impl IntegratorNode {
         self.means = IntervalMeans::default();
         self.last_raw_rates = None;
         self.reset_counter = self.reset_counter.wrapping_add(1);
-        self.interrupted = true;
     }
 
     /// The held state published at an unusable sample's time `t`: validity bits
@@ -594,7 +755,9 @@ impl IntegratorNode {
         // measurement on the regular grid is about to be handed over (1 Hz
         // measurements with the default 1 s interval): that epoch predicts anyway.
         let gap = t - self.last_epoch_t > self.cfg.filter.max_predict_interval_s + 0.5 * self.last_dt;
-        if gnss.is_none() && log.is_none() && !gap {
+        // A recovered IMU gap: the estimator's reset at once.
+        let reset = self.pending_reset.is_some();
+        if gnss.is_none() && log.is_none() && !gap && !reset {
             return None;
         }
         Some(self.epoch(t, gnss, log))
@@ -664,6 +827,14 @@ impl IntegratorNode {
             e.log = l;
             e.header.set(FilterEpoch::HAS_LOG, true);
         }
+        if let Some(r) = self.pending_reset.take() {
+            e.gap_sigma = r;
+            e.header.set(FilterEpoch::GAP_RESET, true);
+            e.header.reset_counter = self.reset_counter;
+            if let Some(rec) = self.recovering.as_mut() {
+                rec.reset_epoch_ns = Some(e.header.sensor_time_ns);
+            }
+        }
         self.last_epoch_t = t;
         self.epoch_sequence += 1;
         self.counters.epochs += 1;
@@ -688,6 +859,17 @@ impl IntegratorNode {
         });
         integ.set_sensor_compensation(Vector3::from(c.gyro_drift_b), Vector3::from(c.accel_bias_b));
         self.last_correction = Some((c.header.sensor_time_ns, c.nav_sequence));
+        // After a recovered gap the σ of a correction computed before the reset
+        // (in flight in real time) is the filter's before the gap: not taken.
+        if let Some(rec) = self.recovering.as_mut() {
+            match rec.reset_epoch_ns {
+                Some(e) if c.header.sensor_time_ns >= e => rec.filter_sigma = true,
+                _ => {
+                    self.status.aiding = c.aiding().unwrap_or(AidingMode::None);
+                    return true;
+                }
+            }
+        }
         self.status = Status {
             sigma_heading: c.sigma_heading,
             sigma_level_n: c.sigma_level_n,
@@ -708,6 +890,19 @@ pub fn row_major(m: &Matrix3<f64>) -> [f64; 9] {
 #[must_use]
 pub fn from_row_major(a: &[f64; 9]) -> Matrix3<f64> {
     Matrix3::from_row_slice(a)
+}
+
+/// A measurement queue whose entries before a time can be dropped.
+trait QueueLen {
+    /// Drop the entries timed before `t` [s]; how many.
+    fn drop_before(&mut self, t: f64) -> u64;
+}
+impl<M: HasHeader> QueueLen for VecDeque<M> {
+    fn drop_before(&mut self, t: f64) -> u64 {
+        let n = self.len();
+        self.retain(|m| time_s(m.header()) >= t);
+        (n - self.len()) as u64
+    }
 }
 
 trait HasHeader {

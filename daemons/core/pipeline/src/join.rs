@@ -87,7 +87,7 @@ pub fn nav_output(nav: &NavState, man: &ManeuverState) -> NavOutput {
         level_sigma_deg: level.to_degrees(),
         position_sigma_m: pos,
         rates_dps: nav.attitude_rates.map(f64::to_degrees),
-        valid_flags: nav.header.flags & NavState::VALID_MASK,
+        valid_flags: nav.header.flags & (NavState::VALID_MASK | NavState::DEGRADED),
     }
 }
 

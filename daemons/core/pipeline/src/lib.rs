@@ -27,6 +27,7 @@ pub mod chi2;
 pub mod config;
 pub mod convert;
 pub mod estimator_node;
+pub mod gap_recovery;
 pub mod gnss_integrity;
 pub mod imu_faults;
 pub mod integrator_node;

@@ -42,7 +42,9 @@ pub struct NavOutput {
     /// The validity bits of the `NavState` (`NavState::ATTITUDE_VALID` 1,
     /// `HEADING_VALID` 2, `VELOCITY_VALID` 4, `POSITION_VALID` 8): 15 when all
     /// outputs may be used, 0 after an interruption the state cannot be trusted
-    /// across (docs/faults-imu.md).
+    /// across (docs/faults-imu.md); plus `DEGRADED` 16 while a solution carried
+    /// across an IMU gap is above the valid thresholds (e.g. 28 = degraded,
+    /// velocity and position usable, attitude not yet).
     pub valid_flags: u32,
 }
 
