@@ -1,7 +1,7 @@
 //! The daemon's iceoryx2 node, created after cleaning up the resources of dead nodes.
 
 use iceoryx2::config::Config as IoxConfig;
-use iceoryx2::node::NodeListFailure;
+use iceoryx2::node::{NodeCleanupFailure, NodeListFailure};
 use iceoryx2::prelude::{CallbackProgression, Node, NodeBuilder, NodeName, NodeState, SignalHandlingMode};
 
 use crate::Svc;
@@ -37,20 +37,36 @@ pub struct Cleanup {
     pub removed: usize,
     /// Dead nodes whose resources could not be removed (e.g. another user's).
     pub failed: usize,
+    /// Dead nodes another process was cleaning up (waited for, or still at it
+    /// after the node creation timeout): not a failure of ours.
+    pub by_another: usize,
 }
 
 /// Create the node `name` with iceoryx2's signal handling disabled (signal-hook owns
 /// the signals, docs/iceoryx2-notes.md pitfall 2), after removing the stale
 /// resources of dead nodes (a daemon killed with SIGKILL leaves them behind).
 /// Use the same `cfg` for every node and port of the system.
+///
+/// When the whole system restarts after a `kill -9` of every daemon, all of them
+/// find the same dead nodes at once. A dead node another process is cleaning up
+/// is waited for (up to `global.creation_timeout`, 1 s by default) rather
+/// than reported: `try_remove_stale_resources` returned
+/// `AnotherInstanceIsCleaningUpTheNode` there, and each daemon warned once per
+/// dead node (the "warning storm" of issue 20). Only a real failure (another
+/// user's node, a permission) is a warning; the rest is one info line.
 pub fn create_node(name: &str, cfg: &IoxConfig) -> Result<(Node<Svc>, Cleanup), NodeError> {
     let node_name = NodeName::new(name)
         .map_err(|e| NodeError::Name { name: name.to_string(), message: format!("{e:?}") })?;
     let mut cleanup = Cleanup::default();
+    let timeout = cfg.global.creation_timeout;
     Node::<Svc>::list(cfg, |state| {
         if let NodeState::Dead(view) = state {
-            match view.try_remove_stale_resources() {
+            match view.blocking_remove_stale_resources(timeout) {
                 Ok(()) => cleanup.removed += 1,
+                Err(
+                    NodeCleanupFailure::AnotherInstanceIsCleaningUpTheNode
+                    | NodeCleanupFailure::ResourcesAlreadyCleanedUp,
+                ) => cleanup.by_another += 1,
                 Err(e) => {
                     tracing::warn!("cannot remove the stale resources of a dead node: {e:?}");
                     cleanup.failed += 1;
@@ -60,8 +76,13 @@ pub fn create_node(name: &str, cfg: &IoxConfig) -> Result<(Node<Svc>, Cleanup), 
         CallbackProgression::Continue
     })
     .map_err(NodeError::List)?;
-    if cleanup.removed + cleanup.failed > 0 {
-        tracing::info!(removed = cleanup.removed, failed = cleanup.failed, "dead iceoryx2 nodes cleaned up");
+    if cleanup.removed + cleanup.failed + cleanup.by_another > 0 {
+        tracing::info!(
+            removed = cleanup.removed,
+            by_another_process = cleanup.by_another,
+            failed = cleanup.failed,
+            "dead iceoryx2 nodes cleaned up"
+        );
     }
     let node = NodeBuilder::new()
         .name(&node_name)

@@ -10,6 +10,10 @@
 //! * `kill -9` of the integrator with an outage longer than that history (30×,
 //!   1.5 s): it resumes its last state and publishes it with the validity bits
 //!   cleared (mode `Aligning`), never a stale attitude presented as valid;
+//! * `kill -9` of the IMU daemon after the turn, restarted after 1 s at 5× (the
+//!   drill of issue 20 with samples truly lost): the integrator carries the
+//!   solution across the gap, publishes it degraded with its grown σ, and the
+//!   heading error stays within 3 published σ;
 //! * a consumer that stops reading does not slow the integrator.
 
 use std::path::{Path, PathBuf};
@@ -44,11 +48,18 @@ impl Harness {
     }
 
     fn start_at(minutes: f64, speed: f64) -> (Self, Subscriber<NavState>, Subscriber<Estimates>) {
-        let tmp = tempfile::tempdir().expect("tmp");
-        let rec = tmp.path().join("rec");
         let scenario =
             sim::Scenario { duration_s: minutes * 60.0, turns: Vec::new(), ..sim::Scenario::default() };
-        sinsctl_commands::simulate::simulate(&scenario, &rec).expect("simulate");
+        Self::start_with(&scenario, speed)
+    }
+
+    fn start_with(
+        scenario: &sim::Scenario,
+        speed: f64,
+    ) -> (Self, Subscriber<NavState>, Subscriber<Estimates>) {
+        let tmp = tempfile::tempdir().expect("tmp");
+        let rec = tmp.path().join("rec");
+        sinsctl_commands::simulate::simulate(scenario, &rec).expect("simulate");
         let prefix = unique_prefix("faults");
         let iox = IpcConfig::with_prefix(&prefix).iceoryx2(Path::new("test")).expect("iox");
         let (node, _) = create_node("faults-test", &iox).expect("node");
@@ -110,6 +121,20 @@ impl Drop for Harness {
         if !std::thread::panicking() {
             assert!(left.is_empty(), "left in /dev/shm: {left:?}");
         }
+    }
+}
+
+/// Receive into `v` until `done` holds for the last message or `wall` passed.
+fn collect_until<T: runtime::Message + Copy>(
+    sub: &Subscriber<T>,
+    v: &mut Vec<T>,
+    wall: Duration,
+    done: impl Fn(&T) -> bool,
+) {
+    let end = Instant::now() + wall;
+    while Instant::now() < end && !v.last().is_some_and(&done) {
+        sub.drain(|m| v.push(m)).expect("receive");
+        std::thread::sleep(Duration::from_millis(2));
     }
 }
 
@@ -309,4 +334,171 @@ fn crash_drill_killed_integrator_catches_up_without_losing_a_sample() {
         first.header.sequence,
         last.header.sequence
     );
+}
+
+/// The crash drill for the IMU daemon (issue 20, "Done when"): a 10-minute
+/// voyage with a 90° turn (90–190 s), GNSS until 250 s then the log, replayed at
+/// 5×; `kill -9` of `sinsd-imu` after the turn, restarted after 1 s. The samples
+/// the replay sent meanwhile are lost for good (its injection service keeps one),
+/// so the integrator sees a gap of several seconds of sensor time and carries the
+/// solution across it (docs/faults-imu.md, "Gap recovery").
+///
+/// Bounds from the physics, not from timing: the first state after the gap must
+/// already be fit to use (valid, or degraded with its σ), and over the next 250 s
+/// of sensor time the heading error against the simulation's truth must be
+/// within 3 published σ in ≥ 95 % of the 1 Hz rows — whatever the gap's length
+/// came out as on the loaded machine. The wall time from the kill to that state
+/// is printed (1 s of restart plus the daemon's start-up).
+#[test]
+fn crash_drill_killed_imu_daemon_is_carried_across_degraded_with_an_honest_heading_sigma() {
+    let mut scenario = sim::Scenario {
+        duration_s: 480.0,
+        nav_schedule: sim::NavSchedule::Automatic,
+        turns: vec![sim::Turn { start_s: 90.0, ..sim::Turn::default() }],
+        ..sim::Scenario::default()
+    };
+    scenario.gnss.available_until_s = Some(250.0);
+    let (mut h, nav, _est) = Harness::start_with(&scenario, 5.0);
+    let ns = |t_s: f64| (t_s * 1e9) as i64;
+    let mut before = Vec::new();
+    // The kill after the turn and 30 s of straight leg (the history the bounds
+    // come from), with GNSS.
+    collect_until(&nav, &mut before, Duration::from_secs(120), |n: &NavState| {
+        n.header.sensor_time_ns >= ns(222.0)
+    });
+    let last = *before.last().expect("navigation before the kill");
+    assert!(last.header.sensor_time_ns >= ns(222.0), "replay too slow: at {} ns", last.header.sensor_time_ns);
+    assert_eq!(last.header.flags & NavState::VALID_MASK, NavState::VALID_MASK);
+    h.kill("sinsd-imu");
+    let killed = Instant::now();
+    std::thread::sleep(Duration::from_secs(1));
+    let spec = h.spec.clone();
+    h.system().restart(&spec, "sinsd-imu").expect("restart");
+    let t_kill = last.header.sensor_time_ns;
+    let mut after = Vec::new();
+    // Drain what was in flight, then wait for the first state after the gap.
+    let gap_end = |n: &NavState| n.header.sensor_time_ns > t_kill + ns(0.5);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let mut first_after: Option<(NavState, Duration)> = None;
+    while Instant::now() < deadline && first_after.is_none() {
+        nav.drain(|m| {
+            if first_after.is_none() && gap_end(&m) {
+                first_after = Some((m, killed.elapsed()));
+            }
+            after.push(m);
+        })
+        .expect("receive");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let (first, delay) = first_after.expect("navigation after the IMU restart");
+    let last_before_gap =
+        after.iter().chain(before.iter()).filter(|n| !gap_end(n)).map(|n| n.header.sensor_time_ns).max();
+    let gap_s = (first.header.sensor_time_ns - last_before_gap.unwrap_or(t_kill)) as f64 * 1e-9;
+    eprintln!(
+        "imu drill: gap {gap_s:.2} s of sensor time; first state after it {:.3} s of wall time after the kill, \
+         flags {:#x}, heading σ {:.3}° (before {:.4}°), level σ {:.4}°, reset_counter {} (before {})",
+        delay.as_secs_f64(),
+        first.header.flags,
+        first.sigma_heading.to_degrees(),
+        last.sigma_heading.to_degrees(),
+        first.sigma_level_n[0].to_degrees(),
+        first.header.reset_counter,
+        last.header.reset_counter
+    );
+    assert!(gap_s > 0.25, "no sample lost ({gap_s} s): the drill did not make a gap");
+    // Fit to use from the first state on: degraded (not invalid) with its σ, or valid.
+    assert_eq!(first.mode(), Ok(NavMode::Navigating));
+    assert!(
+        first.header.has(NavState::DEGRADED) || first.header.has(NavState::VALID_MASK),
+        "flags {:#x}",
+        first.header.flags
+    );
+    assert!(first.header.has(NavState::POSITION_VALID | NavState::VELOCITY_VALID));
+    assert!(first.sigma_heading.is_finite() && first.sigma_heading > last.sigma_heading);
+    assert_eq!(first.header.reset_counter, last.header.reset_counter + 1, "the jump is announced");
+    // 250 s of sensor time after the kill.
+    collect_until(&nav, &mut after, Duration::from_secs(120), |n: &NavState| {
+        n.header.sensor_time_ns >= t_kill + ns(250.0)
+    });
+    let truth: std::collections::HashMap<i64, recording::NavRow> =
+        recording::Recording::open(h.spec.nav_toml.parent().expect("rec"))
+            .expect("recording")
+            .truth()
+            .expect("truth")
+            .expect("truth.csv")
+            .map(|r| r.expect("truth row"))
+            .map(|r| ((r.t_s * 1e9).round() as i64, r))
+            .collect();
+    let mut rows = 0;
+    let mut within = 0;
+    let mut worst: f64 = 0.0;
+    for n in after.iter().filter(|n| {
+        n.header.sensor_time_ns >= t_kill
+            && n.header.sensor_time_ns <= t_kill + ns(250.0)
+            && n.header.sensor_time_ns % 1_000_000_000 == 0
+    }) {
+        let Some(tr) = truth.get(&n.header.sensor_time_ns) else { continue };
+        let err = shared_types::conventions::wrap_pi(n.heading - tr.heading_deg.to_radians()).abs();
+        let ratio = err / n.sigma_heading;
+        worst = worst.max(ratio);
+        rows += 1;
+        within += usize::from(ratio <= 3.0);
+    }
+    eprintln!(
+        "imu drill: heading within 3σ in {within} of {rows} 1 Hz rows ({:.1} %), worst |error|/σ {worst:.2}",
+        100.0 * within as f64 / rows.max(1) as f64
+    );
+    // The test's subscriber may lose states on a loaded machine (safe overflow):
+    // most of the 250 rows must have arrived.
+    assert!(rows >= 200, "{rows} rows of 250");
+    assert!(within as f64 >= 0.95 * rows as f64, "{within} of {rows}");
+}
+
+/// After `kill -9` of all six daemons the next start cleans up their dead
+/// iceoryx2 nodes without a warning storm (issue 20, item 7): every daemon finds
+/// the same six dead nodes at once; one that another daemon is cleaning up is
+/// waited for (`runtime::create_node`), not reported. Counted in the daemons' own
+/// logs after the restart: no warning about dead-node cleanup, and the cleanup
+/// itself reported (info lines).
+#[test]
+fn after_kill_9_of_all_six_the_next_start_cleans_up_without_a_warning_storm() {
+    let (mut h, nav, _est) = Harness::start(2.0);
+    let _ = collect(&nav, Duration::from_secs(2));
+    let daemons = sinsd::system::launch::DAEMONS;
+    for d in daemons {
+        h.kill(d);
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let log = |d: &str| std::fs::read_to_string(h.spec.work.join(format!("{d}.log"))).unwrap_or_default();
+    let before: Vec<usize> = daemons.iter().map(|d| log(d).len()).collect();
+    let spec = h.spec.clone();
+    for d in daemons {
+        h.system().restart(&spec, d).expect("restart");
+    }
+    // Running again: states flow (the replay goes on, 2 min of recording at 30×).
+    let again = collect(&nav, Duration::from_secs(3));
+    let (mut cleanup_warnings, mut warnings, mut cleaned) = (0, 0, 0);
+    for (d, b) in daemons.iter().zip(&before) {
+        let text = log(d);
+        for line in text.get(*b..).unwrap_or_default().lines() {
+            let warn = line.contains("WARN");
+            warnings += usize::from(warn);
+            let about_cleanup = line.contains("dead node")
+                || line.contains("AnotherInstance")
+                || line.contains("stale resources");
+            cleanup_warnings += usize::from(warn && about_cleanup);
+            cleaned += usize::from(line.contains("dead iceoryx2 nodes cleaned up"));
+            if warn {
+                eprintln!("{d}: {line}");
+            }
+        }
+    }
+    eprintln!(
+        "restart after kill -9 of all six: {cleanup_warnings} cleanup warnings, {warnings} warnings in all, \
+         {cleaned} daemons reported a cleanup, {} states received in 3 s",
+        again.len()
+    );
+    assert_eq!(cleanup_warnings, 0, "cleanup warnings after the restart");
+    assert!(cleaned >= 1, "no daemon reported the dead nodes' cleanup");
+    assert!(!again.is_empty(), "no navigation after the restart");
 }
