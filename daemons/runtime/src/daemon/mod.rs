@@ -81,8 +81,15 @@ impl Daemon {
     /// handlers and the health publisher. Call once per process.
     pub fn start(name: &str, iox: &IoxConfig) -> Result<Self, StartError> {
         let (node, cleanup) = create_node(name, iox)?;
-        if cleanup.removed > 0 || cleanup.failed > 0 {
-            tracing::warn!(removed = cleanup.removed, failed = cleanup.failed, "dead nodes cleaned up");
+        // The cleanup itself is one info line (`create_node`); after a crash of
+        // the whole system every daemon finds the same dead nodes, and a warning
+        // from each was the storm of issue 20. Only what could not be removed warns.
+        if cleanup.failed > 0 {
+            tracing::warn!(
+                removed = cleanup.removed,
+                failed = cleanup.failed,
+                "resources of dead nodes left (another user's?)"
+            );
         }
         let signals = Signals::register()?;
         let out = Publisher::<Health>::create(&node, &PortConfig::realtime())?;

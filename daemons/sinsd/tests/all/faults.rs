@@ -469,7 +469,8 @@ fn after_kill_9_of_all_six_the_next_start_cleans_up_without_a_warning_storm() {
         h.kill(d);
     }
     std::thread::sleep(Duration::from_millis(500));
-    let log = |d: &str| std::fs::read_to_string(h.spec.work.join(format!("{d}.log"))).unwrap_or_default();
+    let work = h.spec.work.clone();
+    let log = |d: &str| std::fs::read_to_string(work.join(format!("{d}.log"))).unwrap_or_default();
     let before: Vec<usize> = daemons.iter().map(|d| log(d).len()).collect();
     let spec = h.spec.clone();
     for d in daemons {
