@@ -286,13 +286,23 @@ fn event_service(
     event_service_named(node, cfg, topic.event)
 }
 
+/// Suffix of a topic's sparse event service ([`Publisher::with_sparse_notifier`]).
+pub const SPARSE: &str = "sparse";
+
 /// The name of a topic's sparse event service ([`Publisher::with_sparse_notifier`]):
 /// `<event>/sparse`, e.g. `sinsd/nav_state/v1/event/sparse`.
 #[must_use]
 pub fn sparse_event_name(topic: Topic) -> &'static str {
+    batch_event_name(topic, SPARSE)
+}
+
+/// The name of a topic's batch event service `<event>/<suffix>`
+/// ([`Publisher::with_batch_notifier`], [`Subscriber::create_batched`]).
+#[must_use]
+pub fn batch_event_name(topic: Topic, suffix: &str) -> &'static str {
     // Leaked once per port created (a few per daemon, for the process's lifetime):
     // the error types name services by `&'static str`.
-    Box::leak(format!("{}/sparse", topic.event).into_boxed_str())
+    Box::leak(format!("{}/{suffix}", topic.event).into_boxed_str())
 }
 
 fn event_service_named(
@@ -381,11 +391,12 @@ pub struct Publisher<T: Message> {
     sent: Cell<u64>,
     notify_every: u32,
     unnotified: Cell<u32>,
-    sparse: Option<Sparse>,
+    sparse: Vec<Sparse>,
 }
 
-/// A second notifier, on the topic's sparse event service, notified once per
-/// `every` messages only (never by [`Publisher::flush`]).
+/// A further notifier, on one of the topic's batch event services (`<event>/sparse`,
+/// `<event>/epoch`), notified once per `every` messages and when the publisher says
+/// so ([`Publisher::notify_batch`]), never by [`Publisher::flush`].
 struct Sparse {
     notifier: Notifier<Svc>,
     event: &'static str,
@@ -438,7 +449,7 @@ impl<T: Message> Publisher<T> {
             sent: Cell::new(0),
             notify_every: batch_cap(cfg.notify_every, cfg.buffer),
             unnotified: Cell::new(0),
-            sparse: None,
+            sparse: Vec::new(),
         })
     }
 
@@ -453,19 +464,54 @@ impl<T: Message> Publisher<T> {
     /// consumer's queue as a fixed-period poll would. `every` is capped at a quarter
     /// of the buffer, like [`PortConfig::notify_every`].
     pub fn with_sparse_notifier(
-        mut self,
+        self,
         node: &Node<Svc>,
         cfg: &PortConfig,
         every: u32,
     ) -> Result<Self, PortError> {
-        let event = sparse_event_name(self.topic);
+        self.with_batch_notifier(node, cfg, SPARSE, every)
+    }
+
+    /// Also notify the topic's batch event service `<event>/<suffix>`
+    /// ([`batch_event_name`]) once per `every` messages, with every `END_OF_STREAM`
+    /// message and at each [`Publisher::notify_batch`] (the publisher knows when
+    /// its consumer needs the batch: the integrator at a filter epoch). `every` is
+    /// capped at a quarter of the buffer, like [`PortConfig::notify_every`].
+    pub fn with_batch_notifier(
+        mut self,
+        node: &Node<Svc>,
+        cfg: &PortConfig,
+        suffix: &str,
+        every: u32,
+    ) -> Result<Self, PortError> {
+        let event = batch_event_name(self.topic, suffix);
         let notifier = event_service_named(node, cfg, event)?
             .notifier_builder()
             .create()
             .map_err(open_err(event, "create a notifier"))?;
-        self.sparse =
-            Some(Sparse { notifier, event, every: batch_cap(every, cfg.buffer), unnotified: Cell::new(0) });
+        self.sparse.push(Sparse {
+            notifier,
+            event,
+            every: batch_cap(every, cfg.buffer),
+            unnotified: Cell::new(0),
+        });
         Ok(self)
+    }
+
+    /// Notify the listeners of batch event service `<event>/<suffix>` now, if
+    /// messages were sent since its last notification (no-op without that notifier).
+    pub fn notify_batch(&self, suffix: &str) -> Result<(), PortError> {
+        for sp in self
+            .sparse
+            .iter()
+            .filter(|sp| sp.event.rsplit('/').next() == Some(suffix) && sp.unnotified.get() > 0)
+        {
+            sp.unnotified.set(0);
+            sp.notifier
+                .notify()
+                .map_err(|e| PortError::Send { service: sp.event, message: format!("{e:?}") })?;
+        }
+        Ok(())
     }
 
     /// Notify the listeners if messages were sent since the last notification (call
@@ -525,7 +571,7 @@ impl<T: Message> Publisher<T> {
         if self.unnotified.get() >= self.notify_every {
             self.flush()?;
         }
-        if let Some(sp) = &self.sparse {
+        for sp in &self.sparse {
             sp.unnotified.set(sp.unnotified.get() + 1);
             if sp.unnotified.get() >= sp.every || end_of_stream {
                 sp.unnotified.set(0);
@@ -616,6 +662,12 @@ impl<T: Message> Subscriber<T> {
     /// pauses) are found by the event loop's tick (`EventLoop` safety net).
     pub fn create_sparse(node: &Node<Svc>, cfg: &PortConfig) -> Result<Self, PortError> {
         Self::open(node, cfg, T::TOPIC, sparse_event_name(T::TOPIC))
+    }
+
+    /// A subscriber whose listener is on the topic's batch event service
+    /// `<event>/<suffix>` ([`Publisher::with_batch_notifier`]).
+    pub fn create_batched(node: &Node<Svc>, cfg: &PortConfig, suffix: &str) -> Result<Self, PortError> {
+        Self::open(node, cfg, T::TOPIC, batch_event_name(T::TOPIC, suffix))
     }
 
     fn open(

@@ -341,6 +341,43 @@ fn a_sparse_subscriber_is_notified_once_per_batch() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A batch notifier (the integrator's `epoch` one) wakes its listeners once per
+/// `every` messages and whenever the publisher calls `notify_batch`, independently
+/// of the sparse notifier beside it; `notify_batch` with nothing new sent since the
+/// last notification sends none.
+#[test]
+fn a_batch_subscriber_is_notified_per_batch_and_on_request() -> anyhow::Result<()> {
+    let domain = common::Domain::new("batch")?;
+    let cfg = &domain.cfg;
+    let (node, _) = create_node("batch", cfg)?;
+    let ports = PortConfig { history: 0, buffer: 64, ..PortConfig::realtime() };
+    let sparse = Subscriber::<ImuSample>::create_sparse(&node, &ports)?;
+    let batched = Subscriber::<ImuSample>::create_batched(&node, &ports, "epoch")?;
+    let publisher = Publisher::<ImuSample>::create(&node, &ports)?
+        .with_sparse_notifier(&node, &ports, 2)?
+        .with_batch_notifier(&node, &ports, "epoch", 8)?;
+    publisher.send(imu(0))?;
+    assert_eq!(batched.consume_notifications()?, 0, "1 of a batch of 8: no notification");
+    publisher.notify_batch("epoch")?;
+    assert!(batched.consume_notifications()? > 0, "notify_batch wakes the batch listener");
+    assert_eq!(
+        sparse.consume_notifications()?,
+        0,
+        "notify_batch(\"epoch\") leaves the sparse listener alone"
+    );
+    publisher.notify_batch("epoch")?;
+    assert_eq!(batched.consume_notifications()?, 0, "nothing sent since: no second notification");
+    for i in 1..=8 {
+        publisher.send(imu(i))?;
+    }
+    assert!(batched.consume_notifications()? > 0, "8 messages after the request: one batch");
+    assert!(sparse.consume_notifications()? > 0, "the sparse notifier still counts its own batches");
+    let mut seqs = Vec::new();
+    batched.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, (0..=8).collect::<Vec<u64>>());
+    Ok(())
+}
+
 /// Issue 20, item 7: iceoryx2 0.10 creates the per-prefix `global_mgmt` segment
 /// world-writable (0666); the runtime's node narrows it to 0600 (deploy/README.md:
 /// every segment of the system 0600), and every other segment of the prefix is

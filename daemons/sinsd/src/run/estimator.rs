@@ -4,12 +4,14 @@
 //! publishes the estimates, then the correction.
 //!
 //! Lockstep: an epoch waits until the maneuver state of its own navigation sample
-//! has arrived (the in-process order). Real time: it uses the maneuver states
-//! that have arrived. The supervisor is woken once per 10 navigation samples, so
-//! they are at most ≈ 10 samples (0.1 s of sensor time) old, whatever the replay
-//! speed; the turn detector smooths over minutes. (Waiting for the epoch's own
-//! state instead delays each correction by up to a supervisor period, which at
-//! 30× replay is several epochs: the realtime test then failed by 70 σ.)
+//! has arrived (the in-process order). Real time: the integrator wakes the
+//! supervisor at each epoch (run/wake.rs), so the epoch's own maneuver state comes
+//! one hop after the epoch; the estimator holds the epoch for it, at most
+//! `wake::MANEUVER_HOLD` and only while nothing newer is queued, then uses the
+//! maneuver states that have arrived. (Waiting for the epoch's own state while the
+//! supervisor was woken only every 10 samples delayed each correction by up to a
+//! supervisor period, at 30× replay several epochs: the realtime test then failed
+//! by 70 σ. Now the wait is one hop.)
 //!
 //! With `[initial] align = "quay" | "sea"` the filter is created when the
 //! integrator's `AlignmentState` says aligned (it precedes the first epoch), with
@@ -17,6 +19,7 @@
 
 use std::collections::VecDeque;
 use std::process::ExitCode;
+use std::time::Instant;
 
 use runtime::{
     CommonArgs, Cx, Delivery, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals, WatchdogInputs,
@@ -25,6 +28,7 @@ use shared_types::messages::{
     AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, ManeuverState,
 };
 
+use super::wake;
 use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
 
@@ -67,6 +71,7 @@ fn start(d: &mut Daemon<config::Estimator>) -> anyhow::Result<()> {
         ports: &ports,
         pending_epochs: VecDeque::new(),
         pending_maneuvers: VecDeque::new(),
+        held_since: None,
         last_covariance_t: f64::NEG_INFINITY,
         ended: false,
         epochs_received: 0,
@@ -115,6 +120,8 @@ struct Estimator<'p> {
     ports: &'p Ports,
     pending_epochs: VecDeque<FilterEpoch>,
     pending_maneuvers: VecDeque<ManeuverState>,
+    /// Real time: since when the front epoch waits for its own maneuver state.
+    held_since: Option<Instant>,
     last_covariance_t: f64,
     ended: bool,
     epochs_received: u64,
@@ -156,6 +163,16 @@ impl<'p> runtime::Node<'p> for Estimator<'p> {
         self.ports.est_out.flush()?;
         self.ports.corr_out.flush()?;
         Ok(if self.ended && self.lockstep { Flow::Stop } else { Flow::Continue })
+    }
+
+    /// Real time: an epoch held for its maneuver state runs once the hold is over.
+    fn on_tick(&mut self, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        if self.held_since.is_some() {
+            self.step()?;
+            self.ports.est_out.flush()?;
+            self.ports.corr_out.flush()?;
+        }
+        Ok(())
     }
 
     fn totals(&self) -> Totals {
@@ -249,9 +266,20 @@ impl Estimator<'_> {
                 self.pending_maneuvers.pop_front();
                 node.on_maneuver(&m);
             }
-            if self.lockstep && node.maneuver_sequence() != Some(req.nav_sequence) {
-                return Ok(());
+            if node.maneuver_sequence() != Some(req.nav_sequence) {
+                if self.lockstep {
+                    return Ok(());
+                }
+                // Real time: hold for the epoch's own maneuver state while it can
+                // still come (no later state, no later epoch queued) and not
+                // longer than the hold.
+                let since = *self.held_since.get_or_insert_with(Instant::now);
+                let later_state = self.pending_maneuvers.front().is_some();
+                if !later_state && self.pending_epochs.len() == 1 && since.elapsed() < wake::MANEUVER_HOLD {
+                    return Ok(());
+                }
             }
+            self.held_since = None;
             self.pending_epochs.pop_front();
             self.epoch(&req)?;
         }

@@ -6,3 +6,4 @@ pub mod advisor;
 pub mod estimator;
 pub mod integrator;
 pub mod supervisor;
+pub mod wake;

@@ -2,12 +2,13 @@
 //! (pipeline::SupervisorNode, method.md "Maneuver flag"), publishing one
 //! `ManeuverState` per `NavState`, and the maneuver advisor (docs/advisor.md).
 //!
-//! Real time: woken once per 10 `NavState`s (runtime `Subscriber::create_sparse`
-//! on the integrator's sparse notifier), not per sample: the detector smooths the
-//! heading rate over minutes (five 15 s lags) and its turn flag feeds a 1 Hz
-//! filter, so 0.1 s of delay changes nothing, while a wake-up per sample would
-//! cost ≈ 0.5 % of a core (docs/benchmarks.md). Lockstep: woken per batch of 64
-//! and at each epoch, as fast as the replay runs.
+//! Real time: woken at each filter epoch and once per 50 `NavState`s otherwise
+//! (runtime `Subscriber::create_batched` on the integrator's `epoch` batch
+//! notifier, run/wake.rs), not per sample: the detector smooths the heading rate
+//! over minutes (five 15 s lags) and its turn flag is used at the filter epochs,
+//! which it gets one hop after each epoch, while a wake-up per sample would cost
+//! ≈ 0.5 % of a core (docs/benchmarks.md). Lockstep: woken per batch of 64 and at
+//! each epoch, as fast as the replay runs.
 
 use std::process::ExitCode;
 use std::time::Duration;
@@ -19,6 +20,7 @@ use runtime::{
 use shared_types::messages::{Advice, Covariance, Header, ManeuverState, NavMode, NavState};
 
 use super::advisor::Advisor;
+use super::wake;
 use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
 
@@ -75,7 +77,7 @@ impl Ports {
         let input = if d.lockstep() {
             Subscriber::<NavState>::create(node, &ports)?
         } else {
-            Subscriber::<NavState>::create_sparse(node, &ports)?
+            Subscriber::<NavState>::create_batched(node, &ports, wake::NAV_BATCH_EVENT)?
         };
         let advisory = if d.cfg.advisor.enabled {
             // Advisory topics never hold the replay back: safe overflow in both
