@@ -395,8 +395,8 @@ pub struct Publisher<T: Message> {
 }
 
 /// A further notifier, on one of the topic's batch event services (`<event>/sparse`,
-/// `<event>/epoch`), notified once per `every` messages and when the publisher says
-/// so ([`Publisher::notify_batch`]), never by [`Publisher::flush`].
+/// `<event>/detector`), notified once per `every` messages, never by
+/// [`Publisher::flush`].
 struct Sparse {
     notifier: Notifier<Svc>,
     event: &'static str,
@@ -473,10 +473,10 @@ impl<T: Message> Publisher<T> {
     }
 
     /// Also notify the topic's batch event service `<event>/<suffix>`
-    /// ([`batch_event_name`]) once per `every` messages, with every `END_OF_STREAM`
-    /// message and at each [`Publisher::notify_batch`] (the publisher knows when
-    /// its consumer needs the batch: the integrator at a filter epoch). `every` is
-    /// capped at a quarter of the buffer, like [`PortConfig::notify_every`].
+    /// ([`batch_event_name`]) once per `every` messages and with every
+    /// `END_OF_STREAM` message: one more consumer woken at its own batch size (the
+    /// integrator wakes sinsd-web every 10 `NavState`s, the supervisor every 20).
+    /// `every` is capped at a quarter of the buffer, like [`PortConfig::notify_every`].
     pub fn with_batch_notifier(
         mut self,
         node: &Node<Svc>,
@@ -496,22 +496,6 @@ impl<T: Message> Publisher<T> {
             unnotified: Cell::new(0),
         });
         Ok(self)
-    }
-
-    /// Notify the listeners of batch event service `<event>/<suffix>` now, if
-    /// messages were sent since its last notification (no-op without that notifier).
-    pub fn notify_batch(&self, suffix: &str) -> Result<(), PortError> {
-        for sp in self
-            .sparse
-            .iter()
-            .filter(|sp| sp.event.rsplit('/').next() == Some(suffix) && sp.unnotified.get() > 0)
-        {
-            sp.unnotified.set(0);
-            sp.notifier
-                .notify()
-                .map_err(|e| PortError::Send { service: sp.event, message: format!("{e:?}") })?;
-        }
-        Ok(())
     }
 
     /// Notify the listeners if messages were sent since the last notification (call

@@ -51,7 +51,9 @@ pub enum Variant {
 pub const WEB_CLIENTS: usize = 50;
 
 impl Variant {
-    fn name(self) -> &'static str {
+    /// The variant's name in the tables (`filter-on`, ...).
+    #[must_use]
+    pub fn name(self) -> &'static str {
         match self {
             Self::FilterOn => "filter-on",
             Self::FilterOff => "filter-off",
@@ -99,8 +101,16 @@ struct Block {
     leftovers: Vec<String>,
 }
 
+/// What `sinsd-bench targets` needs of a latency run: per variant, the system's
+/// p50 and p99 over the bare two-hop path's of the same run, and its own p50.
+#[derive(Debug, Clone, Default)]
+pub struct Summary {
+    /// (variant name, system p50 / bare p50, system p99 / bare p99, system p50 µs).
+    pub variants: Vec<(&'static str, f64, f64, f64)>,
+}
+
 /// Run the benchmark and write `latency.json` / `latency.md`.
-pub fn run(a: &Args) -> anyhow::Result<()> {
+pub fn run(a: &Args) -> anyhow::Result<Summary> {
     anyhow::ensure!(a.blocks >= 1 && a.samples >= u64::from(a.blocks) * 200, "need ≥ 200 samples per block");
     let per_block = a.samples / u64::from(a.blocks);
     let duration_s = per_block as f64 * PERIOD_NS as f64 * 1e-9;
@@ -476,7 +486,7 @@ fn summarize(blocks: &[&Block], path: usize) -> PathSummary {
     }
 }
 
-fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::Result<()> {
+fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::Result<Summary> {
     let machine = Machine::read();
     let mut md = String::new();
     let mut variants_json = Vec::new();
@@ -488,8 +498,9 @@ fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::
          |---|---|---|---|---|---|---|---|---|---|\n",
         a.samples, a.blocks, a.load_threads, machine.cpus, machine.model
     );
-    // p99 per (variant, path).
+    // p99 (and p50) per (variant, path).
     let mut p99 = std::collections::HashMap::new();
+    let mut p50 = std::collections::HashMap::new();
     let mut groups_md = String::new();
     for &v in &a.variants {
         let bs: Vec<&Block> = blocks.iter().filter(|b| b.variant == v).collect();
@@ -527,6 +538,7 @@ fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::
                 }
             }
             p99.insert((v, i), p.all.p99);
+            p50.insert((v, i), p.all.p50);
             paths_json.push(obj(&[
                 ("path", s(name)),
                 ("all", p.all.json()),
@@ -621,5 +633,11 @@ fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::
         ("estimator_busy", busy_json),
         ("blocks_detail", arr(&blocks_json)),
     ]);
-    common::write_results(&a.out, "latency", &json, &md)
+    common::write_results(&a.out, "latency", &json, &md)?;
+    let variants = a
+        .variants
+        .iter()
+        .map(|&v| (v.name(), p50[&(v, 0)] / p50[&(v, 1)], p99[&(v, 0)] / p99[&(v, 1)], p50[&(v, 0)] / 1e3))
+        .collect();
+    Ok(Summary { variants })
 }

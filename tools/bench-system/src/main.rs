@@ -5,6 +5,8 @@
 //!   100 Hz, against a bare iceoryx2 two-hop path in the same run; filter on/off.
 //! * `resources`: CPU and memory per daemon at 100 Hz.
 //! * `throughput`: lockstep system vs in-process `sinsctl run`, paper case.
+//! * `targets`: rounds of the three, the medians against every target of
+//!   issue 19, with `uptime` before and after.
 //!
 //! Every run uses its own iceoryx2 prefixes, removes what they leave in shared
 //! memory and lists anything that is still there. Results go to
@@ -14,6 +16,7 @@ mod common;
 mod latency;
 mod probe;
 mod resources;
+mod targets;
 mod throughput;
 mod web;
 
@@ -81,6 +84,25 @@ enum Cmd {
         #[arg(long, default_value_t = 3)]
         runs: u32,
         /// Skip the binary-recording runs.
+        #[arg(long)]
+        no_binary: bool,
+    },
+    /// Every target in one command: rounds of resources, latency and throughput,
+    /// medians against the targets, `uptime` before and after (`targets.md`).
+    Targets {
+        /// Rounds (medians over them; ≥ 3 for a verdict).
+        #[arg(long, default_value_t = 3)]
+        rounds: u32,
+        /// Resources window per round [s].
+        #[arg(long, default_value_t = 30)]
+        seconds: u64,
+        /// Latency samples per variant per round (100 Hz: 6000 = 60 s).
+        #[arg(long, default_value_t = 6000)]
+        samples: u64,
+        /// Hours of the paper case for the throughput (the requirement: 8).
+        #[arg(long, default_value_t = 8.0)]
+        hours: f64,
+        /// Skip the binary-recording throughput runs.
         #[arg(long)]
         no_binary: bool,
     },
@@ -157,10 +179,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 .collect(),
             out,
             command,
-        }),
-        Cmd::Resources { seconds } => resources::run(&resources::Args { seconds, out, command }),
+        })
+        .map(|_| ()),
+        Cmd::Resources { seconds } => resources::run(&resources::Args { seconds, out, command }).map(|_| ()),
         Cmd::Throughput { hours, runs, no_binary } => {
-            throughput::run(&throughput::Args { hours, runs, binary: !no_binary, out, command })
+            throughput::run(&throughput::Args { hours, runs, binary: !no_binary, out, command }).map(|_| ())
+        }
+        Cmd::Targets { rounds, seconds, samples, hours, no_binary } => {
+            targets::run(&targets::Args { rounds, seconds, samples, hours, binary: !no_binary, out, command })
         }
         Cmd::Relay { .. } | Cmd::Cleanup { .. } | Cmd::Daemon { .. } => Ok(()),
     }

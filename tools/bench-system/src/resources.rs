@@ -76,8 +76,21 @@ struct Row {
     hwm_kb: u64,
 }
 
+/// What `sinsd-bench targets` needs of a resources run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Summary {
+    /// CPU % of one core of the six daemons together (utime + stime).
+    pub cpu_percent: f64,
+    /// The bare two-process 100 Hz path beside them (forward + relay).
+    pub bare_cpu_percent: f64,
+    /// Largest VmRSS of a daemon [MiB].
+    pub max_rss_mib: f64,
+    /// 1-min load average before and after.
+    pub load: (f64, f64),
+}
+
 /// Run the benchmark and write `resources.json` / `resources.md`.
-pub fn run(a: &Args) -> anyhow::Result<()> {
+pub fn run(a: &Args) -> anyhow::Result<Summary> {
     anyhow::ensure!(a.seconds >= 1, "--seconds must be ≥ 1");
     let work = a.out.join("resources");
     let duration_s = a.seconds as f64 + WARMUP_S + 3.0;
@@ -237,5 +250,12 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         ("daemons_max_vm_hwm_kb", max_hwm.to_string()),
         ("leftovers", arr(&left.iter().map(|l| s(l)).collect::<Vec<_>>())),
     ]);
-    common::write_results(&a.out, "resources", &json, &md)
+    common::write_results(&a.out, "resources", &json, &md)?;
+    let bare_cpu_percent = rows.iter().filter(|r| r.name.starts_with("bare:")).map(|r| r.cpu_pct).sum();
+    Ok(Summary {
+        cpu_percent: total,
+        bare_cpu_percent,
+        max_rss_mib: mb(max_rss),
+        load: (load_before, load_after),
+    })
 }

@@ -111,8 +111,9 @@ fn rates(runs: &[Run]) -> (f64, Option<f64>) {
     (total, (!stream.is_empty()).then(|| median(stream)))
 }
 
-/// Run the benchmark and write `throughput.json` / `throughput.md`.
-pub fn run(a: &Args) -> anyhow::Result<()> {
+/// Run the benchmark and write `throughput.json` / `throughput.md`; returns the
+/// lockstep / in-process ratio of the medians per recording format (`csv`, `binary`).
+pub fn run(a: &Args) -> anyhow::Result<Vec<(&'static str, f64)>> {
     anyhow::ensure!(a.hours > 0.0 && a.hours.is_finite(), "--hours must be positive");
     anyhow::ensure!(a.runs >= 1, "--runs must be ≥ 1");
     let work = a.out.join("throughput");
@@ -220,12 +221,14 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
     }
     md += "\n| recording | lockstep / in-process (target ≥ 0.5) |\n|---|---|\n";
     let mut ratios = Vec::new();
+    let mut summary = Vec::new();
     for (format, _) in &recordings {
         if let (Some(l), Some(i)) =
             (medians.get(&(*format, "lockstep")), medians.get(&(*format, "in-process")))
         {
             md += &format!("| {format} | {:.2} |\n", l / i);
             ratios.push(obj(&[("recording", s(format)), ("lockstep_over_in_process", num(l / i))]));
+            summary.push((*format, l / i));
         }
     }
     let left: usize = results.iter().flat_map(|(_, _, r)| r.iter()).map(|r| r.leftovers.len()).sum();
@@ -241,5 +244,6 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         ("paths", arr(&json_paths)),
         ("ratios", arr(&ratios)),
     ]);
-    common::write_results(&a.out, "throughput", &json, &md)
+    common::write_results(&a.out, "throughput", &json, &md)?;
+    Ok(summary)
 }

@@ -341,40 +341,36 @@ fn a_sparse_subscriber_is_notified_once_per_batch() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A batch notifier (the integrator's `epoch` one) wakes its listeners once per
-/// `every` messages and whenever the publisher calls `notify_batch`, independently
-/// of the sparse notifier beside it; `notify_batch` with nothing new sent since the
-/// last notification sends none.
+/// Two batch notifiers on one publisher (the integrator's `sparse` one for the web
+/// page and `detector` one for the supervisor) count their batches independently,
+/// and a subscriber on an event service nobody notifies (the real-time estimator's
+/// maneuver states) is never woken but receives every message.
 #[test]
-fn a_batch_subscriber_is_notified_per_batch_and_on_request() -> anyhow::Result<()> {
+fn batch_notifiers_count_independently_and_an_unnotified_subscriber_still_receives() -> anyhow::Result<()> {
     let domain = common::Domain::new("batch")?;
     let cfg = &domain.cfg;
     let (node, _) = create_node("batch", cfg)?;
     let ports = PortConfig { history: 0, buffer: 64, ..PortConfig::realtime() };
     let sparse = Subscriber::<ImuSample>::create_sparse(&node, &ports)?;
-    let batched = Subscriber::<ImuSample>::create_batched(&node, &ports, "epoch")?;
+    let batched = Subscriber::<ImuSample>::create_batched(&node, &ports, "detector")?;
+    let unnotified = Subscriber::<ImuSample>::create_batched(&node, &ports, "read-at-epoch")?;
     let publisher = Publisher::<ImuSample>::create(&node, &ports)?
         .with_sparse_notifier(&node, &ports, 2)?
-        .with_batch_notifier(&node, &ports, "epoch", 8)?;
-    publisher.send(imu(0))?;
-    assert_eq!(batched.consume_notifications()?, 0, "1 of a batch of 8: no notification");
-    publisher.notify_batch("epoch")?;
-    assert!(batched.consume_notifications()? > 0, "notify_batch wakes the batch listener");
-    assert_eq!(
-        sparse.consume_notifications()?,
-        0,
-        "notify_batch(\"epoch\") leaves the sparse listener alone"
-    );
-    publisher.notify_batch("epoch")?;
-    assert_eq!(batched.consume_notifications()?, 0, "nothing sent since: no second notification");
-    for i in 1..=8 {
+        .with_batch_notifier(&node, &ports, "detector", 5)?;
+    for i in 0..4 {
         publisher.send(imu(i))?;
     }
-    assert!(batched.consume_notifications()? > 0, "8 messages after the request: one batch");
-    assert!(sparse.consume_notifications()? > 0, "the sparse notifier still counts its own batches");
+    assert!(sparse.consume_notifications()? > 0, "4 messages: two sparse batches of 2");
+    assert_eq!(batched.consume_notifications()?, 0, "4 of a batch of 5: no detector notification yet");
+    publisher.send(imu(4))?;
+    assert!(batched.consume_notifications()? > 0, "the 5th message notifies the detector listener");
+    assert_eq!(unnotified.consume_notifications()?, 0, "nobody notifies `read-at-epoch`");
     let mut seqs = Vec::new();
     batched.drain(|m| seqs.push(m.header.sequence))?;
-    assert_eq!(seqs, (0..=8).collect::<Vec<u64>>());
+    assert_eq!(seqs, (0..5).collect::<Vec<u64>>());
+    let mut seqs = Vec::new();
+    unnotified.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, (0..5).collect::<Vec<u64>>(), "the unnotified subscriber still gets every message");
     Ok(())
 }
 

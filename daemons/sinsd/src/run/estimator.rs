@@ -4,14 +4,15 @@
 //! publishes the estimates, then the correction.
 //!
 //! Lockstep: an epoch waits until the maneuver state of its own navigation sample
-//! has arrived (the in-process order). Real time: the integrator wakes the
-//! supervisor at each epoch (run/wake.rs), so the epoch's own maneuver state comes
-//! one hop after the epoch; the estimator holds the epoch for it, at most
-//! `wake::MANEUVER_HOLD` and only while nothing newer is queued, then uses the
-//! maneuver states that have arrived. (Waiting for the epoch's own state while the
-//! supervisor was woken only every 10 samples delayed each correction by up to a
-//! supervisor period, at 30× replay several epochs: the realtime test then failed
-//! by 70 σ. Now the wait is one hop.)
+//! has arrived (the in-process order). Real time: the estimator is woken by its
+//! filter epochs only (run/wake.rs) and reads the maneuver states that have
+//! arrived at each epoch and at each tick; the supervisor is woken once per 20
+//! navigation samples, so they are at most ≈ 20 samples (0.2 s of sensor time)
+//! old, whatever the replay speed; the turn detector smooths over minutes.
+//! (Waiting for the epoch's own state instead makes each correction wait for a
+//! second process: with the supervisor woken every 10 samples the 30× realtime
+//! test failed by 70 σ; woken at each epoch and the estimator holding the epoch
+//! for at most 50 ms, it failed by 0.47 σ at load 11.)
 //!
 //! With `[initial] align = "quay" | "sea"` the filter is created when the
 //! integrator's `AlignmentState` says aligned (it precedes the first epoch), with
@@ -19,7 +20,6 @@
 
 use std::collections::VecDeque;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use runtime::{
     CommonArgs, Cx, Delivery, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals, WatchdogInputs,
@@ -71,7 +71,6 @@ fn start(d: &mut Daemon<config::Estimator>) -> anyhow::Result<()> {
         ports: &ports,
         pending_epochs: VecDeque::new(),
         pending_maneuvers: VecDeque::new(),
-        held_since: None,
         last_covariance_t: f64::NEG_INFINITY,
         ended: false,
         epochs_received: 0,
@@ -100,7 +99,12 @@ impl Ports {
             cov_out: Publisher::create(node, &PortConfig { delivery: Delivery::SafeOverflow, ..ports })?,
             corr_out: Publisher::create(node, &ports)?,
             epochs: Subscriber::create(node, &ports)?,
-            maneuvers: Subscriber::create(node, &ports)?,
+            // Real time: read at each epoch and tick, never woken by them (run/wake.rs).
+            maneuvers: if d.lockstep() {
+                Subscriber::create(node, &ports)?
+            } else {
+                Subscriber::create_batched(node, &ports, wake::READ_AT_EPOCH)?
+            },
             alignment: Subscriber::create(node, &ports)?,
         })
     }
@@ -120,8 +124,6 @@ struct Estimator<'p> {
     ports: &'p Ports,
     pending_epochs: VecDeque<FilterEpoch>,
     pending_maneuvers: VecDeque<ManeuverState>,
-    /// Real time: since when the front epoch waits for its own maneuver state.
-    held_since: Option<Instant>,
     last_covariance_t: f64,
     ended: bool,
     epochs_received: u64,
@@ -133,11 +135,15 @@ impl<'p> runtime::Node<'p> for Estimator<'p> {
 
     fn inputs(&self) -> Inputs<'p> {
         let p = self.ports;
-        if self.aligning {
-            Inputs::Ports(vec![&p.epochs, &p.maneuvers, &p.alignment])
-        } else {
-            Inputs::Ports(vec![&p.epochs, &p.maneuvers])
+        // Real time: not woken by the maneuver states (read at each epoch).
+        let mut inputs: Vec<&'p dyn Input> = vec![&p.epochs];
+        if self.lockstep {
+            inputs.push(&p.maneuvers);
         }
+        if self.aligning {
+            inputs.push(&p.alignment);
+        }
+        Inputs::Ports(inputs)
     }
 
     /// The alignment state is published once per phase: it may never come.
@@ -165,9 +171,11 @@ impl<'p> runtime::Node<'p> for Estimator<'p> {
         Ok(if self.ended && self.lockstep { Flow::Stop } else { Flow::Continue })
     }
 
-    /// Real time: an epoch held for its maneuver state runs once the hold is over.
+    /// Real time: the maneuver states are not attached to the loop; read them at
+    /// the tick too, so that their queue never holds more than a tick's worth.
     fn on_tick(&mut self, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
-        if self.held_since.is_some() {
+        if !self.lockstep {
+            self.receive()?;
             self.step()?;
             self.ports.est_out.flush()?;
             self.ports.corr_out.flush()?;
@@ -266,20 +274,9 @@ impl Estimator<'_> {
                 self.pending_maneuvers.pop_front();
                 node.on_maneuver(&m);
             }
-            if node.maneuver_sequence() != Some(req.nav_sequence) {
-                if self.lockstep {
-                    return Ok(());
-                }
-                // Real time: hold for the epoch's own maneuver state while it can
-                // still come (no later state, no later epoch queued) and not
-                // longer than the hold.
-                let since = *self.held_since.get_or_insert_with(Instant::now);
-                let later_state = self.pending_maneuvers.front().is_some();
-                if !later_state && self.pending_epochs.len() == 1 && since.elapsed() < wake::MANEUVER_HOLD {
-                    return Ok(());
-                }
+            if self.lockstep && node.maneuver_sequence() != Some(req.nav_sequence) {
+                return Ok(());
             }
-            self.held_since = None;
             self.pending_epochs.pop_front();
             self.epoch(&req)?;
         }

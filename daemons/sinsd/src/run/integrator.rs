@@ -33,7 +33,7 @@ use crate::config::{self, Sensors};
 use crate::daemon::{BadConfig, Daemon, launch};
 
 /// Real time: `NavState`s per notification of the sparse event service (sinsd-web's
-/// wake-ups: 10 Hz at 100 Hz; the supervisor listens on the epoch batches, run/wake.rs).
+/// wake-ups: 10 Hz at 100 Hz; the supervisor has its own batches, run/wake.rs).
 pub const NAV_SPARSE_EVERY: u32 = 10;
 
 /// Most IMU samples the lockstep integrator holds before integrating them (41 s
@@ -100,9 +100,9 @@ struct Ports {
 impl Ports {
     fn open(d: &Daemon<config::Integrator>) -> anyhow::Result<Self> {
         let (node, ports) = (d.node(), d.ports());
-        // Real time: attitude consumers are woken per sample, the supervisor at
-        // each filter epoch and once per `NAV_BATCH_EVERY` samples (run/wake.rs),
-        // sinsd-web once per 10 samples (sparse notifier).
+        // Real time: attitude consumers are woken per sample, the supervisor once
+        // per `NAV_BATCH_EVERY` samples (run/wake.rs), sinsd-web once per 10
+        // samples (sparse notifier).
         let nav_out = if d.lockstep() {
             Publisher::<NavState>::create(node, &ports)?
         } else {
@@ -458,9 +458,6 @@ impl<'a> Integrator<'a> {
         self.epoch_out.send_keep_sequence(e)?;
         if self.lockstep {
             self.waiting = Some(e);
-        } else {
-            // The supervisor now, so the epoch's own maneuver state follows it.
-            self.nav_out.notify_batch(wake::NAV_BATCH_EVENT)?;
         }
         // A restart must not request this epoch a second time.
         self.save_state_now()?;

@@ -2,12 +2,12 @@
 //! (pipeline::SupervisorNode, method.md "Maneuver flag"), publishing one
 //! `ManeuverState` per `NavState`, and the maneuver advisor (docs/advisor.md).
 //!
-//! Real time: woken at each filter epoch and once per 50 `NavState`s otherwise
-//! (runtime `Subscriber::create_batched` on the integrator's `epoch` batch
-//! notifier, run/wake.rs), not per sample: the detector smooths the heading rate
-//! over minutes (five 15 s lags) and its turn flag is used at the filter epochs,
-//! which it gets one hop after each epoch, while a wake-up per sample would cost
-//! ≈ 0.5 % of a core (docs/benchmarks.md). Lockstep: woken per batch of 64 and at
+//! Real time: woken once per 20 `NavState`s (runtime `Subscriber::create_batched`
+//! on the integrator's `detector` batch notifier, run/wake.rs), not per sample:
+//! the detector smooths the heading rate over minutes (five 15 s lags) and its
+//! turn flag feeds a 1 Hz filter, so 0.2 s of delay changes nothing, while a
+//! wake-up per sample would cost ≈ 0.5 % of a core (docs/benchmarks.md).
+//! Lockstep: woken per batch of 64 and at
 //! each epoch, as fast as the replay runs.
 
 use std::process::ExitCode;
