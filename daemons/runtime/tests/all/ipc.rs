@@ -341,6 +341,39 @@ fn a_sparse_subscriber_is_notified_once_per_batch() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Two batch notifiers on one publisher (the integrator's `sparse` one for the web
+/// page and `detector` one for the supervisor) count their batches independently,
+/// and a subscriber on an event service nobody notifies (the real-time estimator's
+/// maneuver states) is never woken but receives every message.
+#[test]
+fn batch_notifiers_count_independently_and_an_unnotified_subscriber_still_receives() -> anyhow::Result<()> {
+    let domain = common::Domain::new("batch")?;
+    let cfg = &domain.cfg;
+    let (node, _) = create_node("batch", cfg)?;
+    let ports = PortConfig { history: 0, buffer: 64, ..PortConfig::realtime() };
+    let sparse = Subscriber::<ImuSample>::create_sparse(&node, &ports)?;
+    let batched = Subscriber::<ImuSample>::create_batched(&node, &ports, "detector")?;
+    let unnotified = Subscriber::<ImuSample>::create_batched(&node, &ports, "read-at-epoch")?;
+    let publisher = Publisher::<ImuSample>::create(&node, &ports)?
+        .with_sparse_notifier(&node, &ports, 2)?
+        .with_batch_notifier(&node, &ports, "detector", 5)?;
+    for i in 0..4 {
+        publisher.send(imu(i))?;
+    }
+    assert!(sparse.consume_notifications()? > 0, "4 messages: two sparse batches of 2");
+    assert_eq!(batched.consume_notifications()?, 0, "4 of a batch of 5: no detector notification yet");
+    publisher.send(imu(4))?;
+    assert!(batched.consume_notifications()? > 0, "the 5th message notifies the detector listener");
+    assert_eq!(unnotified.consume_notifications()?, 0, "nobody notifies `read-at-epoch`");
+    let mut seqs = Vec::new();
+    batched.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, (0..5).collect::<Vec<u64>>());
+    let mut seqs = Vec::new();
+    unnotified.drain(|m| seqs.push(m.header.sequence))?;
+    assert_eq!(seqs, (0..5).collect::<Vec<u64>>(), "the unnotified subscriber still gets every message");
+    Ok(())
+}
+
 /// Issue 20, item 7: iceoryx2 0.10 creates the per-prefix `global_mgmt` segment
 /// world-writable (0666); the runtime's node narrows it to 0600 (deploy/README.md:
 /// every segment of the system 0600), and every other segment of the prefix is

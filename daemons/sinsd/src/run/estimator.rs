@@ -4,12 +4,15 @@
 //! publishes the estimates, then the correction.
 //!
 //! Lockstep: an epoch waits until the maneuver state of its own navigation sample
-//! has arrived (the in-process order). Real time: it uses the maneuver states
-//! that have arrived. The supervisor is woken once per 10 navigation samples, so
-//! they are at most ≈ 10 samples (0.1 s of sensor time) old, whatever the replay
-//! speed; the turn detector smooths over minutes. (Waiting for the epoch's own
-//! state instead delays each correction by up to a supervisor period, which at
-//! 30× replay is several epochs: the realtime test then failed by 70 σ.)
+//! has arrived (the in-process order). Real time: the estimator is woken by its
+//! filter epochs only (run/wake.rs) and reads the maneuver states that have
+//! arrived at each epoch and at each tick; the supervisor is woken once per 20
+//! navigation samples, so they are at most ≈ 20 samples (0.2 s of sensor time)
+//! old, whatever the replay speed; the turn detector smooths over minutes.
+//! (Waiting for the epoch's own state instead makes each correction wait for a
+//! second process: with the supervisor woken every 10 samples the 30× realtime
+//! test failed by 70 σ; woken at each epoch and the estimator holding the epoch
+//! for at most 50 ms, it failed by 0.47 σ at load 11.)
 //!
 //! With `[initial] align = "quay" | "sea"` the filter is created when the
 //! integrator's `AlignmentState` says aligned (it precedes the first epoch), with
@@ -25,6 +28,7 @@ use shared_types::messages::{
     AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, ManeuverState,
 };
 
+use super::wake;
 use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
 
@@ -95,7 +99,12 @@ impl Ports {
             cov_out: Publisher::create(node, &PortConfig { delivery: Delivery::SafeOverflow, ..ports })?,
             corr_out: Publisher::create(node, &ports)?,
             epochs: Subscriber::create(node, &ports)?,
-            maneuvers: Subscriber::create(node, &ports)?,
+            // Real time: read at each epoch and tick, never woken by them (run/wake.rs).
+            maneuvers: if d.lockstep() {
+                Subscriber::create(node, &ports)?
+            } else {
+                Subscriber::create_batched(node, &ports, wake::READ_AT_EPOCH)?
+            },
             alignment: Subscriber::create(node, &ports)?,
         })
     }
@@ -126,11 +135,15 @@ impl<'p> runtime::Node<'p> for Estimator<'p> {
 
     fn inputs(&self) -> Inputs<'p> {
         let p = self.ports;
-        if self.aligning {
-            Inputs::Ports(vec![&p.epochs, &p.maneuvers, &p.alignment])
-        } else {
-            Inputs::Ports(vec![&p.epochs, &p.maneuvers])
+        // Real time: not woken by the maneuver states (read at each epoch).
+        let mut inputs: Vec<&'p dyn Input> = vec![&p.epochs];
+        if self.lockstep {
+            inputs.push(&p.maneuvers);
         }
+        if self.aligning {
+            inputs.push(&p.alignment);
+        }
+        Inputs::Ports(inputs)
     }
 
     /// The alignment state is published once per phase: it may never come.
@@ -156,6 +169,18 @@ impl<'p> runtime::Node<'p> for Estimator<'p> {
         self.ports.est_out.flush()?;
         self.ports.corr_out.flush()?;
         Ok(if self.ended && self.lockstep { Flow::Stop } else { Flow::Continue })
+    }
+
+    /// Real time: the maneuver states are not attached to the loop; read them at
+    /// the tick too, so that their queue never holds more than a tick's worth.
+    fn on_tick(&mut self, _cx: &mut Cx<'_>) -> anyhow::Result<()> {
+        if !self.lockstep {
+            self.receive()?;
+            self.step()?;
+            self.ports.est_out.flush()?;
+            self.ports.corr_out.flush()?;
+        }
+        Ok(())
     }
 
     fn totals(&self) -> Totals {
