@@ -606,6 +606,12 @@ impl IntegratorNode {
     /// `DEGRADED` bit), its end once the filter's σ is under the thresholds, and
     /// the motion history of a solution in use.
     fn recovery_flags(&mut self, n: &mut NavState) {
+        if self.interrupted {
+            // A later interruption (another gap that cannot be carried, a
+            // restart) ends the recovery: invalid until re-aligned.
+            self.recovering = None;
+            self.pending_reset = None;
+        }
         if let Some(r) = self.recovering {
             let heading_ok = self.status.sigma_heading <= gap_recovery::VALID_SIGMA_HEADING_RAD;
             let level_ok =
