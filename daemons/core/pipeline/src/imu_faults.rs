@@ -193,7 +193,12 @@ impl RateLimit {
 #[derive(Debug, Clone)]
 pub struct ImuMonitor {
     cfg: ImuFaultConfig,
+    /// The last regular intervals, a ring (`next_slot` is the oldest once full).
     intervals: [f64; NOMINAL_WINDOW],
+    /// The same `n_intervals` values kept in `f64::total_cmp` order, so that the
+    /// median is read, not sorted, at every sample (values equal under
+    /// `total_cmp` have the same bits: the median is the one a sort gives).
+    sorted: [f64; NOMINAL_WINDOW],
     n_intervals: usize,
     next_slot: usize,
     /// A sample behind the last time, kept to tell a glitch from a restart.
@@ -212,6 +217,7 @@ impl ImuMonitor {
         Self {
             cfg,
             intervals: [0.0; NOMINAL_WINDOW],
+            sorted: [0.0; NOMINAL_WINDOW],
             n_intervals: 0,
             next_slot: 0,
             behind_candidate: None,
@@ -237,20 +243,25 @@ impl ImuMonitor {
     /// The nominal interval (median of the last regular ones) [s], once known.
     #[must_use]
     pub fn nominal_dt(&self) -> Option<f64> {
-        if self.n_intervals == 0 {
-            return None;
-        }
-        let mut v = self.intervals;
-        let s = &mut v[..self.n_intervals];
-        s.sort_by(f64::total_cmp);
-        Some(s[s.len() / 2])
+        (self.n_intervals > 0).then(|| self.sorted[self.n_intervals / 2])
     }
 
     /// Remember a regular interval (not a bridged gap).
     pub fn note_interval(&mut self, dt: f64) {
+        let mut n = self.n_intervals;
+        if n == NOMINAL_WINDOW {
+            // The oldest leaves the sorted copy (any of its equals: same bits).
+            let old = self.intervals[self.next_slot];
+            let i = self.sorted[..n].partition_point(|x| x.total_cmp(&old).is_lt());
+            self.sorted.copy_within(i + 1..n, i);
+            n -= 1;
+        }
+        let i = self.sorted[..n].partition_point(|x| x.total_cmp(&dt).is_lt());
+        self.sorted.copy_within(i..n, i + 1);
+        self.sorted[i] = dt;
         self.intervals[self.next_slot] = dt;
         self.next_slot = (self.next_slot + 1) % NOMINAL_WINDOW;
-        self.n_intervals = (self.n_intervals + 1).min(NOMINAL_WINDOW);
+        self.n_intervals = n + 1;
     }
 
     /// Forget the nominal rate (a restarted stream may run at another rate).
@@ -416,6 +427,42 @@ mod tests {
             m.note_interval(0.01);
         }
         m
+    }
+
+    #[test]
+    fn the_kept_sorted_window_gives_the_median_of_a_sort() {
+        // Expected: the median the monitor computed before (the last ≤ 15 regular
+        // intervals sorted by total_cmp, element len/2), bit for bit, over a
+        // sequence with many equal values, jitter of one ulp, outliers and resets.
+        let mut m = ImuMonitor::new(ImuFaultConfig::default());
+        let mut history: Vec<f64> = Vec::new();
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        for k in 0..20_000 {
+            if k % 4999 == 4998 {
+                m.reset_rate();
+                history.clear();
+            }
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let dt = match x % 7 {
+                0 => 0.01,
+                1 => f64::from_bits(0.01f64.to_bits() + 1),
+                2 => f64::from_bits(0.01f64.to_bits() - 1),
+                3 => 0.02,
+                4 => 0.005,
+                5 => 0.01 + (x >> 40) as f64 * 1e-12,
+                _ => 0.01,
+            };
+            m.note_interval(dt);
+            history.push(dt);
+            let mut last: Vec<f64> = history.iter().rev().take(NOMINAL_WINDOW).copied().collect();
+            last.sort_by(f64::total_cmp);
+            let expected = last[last.len() / 2];
+            assert_eq!(m.nominal_dt().map(f64::to_bits), Some(expected.to_bits()), "sample {k}");
+        }
+        m.reset_rate();
+        assert_eq!(m.nominal_dt(), None);
     }
 
     #[test]
