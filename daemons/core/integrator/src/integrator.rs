@@ -8,7 +8,7 @@ use crate::rotation::quat_from_rotation_vector;
 use crate::types::{ImuIncrement, NavCorrection, NavSolution};
 use crate::vertical::VerticalLoop;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
-use shared_types::conventions::{Attitude, ship_rate_relative_to_nav, wrap_pi};
+use shared_types::conventions::{Attitude, ship_rate_relative_to_nav, wrap_pi, wrap_two_pi};
 use shared_types::earth;
 use std::cell::OnceCell;
 
@@ -44,11 +44,15 @@ pub struct Integrator {
 }
 
 /// Attitude-derived quantities of one state (see [`Integrator::derived`]).
+/// The heading is not among them: the heading rate of every sample needs the
+/// pitch and roll only, the heading is computed when asked for
+/// ([`Integrator::ship_attitude`], at the output rate).
 #[derive(Debug, Clone, Copy)]
 struct Derived {
     c_b_n: Matrix3<f64>,
     c_o_n: Matrix3<f64>,
-    attitude: Attitude,
+    pitch: f64,
+    roll: f64,
 }
 
 impl Integrator {
@@ -72,14 +76,15 @@ impl Integrator {
         }
     }
 
-    /// `C_b^n`, `C_o^n` and the ship's Euler angles of the current state, computed
+    /// `C_b^n`, `C_o^n`, the ship's pitch and roll of the current state, computed
     /// at most once per state: the same operations as before the cache (so the
     /// same bits), only not repeated.
     fn derived(&self) -> &Derived {
         self.derived.get_or_init(|| {
             let c_b_n = self.sol.q_b_n.to_rotation_matrix().into_inner();
             let c_o_n = self.config.mounting.c_o_n(&c_b_n);
-            Derived { c_b_n, c_o_n, attitude: Attitude::from_c_o_n(&c_o_n) }
+            let (pitch, roll) = pitch_roll(&c_o_n);
+            Derived { c_b_n, c_o_n, pitch, roll }
         })
     }
 
@@ -222,7 +227,8 @@ impl Integrator {
     /// Ship heading, pitch and roll: `C_o^n = C_b^n (C_b^o)ᵀ`.
     #[must_use]
     pub fn ship_attitude(&self) -> Attitude {
-        self.derived().attitude
+        let d = self.derived();
+        Attitude { heading: heading(&d.c_o_n), pitch: d.pitch, roll: d.roll }
     }
 
     /// Mean compensated gyro rate over the last step, IMU axes \[rad/s\] (zero before
@@ -261,7 +267,21 @@ impl Integrator {
         let c_b_o = &self.config.mounting.c_b_o;
         let d = self.derived();
         let w_no_o = ship_rate_relative_to_nav(&self.w_ib_b, c_b_o, &d.c_o_n, &self.w_in_n());
-        d.attitude.euler_rates(&w_no_o)
+        self.ship_attitude().euler_rates(&w_no_o)
+    }
+
+    /// `euler_rates()[0]`, the heading rate K̇ \[rad/s\] (method.md eq. 1), bit for
+    /// bit, without the heading, the pitch and roll rates: the one rate every
+    /// sample needs (the turn detector's input).
+    #[must_use]
+    pub fn heading_rate(&self) -> f64 {
+        let c_b_o = &self.config.mounting.c_b_o;
+        let d = self.derived();
+        let w_no_o = ship_rate_relative_to_nav(&self.w_ib_b, c_b_o, &d.c_o_n, &self.w_in_n());
+        // The K̇ of `Attitude::euler_rates`, operation for operation.
+        let (st, ct) = d.roll.sin_cos();
+        let (_, cp) = d.pitch.sin_cos();
+        (w_no_o.x * st - w_no_o.z * ct) / cp
     }
 
     /// Full-state feedback: remove the estimated error (computed − true):
@@ -323,5 +343,44 @@ impl Integrator {
     #[must_use]
     pub fn coning_samples(&self, dt: f64) -> usize {
         self.multi.usable(dt)
+    }
+}
+
+/// Pitch and roll of `C_o^n`: those of `Attitude::from_c_o_n`, operation for
+/// operation (test `heading_pitch_roll_are_those_of_the_attitude`).
+fn pitch_roll(c: &Matrix3<f64>) -> (f64, f64) {
+    (c[(2, 1)].clamp(-1.0, 1.0).asin(), (-c[(2, 0)]).atan2(c[(2, 2)]))
+}
+
+/// Heading of `C_o^n`, as `Attitude::from_c_o_n`.
+fn heading(c: &Matrix3<f64>) -> f64 {
+    wrap_two_pi(c[(0, 1)].atan2(c[(1, 1)]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heading_pitch_roll_are_those_of_the_attitude() {
+        // Expected: shared_types' Attitude::from_c_o_n, bit for bit, over a grid
+        // of attitudes including the wrap of the heading and the pitch limits.
+        for k in 0..73 {
+            for p in -9..=9 {
+                for r in -12..=12 {
+                    let a = Attitude::from_degrees(
+                        f64::from(k) * 5.0 - 0.3,
+                        f64::from(p) * 9.99,
+                        f64::from(r) * 14.9,
+                    );
+                    let c = a.c_o_n();
+                    let want = Attitude::from_c_o_n(&c);
+                    let (pitch, roll) = pitch_roll(&c);
+                    assert_eq!(heading(&c).to_bits(), want.heading.to_bits());
+                    assert_eq!(pitch.to_bits(), want.pitch.to_bits());
+                    assert_eq!(roll.to_bits(), want.roll.to_bits());
+                }
+            }
+        }
     }
 }

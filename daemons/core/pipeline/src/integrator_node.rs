@@ -57,6 +57,27 @@ pub struct PairingCounters {
     pub discarded: u64,
 }
 
+/// The navigation state of the sample just processed, not yet assembled: what
+/// every sample's consumer needs (the supervisor: time, sequence, heading rate),
+/// and what [`IntegratorNode::nav_state_of`] builds the full [`NavState`] from
+/// (the one [`IntegratorNode::on_imu`] returns) for the samples that are
+/// published or written. Building it only then saves the quaternion, the Euler
+/// angles' heading, the pitch and roll rates and a 400-byte message per sample
+/// (docs/benchmarks.md, issue 22); the numbers are the same.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleState {
+    /// `header.sensor_time_ns` of the state.
+    pub sensor_time_ns: i64,
+    /// `header.sequence` of the state.
+    pub sequence: u64,
+    /// `attitude_rates[0]`: the heading rate K̇ \[rad/s\].
+    pub heading_rate: f64,
+    /// An unusable sample: the held state, flags 0, mode `Fault`.
+    fault: bool,
+    /// There is a state (false only for an unusable first sample).
+    has_state: bool,
+}
+
 /// The 1σ and aiding mode the integrator publishes with its state.
 #[derive(Debug, Clone, Copy)]
 struct Status {
@@ -318,6 +339,17 @@ impl IntegratorNode {
     /// because its time is at or before the last one's: it has no state to give,
     /// and the node's state is unchanged.
     pub fn on_imu(&mut self, s: &ImuSample) -> Result<NavState, StepError> {
+        let p = self.step_imu(s)?;
+        Ok(self.nav_state_of(&p))
+    }
+
+    /// [`IntegratorNode::on_imu`] without assembling the [`NavState`]: the
+    /// [`SampleState`] it is built from, by [`IntegratorNode::nav_state_of`]
+    /// before the node changes again (the next sample, an epoch's correction).
+    ///
+    /// # Errors
+    /// As [`IntegratorNode::on_imu`].
+    pub fn step_imu(&mut self, s: &ImuSample) -> Result<SampleState, StepError> {
         let t = time_s(&s.header);
         let t_last = self.integ.as_ref().map(|i| i.solution().t);
         let verdict = self.monitor.classify(s, t, t_last);
@@ -389,7 +421,7 @@ impl IntegratorNode {
                 );
             }
         }
-        Ok(self.nav_state())
+        Ok(self.published())
     }
 
     /// One integrator step with raw increments over `(solution().t, t]`.
@@ -511,13 +543,9 @@ impl IntegratorNode {
     }
 
     /// The held state published at an unusable sample's time `t`: validity bits
-    /// cleared, mode `Fault` (NavMode: "outputs are stale").
-    fn fault_state(&mut self, t: f64) -> NavState {
-        let mut n = self.nav_state();
-        n.header.sensor_time_ns = seconds_to_ns(t);
-        n.header.flags = 0;
-        n.set_mode(NavMode::Fault);
-        n
+    /// cleared, mode `Fault` (NavMode: "outputs are stale"; [`Self::nav_state_of`]).
+    fn fault_state(&mut self, t: f64) -> SampleState {
+        SampleState { sensor_time_ns: seconds_to_ns(t), fault: true, ..self.published() }
     }
 
     fn start(&mut self, t: f64) {
@@ -539,15 +567,52 @@ impl IntegratorNode {
         self.last_epoch_t = t;
     }
 
-    fn nav_state(&mut self) -> NavState {
-        let Some(integ) = self.integ.as_ref() else { return NavState::default() };
+    /// The state of the current solution as published: its sequence number
+    /// taken (every sample with a state has one, built or not).
+    fn published(&mut self) -> SampleState {
+        let Some(integ) = self.integ.as_ref() else {
+            let d = NavState::default();
+            return SampleState {
+                sensor_time_ns: d.header.sensor_time_ns,
+                sequence: d.header.sequence,
+                heading_rate: d.attitude_rates[0],
+                fault: false,
+                has_state: false,
+            };
+        };
+        let p = SampleState {
+            sensor_time_ns: seconds_to_ns(integ.solution().t),
+            sequence: self.nav_sequence,
+            heading_rate: integ.heading_rate(),
+            fault: false,
+            has_state: true,
+        };
+        self.nav_sequence += 1;
+        p
+    }
+
+    /// The [`NavState`] of a sample from its [`SampleState`], while the node is
+    /// still at that sample (before the next sample or correction).
+    #[must_use]
+    pub fn nav_state_of(&self, p: &SampleState) -> NavState {
+        let mut n = self.assemble(p);
+        if p.fault {
+            n.header.sensor_time_ns = p.sensor_time_ns;
+            n.header.flags = 0;
+            n.set_mode(NavMode::Fault);
+        }
+        n
+    }
+
+    fn assemble(&self, p: &SampleState) -> NavState {
+        let Some(integ) = self.integ.as_ref().filter(|_| p.has_state) else { return NavState::default() };
         let s = integ.solution();
         let a = integ.ship_attitude();
         let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(integ.c_b_n()));
         let mut n = NavState {
             header: Header {
                 sensor_time_ns: seconds_to_ns(s.t),
-                sequence: self.nav_sequence,
+                sequence: p.sequence,
                 flags: NavState::ATTITUDE_VALID
                     | NavState::HEADING_VALID
                     | NavState::VELOCITY_VALID
@@ -577,7 +642,6 @@ impl IntegratorNode {
             n.set_mode(NavMode::Aligning);
         }
         n.set_aiding(self.status.aiding);
-        self.nav_sequence += 1;
         n
     }
 

@@ -8,7 +8,7 @@
 //! of the previous epoch.
 
 use shared_types::messages::{AidingMode, Estimates, ManeuverState, NavState};
-use shared_types::units::DEG_PER_HOUR;
+use shared_types::units::{DEG_PER_HOUR, ns_to_seconds};
 
 use crate::config::OutputConfig;
 use crate::convert::time_s;
@@ -44,11 +44,23 @@ impl OutputJoin {
         nav: &NavState,
         man: &ManeuverState,
     ) -> (Option<NavOutput>, Option<EstimatesOutput>) {
-        let t = time_s(&nav.header);
+        self.on_sample_with(nav.header.sensor_time_ns, || *nav, man)
+    }
+
+    /// [`OutputJoin::on_sample`] for the sample at `sensor_time_ns` whose state
+    /// `nav` gives, called only when a `nav.csv` row is due (the in-process
+    /// chain builds the state then only).
+    pub fn on_sample_with(
+        &mut self,
+        sensor_time_ns: i64,
+        nav: impl FnOnce() -> NavState,
+        man: &ManeuverState,
+    ) -> (Option<NavOutput>, Option<EstimatesOutput>) {
+        let t = ns_to_seconds(sensor_time_ns);
         let cfg = self.cfg;
         let nav_due = self.nav_clock.get_or_insert_with(|| OutputClock::new(cfg.nav_rate_hz, t)).due(t);
         let est_due = self.est_clock.get_or_insert_with(|| OutputClock::new(cfg.estimates_rate_hz, t)).due(t);
-        let nav_out = nav_due.then(|| nav_output(nav, man));
+        let nav_out = nav_due.then(|| nav_output(&nav(), man));
         let est_out = match (est_due, self.estimates.as_ref()) {
             (true, Some(e)) => Some(estimates_output(t, e)),
             _ => None,

@@ -24,7 +24,7 @@ use supervisor::{Plan, TurnEvent};
 use crate::config::RunConfig;
 use crate::convert;
 use crate::estimator_node::EstimatorNode;
-use crate::integrator_node::IntegratorNode;
+use crate::integrator_node::{IntegratorNode, SampleState};
 use crate::join::OutputJoin;
 use crate::outputs::{Event, NavError, NavSink, RunCounters};
 use crate::supervisor_node::SupervisorNode;
@@ -103,11 +103,11 @@ impl NodeChain {
         let sample = convert::imu_sample(row, self.previous_t);
         // IMU faults do not stop the run (integrator_node.rs, docs/faults-imu.md):
         // they are events, and the one `Err` is a sample dropped for its time.
-        let result = self.integrator.on_imu(&sample);
+        let result = self.integrator.step_imu(&sample);
         for ev in self.integrator.take_events() {
             sink.event(&ev).map_err(NavError::Output)?;
         }
-        let Ok(nav) = result else { return Ok(()) };
+        let Ok(state) = result else { return Ok(()) };
         self.previous_t = Some(row.t_s);
         if self.started {
             self.imu_samples += 1;
@@ -121,12 +121,12 @@ impl NodeChain {
             );
             sink.event(&Event { t_s: row.t_s, kind: "start", detail }).map_err(NavError::Output)?;
         }
-        match self.supervisor.on_nav(&nav) {
+        match self.supervisor.on_heading_rate(state.sensor_time_ns, state.sequence, state.heading_rate) {
             Ok((man, event)) => {
                 if let Some(ev) = event {
                     self.note_turn(&ev, sink)?;
                 }
-                self.on_maneuver(&nav, &man, sink)?;
+                self.on_maneuver(&state, &man, sink)?;
             }
             Err(e) => {
                 let ev = Event { t_s: row.t_s, kind: "supervisor_input_refused", detail: e.to_string() };
@@ -139,14 +139,17 @@ impl NodeChain {
     /// The maneuver state of a sample to the estimator, and the rows due at it.
     fn on_maneuver(
         &mut self,
-        nav: &shared_types::messages::NavState,
+        state: &SampleState,
         man: &ManeuverState,
         sink: &mut impl NavSink,
     ) -> Result<(), NavError> {
         if let Some(e) = self.estimator.as_mut() {
             e.on_maneuver(man);
         }
-        let (nav_row, est_row) = self.join.on_sample(nav, man);
+        // The whole navigation state only for a row that is written.
+        let integrator = &self.integrator;
+        let (nav_row, est_row) =
+            self.join.on_sample_with(state.sensor_time_ns, || integrator.nav_state_of(state), man);
         if let Some(r) = nav_row {
             sink.nav(&r).map_err(NavError::Output)?;
         }

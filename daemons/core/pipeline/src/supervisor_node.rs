@@ -52,17 +52,28 @@ impl SupervisorNode {
     /// Feed one navigation sample; returns the maneuver state after it and the
     /// turn event of this sample, if any.
     pub fn on_nav(&mut self, nav: &NavState) -> Result<(ManeuverState, Option<TurnEvent>), SupervisorError> {
-        let t = time_s(&nav.header);
-        let k_dot = nav.attitude_rates[0];
+        self.on_heading_rate(nav.header.sensor_time_ns, nav.header.sequence, nav.attitude_rates[0])
+    }
+
+    /// [`SupervisorNode::on_nav`] from the only fields of the navigation state
+    /// it reads: `header.sensor_time_ns`, `header.sequence` and the heading rate
+    /// `attitude_rates[0]` (the in-process chain does not build the whole state
+    /// at every sample, `crate::integrator_node::SampleState`).
+    ///
+    /// # Errors
+    /// As [`SupervisorNode::on_nav`].
+    pub fn on_heading_rate(
+        &mut self,
+        sensor_time_ns: i64,
+        nav_sequence: u64,
+        k_dot: f64,
+    ) -> Result<(ManeuverState, Option<TurnEvent>), SupervisorError> {
+        let t = ns_to_seconds(sensor_time_ns);
         self.sideslip.update(t, k_dot);
         let event = self.detector.update(t, k_dot).map_err(|e| SupervisorError(e.to_string()))?;
         let mut m = ManeuverState {
-            header: Header {
-                sensor_time_ns: nav.header.sensor_time_ns,
-                sequence: self.sequence,
-                ..Header::default()
-            },
-            nav_sequence: nav.header.sequence,
+            header: Header { sensor_time_ns, sequence: self.sequence, ..Header::default() },
+            nav_sequence,
             heading_rate_smoothed: self.detector.smoothed_rate(),
             sideslip_rate: self.sideslip.output(),
             ..ManeuverState::default()

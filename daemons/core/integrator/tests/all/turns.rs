@@ -116,3 +116,26 @@ fn ship_attitude_round_trips_through_the_mounting() {
         assert!((nav.c_b_n() - a.c_o_n() * m.c_b_o).abs().max() < 1e-12);
     }
 }
+
+#[test]
+fn the_heading_rate_alone_is_that_of_the_euler_rates() {
+    // Expected: `heading_rate()` is `euler_rates()[0]` bit for bit (the same
+    // operations; the navigator computes only it at every sample), through
+    // every mounting, at turning, pitching and rolling states, and after the
+    // attitude changes by a correction.
+    for m in mountings() {
+        for w in [Vector3::new(0.0, 0.0, -0.02), Vector3::new(0.01, 0.0, 0.0), Vector3::new(0.0, 0.03, 0.005)]
+        {
+            let mut nav = rotate(m, Attitude::from_degrees(350.0, 2.0, -4.0), w, 3.0);
+            assert_eq!(nav.heading_rate().to_bits(), nav.euler_rates()[0].to_bits());
+            nav.apply_correction(&integrator::NavCorrection {
+                phi_n: Vector3::new(1e-4, -2e-4, 3e-3),
+                dv_n: Vector3::zeros(),
+                d_lat: 0.0,
+                d_lon: 0.0,
+                d_h: 0.0,
+            });
+            assert_eq!(nav.heading_rate().to_bits(), nav.euler_rates()[0].to_bits());
+        }
+    }
+}
