@@ -248,20 +248,36 @@ impl ImuMonitor {
 
     /// Remember a regular interval (not a bridged gap).
     pub fn note_interval(&mut self, dt: f64) {
-        let mut n = self.n_intervals;
-        if n == NOMINAL_WINDOW {
-            // The oldest leaves the sorted copy (any of its equals: same bits).
+        let n = self.n_intervals;
+        // The slot the new value takes in the sorted copy: that of the oldest
+        // when the window is full (it leaves), else one past the end; the
+        // neighbours are shifted only as far as the new value's rank differs
+        // (at a steady rate: not at all, or by one).
+        let mut i = if n == NOMINAL_WINDOW {
             let old = self.intervals[self.next_slot];
-            let i = self.sorted[..n].partition_point(|x| x.total_cmp(&old).is_lt());
-            self.sorted.copy_within(i + 1..n, i);
-            n -= 1;
+            if old.to_bits() == dt.to_bits() {
+                // The same bits leave and come: the sorted copy is unchanged.
+                self.next_slot = (self.next_slot + 1) % NOMINAL_WINDOW;
+                return;
+            }
+            // Any of its equals will do: equal under total_cmp is the same bits.
+            self.sorted[..n].partition_point(|x| x.total_cmp(&old).is_lt())
+        } else {
+            n
+        };
+        let last = if n == NOMINAL_WINDOW { n - 1 } else { n };
+        while i < last && self.sorted[i + 1].total_cmp(&dt).is_lt() {
+            self.sorted[i] = self.sorted[i + 1];
+            i += 1;
         }
-        let i = self.sorted[..n].partition_point(|x| x.total_cmp(&dt).is_lt());
-        self.sorted.copy_within(i..n, i + 1);
+        while i > 0 && self.sorted[i - 1].total_cmp(&dt).is_gt() {
+            self.sorted[i] = self.sorted[i - 1];
+            i -= 1;
+        }
         self.sorted[i] = dt;
         self.intervals[self.next_slot] = dt;
         self.next_slot = (self.next_slot + 1) % NOMINAL_WINDOW;
-        self.n_intervals = n + 1;
+        self.n_intervals = (n + 1).min(NOMINAL_WINDOW);
     }
 
     /// Forget the nominal rate (a restarted stream may run at another rate).

@@ -74,14 +74,18 @@ impl LagCascade {
         let Some(c) = self.cache.as_ref() else { return false };
         let slope = (u - u0) / h;
         let n = self.state.len();
+        // Slices of one length: the loops below run without index checks (the
+        // same operations in the same order, so the same bits).
+        let (step, ramp, transfer) = (&c.step[..n], &c.ramp[..n], &c.transfer[..n]);
+        let state = &mut self.state[..n];
         // Lower-triangular Toeplitz propagation; go from the last stage down so each
         // x_j(t) is still the old value when it is used.
         for k in (0..n).rev() {
-            let mut x = c.step[k] * u0 + c.ramp[k] * slope;
-            for j in 0..=k {
-                x += c.transfer[k - j] * self.state[j];
+            let mut x = step[k] * u0 + ramp[k] * slope;
+            for (j, s) in state[..=k].iter().enumerate() {
+                x += transfer[k - j] * s;
             }
-            self.state[k] = x;
+            state[k] = x;
         }
         self.last = Some((t, u));
         true
