@@ -34,6 +34,7 @@ mod lines;
 pub mod reader;
 pub mod recording;
 pub mod records;
+pub mod shortest;
 pub mod table;
 pub mod writer;
 

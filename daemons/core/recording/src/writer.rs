@@ -1,6 +1,6 @@
 //! Deterministic buffered CSV writers. Numbers are written in the shortest
-//! form that parses back to the same f64 bit pattern (`ryu`), so write → read
-//! is exact. Writers refuse what the readers would reject (NaN/inf, time not
+//! form that parses back to the same f64 bit pattern (`crate::shortest`: ryu's
+//! text, zmij's speed), so write → read is exact. Writers refuse what the readers would reject (NaN/inf, time not
 //! increasing, wrong row length): a file written here always reads back.
 
 use std::fs::File;
@@ -159,8 +159,8 @@ impl<W: Write> CsvWriter<W> {
                 _ => {}
             }
         }
-        // ryu's buffer is a plain stack array; making one per row costs nothing.
-        let mut fmt = ryu::Buffer::new();
+        // The formatter's buffer is a plain stack array; one per row costs nothing.
+        let mut fmt = crate::shortest::Shortest::new();
         let mut row = std::mem::take(&mut self.row);
         row.clear();
         for (i, v) in fields.enumerate() {
@@ -168,8 +168,11 @@ impl<W: Write> CsvWriter<W> {
                 row.push(b',');
             }
             if let Some(v) = v {
-                let text = if v.is_nan() { "NaN" } else { fmt.format_finite(v) };
-                row.extend_from_slice(text.as_bytes());
+                if v.is_nan() {
+                    row.extend_from_slice(b"NaN");
+                } else {
+                    fmt.push(&mut row, v);
+                }
             }
         }
         row.push(b'\n');

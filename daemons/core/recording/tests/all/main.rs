@@ -11,3 +11,4 @@ mod imu_input;
 mod malformed;
 mod recording_dir;
 mod roundtrip;
+mod shortest;
