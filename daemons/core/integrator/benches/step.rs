@@ -35,9 +35,10 @@ fn bench_step(c: &mut Criterion) {
     black_box(nav.solution());
 }
 
-/// What the navigator asks of the integrator per IMU sample (pipeline
-/// `IntegratorNode::on_imu` + `nav_state`): the step, `C_b^n` (interval means and
-/// the published quaternion), the ship's attitude and its Euler rates.
+/// What a daemon asks of the integrator per IMU sample (pipeline
+/// `IntegratorNode::on_imu`, every state published): the step, `C_b^n` (interval
+/// means and the published quaternion), the ship's attitude and its Euler rates.
+/// The in-process navigator asks less: `bench_sample_heading_rate`.
 fn bench_nav_sample(c: &mut Criterion) {
     let lat = 59.9_f64.to_radians();
     let att = Attitude::from_degrees(30.0, 1.0, -2.0);
@@ -69,5 +70,37 @@ fn bench_nav_sample(c: &mut Criterion) {
     black_box(nav.solution());
 }
 
-criterion_group!(benches, bench_step, bench_nav_sample);
+/// What the in-process navigator asks per IMU sample since issue 22 (pipeline
+/// `IntegratorNode::step_imu`, the state assembled only for the rows written):
+/// the step, `C_b^n` (interval means) and the heading rate.
+fn bench_sample_heading_rate(c: &mut Criterion) {
+    let lat = 59.9_f64.to_radians();
+    let att = Attitude::from_degrees(30.0, 1.0, -2.0);
+    let mut nav = Integrator::from_ship_attitude(
+        IntegratorConfig::default(),
+        0.0,
+        lat,
+        0.5,
+        0.0,
+        Vector3::new(4.8, 8.4, 0.0),
+        &att,
+    );
+    let c_n_b: Matrix3<f64> = nav.c_b_n().transpose();
+    let dt = 0.01;
+    let dtheta_b = c_n_b * earth::earth_rate_n(lat) * dt + Vector3::new(1e-5, -2e-5, 3e-5);
+    let dv_b = c_n_b * Vector3::new(0.0, 0.0, earth::gravity(lat, 0.0)) * dt;
+    let mut t = 0.0;
+    c.bench_function("integrator_sample_heading_rate_100hz", |b| {
+        b.iter(|| {
+            t += dt;
+            let imu = ImuIncrement { t, dtheta_b, dv_b };
+            black_box(nav.step(black_box(&imu))).ok();
+            black_box(nav.c_b_n());
+            black_box(nav.heading_rate());
+        });
+    });
+    black_box(nav.solution());
+}
+
+criterion_group!(benches, bench_step, bench_nav_sample, bench_sample_heading_rate);
 criterion_main!(benches);
