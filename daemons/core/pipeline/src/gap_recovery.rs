@@ -91,6 +91,13 @@ impl MotionHistory {
         self.next_t = t.floor() + 1.0;
     }
 
+    /// Whether [`MotionHistory::observe`] at `t` would record a point (so that the
+    /// caller computes the heading only then).
+    #[must_use]
+    pub fn wants(&self, t: f64) -> bool {
+        t >= self.next_t
+    }
+
     /// Forget the history (after a gap the solution restarts its own).
     pub fn clear(&mut self) {
         self.points.clear();

@@ -58,6 +58,27 @@ pub struct PairingCounters {
     pub discarded: u64,
 }
 
+/// The navigation state of the sample just processed, not yet assembled: what
+/// every sample's consumer needs (the supervisor: time, sequence, heading rate),
+/// and what [`IntegratorNode::nav_state_of`] builds the full [`NavState`] from
+/// (the one [`IntegratorNode::on_imu`] returns) for the samples that are
+/// published or written. Building it only then saves the quaternion, the Euler
+/// angles' heading, the pitch and roll rates and a 400-byte message per sample
+/// (docs/benchmarks.md, issue 22); the numbers are the same.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleState {
+    /// `header.sensor_time_ns` of the state.
+    pub sensor_time_ns: i64,
+    /// `header.sequence` of the state.
+    pub sequence: u64,
+    /// `attitude_rates[0]`: the heading rate K̇ \[rad/s\].
+    pub heading_rate: f64,
+    /// An unusable sample: the held state, flags 0, mode `Fault`.
+    fault: bool,
+    /// There is a state (false only for an unusable first sample).
+    has_state: bool,
+}
+
 /// The 1σ and aiding mode the integrator publishes with its state.
 #[derive(Debug, Clone, Copy)]
 struct Status {
@@ -354,6 +375,17 @@ impl IntegratorNode {
     /// because its time is at or before the last one's: it has no state to give,
     /// and the node's state is unchanged.
     pub fn on_imu(&mut self, s: &ImuSample) -> Result<NavState, StepError> {
+        let p = self.step_imu(s)?;
+        Ok(self.nav_state_of(&p))
+    }
+
+    /// [`IntegratorNode::on_imu`] without assembling the [`NavState`]: the
+    /// [`SampleState`] it is built from, by [`IntegratorNode::nav_state_of`]
+    /// before the node changes again (the next sample, an epoch's correction).
+    ///
+    /// # Errors
+    /// As [`IntegratorNode::on_imu`].
+    pub fn step_imu(&mut self, s: &ImuSample) -> Result<SampleState, StepError> {
         let t = time_s(&s.header);
         let t_last = self.integ.as_ref().map(|i| i.solution().t);
         let verdict = self.monitor.classify(s, t, t_last);
@@ -394,9 +426,8 @@ impl IntegratorNode {
                         t,
                         format!("{gap:.3} s without IMU data (limit {limit:.3} s) {how}"),
                     );
-                    let mut n = self.nav_state();
-                    self.recovery_flags(&mut n);
-                    return Ok(n);
+                    self.update_recovery();
+                    return Ok(self.published());
                 }
                 let how = self.long_gap(s, t, covers_gap, nominal_dt)?;
                 self.interrupted = true;
@@ -436,9 +467,8 @@ impl IntegratorNode {
                 );
             }
         }
-        let mut n = self.nav_state();
-        self.recovery_flags(&mut n);
-        Ok(n)
+        self.update_recovery();
+        Ok(self.published())
     }
 
     /// One integrator step with raw increments over `(solution().t, t]`.
@@ -602,46 +632,63 @@ impl IntegratorNode {
         )))
     }
 
-    /// The degraded state of a recovery (validity bits per σ threshold, the
-    /// `DEGRADED` bit), its end once the filter's σ is under the thresholds, and
-    /// the motion history of a solution in use.
-    fn recovery_flags(&mut self, n: &mut NavState) {
+    /// A recovery at the current sample: ended by a later interruption (invalid
+    /// until re-aligned) or, once the filter's σ is under the thresholds, with
+    /// its event; and the motion history of a solution in use. Every sample with
+    /// a state passes here, built or not (the in-process chain builds only the
+    /// rows it writes), so the recovery ends at the same sample in both paths.
+    fn update_recovery(&mut self) {
         if self.interrupted {
             // A later interruption (another gap that cannot be carried, a
             // restart) ends the recovery: invalid until re-aligned.
             self.recovering = None;
             self.pending_reset = None;
         }
-        if let Some(r) = self.recovering {
-            let heading_ok = self.status.sigma_heading <= gap_recovery::VALID_SIGMA_HEADING_RAD;
-            let level_ok =
-                self.status.sigma_level_n.iter().all(|s| *s <= gap_recovery::VALID_SIGMA_LEVEL_RAD);
-            if r.filter_sigma && heading_ok && level_ok {
-                self.recovering = None;
-                let t = time_s(&n.header);
-                self.recovery_events.push(Event {
-                    t_s: t,
-                    kind: "imu_gap_recovered",
-                    detail: format!(
-                        "valid again {:.1} s after the gap: heading 1-sigma {:.3} deg, level {:.4}/{:.4} deg",
-                        t - r.since_t,
-                        self.status.sigma_heading.to_degrees(),
-                        self.status.sigma_level_n[0].to_degrees(),
-                        self.status.sigma_level_n[1].to_degrees()
-                    ),
-                });
-            } else {
-                n.header.flags |= NavState::DEGRADED;
-                if !heading_ok || !r.filter_sigma {
-                    n.header.flags &= !NavState::HEADING_VALID;
-                }
-                if !level_ok || !r.filter_sigma {
-                    n.header.flags &= !NavState::ATTITUDE_VALID;
-                }
-            }
+        let Some(integ) = self.integ.as_ref() else { return };
+        let t = integ.solution().t;
+        if let Some(r) = self.recovering
+            && r.filter_sigma
+            && self.recovery_sigmas_ok() == (true, true)
+        {
+            self.recovering = None;
+            self.recovery_events.push(Event {
+                t_s: t,
+                kind: "imu_gap_recovered",
+                detail: format!(
+                    "valid again {:.1} s after the gap: heading 1-sigma {:.3} deg, level {:.4}/{:.4} deg",
+                    t - r.since_t,
+                    self.status.sigma_heading.to_degrees(),
+                    self.status.sigma_level_n[0].to_degrees(),
+                    self.status.sigma_level_n[1].to_degrees()
+                ),
+            });
         }
-        if !self.interrupted {
-            self.history.observe(time_s(&n.header), n.heading, n.v_n[0], n.v_n[1]);
+        if !self.interrupted && self.history.wants(t) {
+            let v = integ.solution().v_n;
+            self.history.observe(t, integ.ship_attitude().heading, v.x, v.y);
+        }
+    }
+
+    /// (heading, level) σ under the thresholds of a valid output.
+    fn recovery_sigmas_ok(&self) -> (bool, bool) {
+        let heading_ok = self.status.sigma_heading <= gap_recovery::VALID_SIGMA_HEADING_RAD;
+        let level_ok = self.status.sigma_level_n.iter().all(|s| *s <= gap_recovery::VALID_SIGMA_LEVEL_RAD);
+        (heading_ok, level_ok)
+    }
+
+    /// The degraded state of a recovery in the published flags: the `DEGRADED`
+    /// bit, and the attitude / heading bits cleared until the filter's σ (taken
+    /// after the reset) is under the valid thresholds.
+    fn degraded_flags(&self, n: &mut NavState) {
+        if let Some(r) = self.recovering {
+            let (heading_ok, level_ok) = self.recovery_sigmas_ok();
+            n.header.flags |= NavState::DEGRADED;
+            if !heading_ok || !r.filter_sigma {
+                n.header.flags &= !NavState::HEADING_VALID;
+            }
+            if !level_ok || !r.filter_sigma {
+                n.header.flags &= !NavState::ATTITUDE_VALID;
+            }
         }
     }
 
@@ -678,13 +725,9 @@ impl IntegratorNode {
     }
 
     /// The held state published at an unusable sample's time `t`: validity bits
-    /// cleared, mode `Fault` (NavMode: "outputs are stale").
-    fn fault_state(&mut self, t: f64) -> NavState {
-        let mut n = self.nav_state();
-        n.header.sensor_time_ns = seconds_to_ns(t);
-        n.header.flags = 0;
-        n.set_mode(NavMode::Fault);
-        n
+    /// cleared, mode `Fault` (NavMode: "outputs are stale"; [`Self::nav_state_of`]).
+    fn fault_state(&mut self, t: f64) -> SampleState {
+        SampleState { sensor_time_ns: seconds_to_ns(t), fault: true, ..self.published() }
     }
 
     fn start(&mut self, t: f64) {
@@ -706,15 +749,54 @@ impl IntegratorNode {
         self.last_epoch_t = t;
     }
 
-    fn nav_state(&mut self) -> NavState {
-        let Some(integ) = self.integ.as_ref() else { return NavState::default() };
+    /// The state of the current solution as published: its sequence number
+    /// taken (every sample with a state has one, built or not).
+    fn published(&mut self) -> SampleState {
+        let Some(integ) = self.integ.as_ref() else {
+            let d = NavState::default();
+            return SampleState {
+                sensor_time_ns: d.header.sensor_time_ns,
+                sequence: d.header.sequence,
+                heading_rate: d.attitude_rates[0],
+                fault: false,
+                has_state: false,
+            };
+        };
+        let p = SampleState {
+            sensor_time_ns: seconds_to_ns(integ.solution().t),
+            sequence: self.nav_sequence,
+            heading_rate: integ.heading_rate(),
+            fault: false,
+            has_state: true,
+        };
+        self.nav_sequence += 1;
+        p
+    }
+
+    /// The [`NavState`] of a sample from its [`SampleState`], while the node is
+    /// still at that sample (before the next sample or correction).
+    #[must_use]
+    pub fn nav_state_of(&self, p: &SampleState) -> NavState {
+        let mut n = self.assemble(p);
+        if p.fault {
+            n.header.sensor_time_ns = p.sensor_time_ns;
+            n.header.flags = 0;
+            n.set_mode(NavMode::Fault);
+        } else if p.has_state {
+            self.degraded_flags(&mut n);
+        }
+        n
+    }
+
+    fn assemble(&self, p: &SampleState) -> NavState {
+        let Some(integ) = self.integ.as_ref().filter(|_| p.has_state) else { return NavState::default() };
         let s = integ.solution();
         let a = integ.ship_attitude();
         let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(integ.c_b_n()));
         let mut n = NavState {
             header: Header {
                 sensor_time_ns: seconds_to_ns(s.t),
-                sequence: self.nav_sequence,
+                sequence: p.sequence,
                 flags: NavState::ATTITUDE_VALID
                     | NavState::HEADING_VALID
                     | NavState::VELOCITY_VALID
@@ -744,7 +826,6 @@ impl IntegratorNode {
             n.set_mode(NavMode::Aligning);
         }
         n.set_aiding(self.status.aiding);
-        self.nav_sequence += 1;
         n
     }
 
