@@ -25,8 +25,11 @@ use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
 
 /// How long a lockstep supervisor waits for the advice still being computed when
-/// the stream ends (one advice costs ≈ 0.6 s of CPU).
-const ADVICE_AT_END: Duration = Duration::from_secs(30);
+/// the stream ends (one advice costs ≈ 0.6 s of CPU in a release build, tens of
+/// seconds in a debug build on a loaded machine). The launcher waits longer for
+/// a lockstep system to exit (`system::LOCKSTEP_EXIT_TIMEOUT`), so a late advice
+/// is given up by the supervisor, not killed with it.
+pub const ADVICE_AT_END: Duration = Duration::from_secs(30);
 
 /// The daemon's entry point.
 pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {

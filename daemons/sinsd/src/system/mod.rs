@@ -17,6 +17,14 @@ use launch::{DaemonCommand, System, SystemSpec, health_subscriber};
 use recorder::{Recorded, Recorder};
 use replay::{Replay, Speed};
 
+/// How long the launcher waits for a lockstep system to stop by itself after the
+/// end of the stream before stopping it: the supervisor's wait for its last
+/// advice (`run::supervisor::ADVICE_AT_END`) plus 30 s for the others' last work
+/// on a loaded machine. Equal to that wait, a slow advice got the supervisor
+/// killed and the run reported as failed.
+pub const LOCKSTEP_EXIT_TIMEOUT: Duration =
+    Duration::from_secs(crate::run::supervisor::ADVICE_AT_END.as_secs() + 30);
+
 /// One run of the whole system on a recording.
 #[derive(Debug, Clone)]
 pub struct SystemRun {
@@ -127,7 +135,7 @@ pub fn run_system_until(
         let wall = start.elapsed();
         let sent = replay.join()?;
         match run.timing {
-            Timing::Lockstep => system.wait_exit_until(Duration::from_secs(30), stopped)?,
+            Timing::Lockstep => system.wait_exit_until(LOCKSTEP_EXIT_TIMEOUT, stopped)?,
             Timing::Realtime => system.stop(),
         }
         Ok(SystemRunSummary { recorded, imu_samples: sent[0].1.messages, wall })
