@@ -15,6 +15,23 @@ pub const CHI2_999_DOF2: f64 = 13.816;
 /// The 99.9 % point of χ²(3).
 pub const CHI2_999_DOF3: f64 = 16.266;
 
+/// Gyro white noise of the paper's IMU class \[deg/h/√Hz\] (method.md "Sensors").
+pub const DEFAULT_GYRO_NOISE_DPH_RTHZ: f64 = 0.02;
+/// Accelerometer white noise \[m/s²/√Hz\] (method.md "Sensors").
+pub const DEFAULT_ACCEL_NOISE_MPS2_RTHZ: f64 = 3e-4;
+/// σ of the in-run gyro drift \[deg/h\]: the lower end of the in-run 0.003–0.01 °/h
+/// of the paper's navigation-grade FOG class (method.md "Sensors", iXblue IMU-120).
+pub const DEFAULT_GYRO_BIAS_INSTABILITY_DPH: f64 = 0.003;
+/// σ of the in-run accelerometer bias \[m/s²\]: the lower end of (1–3)e-4 (same source).
+pub const DEFAULT_ACCEL_BIAS_INSTABILITY_MPS2: f64 = 1e-4;
+/// σ of the Gauss–Markov current \[m/s\] (method.md "Simulation case": σ_T 0.2–0.3).
+pub const DEFAULT_CURRENT_SIGMA_MPS: f64 = 0.2;
+/// σ of the constant (mean) current of the sea area \[m/s\] (docs/error-model.md §5).
+pub const DEFAULT_CURRENT_CONSTANT_SIGMA_MPS: f64 = 0.1;
+/// Correlation time of the Gauss–Markov parts \[h\]: the paper's 2 h for the current
+/// (method.md); the paper gives none for the sensors, 2 h is assumed for them too.
+pub const DEFAULT_TAU_H: f64 = 2.0;
+
 /// A configuration error; every variant names the offending key.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -33,6 +50,14 @@ pub enum ConfigError {
         key: String,
         /// The offending value.
         value: f64,
+    },
+    /// Two keys that say the same thing in different forms were both given.
+    #[error("config keys `{key}` and `{other}` are two forms of one parameter; give one")]
+    Conflict {
+        /// The key of the old (or alternative) form.
+        key: String,
+        /// The key it clashes with.
+        other: String,
     },
     /// The mounting matrix is not a proper rotation.
     #[error("config key `{key}`: {source}")]
@@ -60,7 +85,9 @@ pub enum ConfigError {
     },
 }
 
-/// Initial 1σ of each state block (SI).
+/// Initial 1σ of each state block (SI). For the sensor groups and the current
+/// this is the **constant** (run-to-run) part; the Gauss–Markov part starts at its
+/// stationary σ ([`GaussMarkov::initial_variance`]), uncorrelated with it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InitialSigma {
     /// Attitude error φ_E, φ_N, φ_U \[rad\].
@@ -69,27 +96,99 @@ pub struct InitialSigma {
     pub velocity_mps: Vector3<f64>,
     /// Position error E, N, U \[m\].
     pub position_m: Vector3<f64>,
-    /// Gyro drift, IMU axes \[rad/s\].
+    /// Gyro drift, constant part, IMU axes \[rad/s\].
     pub gyro_drift_radps: Vector3<f64>,
-    /// Accelerometer bias, IMU axes \[m/s²\].
+    /// Accelerometer bias, constant part, IMU axes \[m/s²\].
     pub accel_bias_mps2: Vector3<f64>,
-    /// Sea current, each horizontal component \[m/s\].
+    /// Sea current, constant part, each horizontal component \[m/s\] (0: the
+    /// current is Gauss–Markov only).
     pub current_mps: f64,
 }
 
-/// Continuous-time process-noise power spectral densities (SI).
+/// A first-order Gauss–Markov process `ẋ = −x/τ + w`, `E[w(t)w(s)] = q δ(t−s)`
+/// (docs/error-model.md §5). `tau_s = ∞` is the random walk `ẋ = w` (the τ → ∞
+/// limit at fixed q; its stationary variance qτ/2 is then infinite and the state
+/// starts at 0). Stationary σ² = qτ/2, so `q = 2σ²/τ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussMarkov {
+    /// PSD of the driving white noise q \[unit²/s\].
+    pub psd: f64,
+    /// Correlation time τ \[s\]; `f64::INFINITY` = random walk.
+    pub tau_s: f64,
+}
+
+impl GaussMarkov {
+    /// From the stationary σ and τ \[s\] (a datasheet's bias instability and its
+    /// correlation time): `q = 2σ²/τ`.
+    #[must_use]
+    pub fn from_sigma_tau(sigma: f64, tau_s: f64) -> Self {
+        Self { psd: 2.0 * sigma * sigma / tau_s, tau_s }
+    }
+
+    /// A random walk of PSD q (τ = ∞).
+    #[must_use]
+    pub fn random_walk(psd: f64) -> Self {
+        Self { psd, tau_s: f64::INFINITY }
+    }
+
+    /// Whether this is the random-walk limit.
+    #[must_use]
+    pub fn is_random_walk(&self) -> bool {
+        self.tau_s.is_infinite()
+    }
+
+    /// The continuous-time coefficient `−1/τ` (0 for the random walk).
+    #[must_use]
+    pub fn rate(&self) -> f64 {
+        if self.is_random_walk() { 0.0 } else { -1.0 / self.tau_s }
+    }
+
+    /// Exact one-step transition `φ = e^{−Δt/τ}` (1 for the random walk).
+    #[must_use]
+    pub fn transition(&self, dt: f64) -> f64 {
+        if self.is_random_walk() { 1.0 } else { (-dt / self.tau_s).exp() }
+    }
+
+    /// Exact one-step noise variance `∫₀^Δt e^{−2s/τ} q ds = (qτ/2)(1 − e^{−2Δt/τ})`
+    /// (`q Δt` for the random walk); `expm1` keeps it accurate for Δt ≪ τ.
+    #[must_use]
+    pub fn discrete_variance(&self, dt: f64) -> f64 {
+        if self.is_random_walk() {
+            self.psd * dt
+        } else {
+            -0.5 * self.psd * self.tau_s * (-2.0 * dt / self.tau_s).exp_m1()
+        }
+    }
+
+    /// Stationary variance qτ/2 (∞ for the random walk).
+    #[must_use]
+    pub fn stationary_variance(&self) -> f64 {
+        if self.is_random_walk() { f64::INFINITY } else { 0.5 * self.psd * self.tau_s }
+    }
+
+    /// Variance of the part when the filter starts: the stationary variance (the
+    /// in-run part of an IMU that has been on for longer than τ), 0 for the random
+    /// walk (whose initial uncertainty is all in the constant part: the old model).
+    #[must_use]
+    pub fn initial_variance(&self) -> f64 {
+        if self.is_random_walk() { 0.0 } else { self.stationary_variance() }
+    }
+}
+
+/// Continuous-time process noise (SI): white sensor noise and the Gauss–Markov
+/// parts of the sensor groups and the current.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProcessNoise {
     /// Gyro angle random walk PSD per IMU axis \[rad²/s\].
     pub gyro_arw_psd: Vector3<f64>,
     /// Accelerometer velocity random walk PSD per IMU axis \[m²/s³\].
     pub accel_vrw_psd: Vector3<f64>,
-    /// PSD of the white noise driving the gyro-drift random walk \[rad²/s³\].
-    pub gyro_drift_rw_psd: f64,
-    /// PSD of the white noise driving the accel-bias random walk \[m²/s⁵\].
-    pub accel_bias_rw_psd: f64,
-    /// PSD of the white noise driving the current random walk \[m²/s³\].
-    pub current_rw_psd: f64,
+    /// Gauss–Markov part of the gyro drift, per IMU axis (q in rad²/s³).
+    pub gyro_drift: GaussMarkov,
+    /// Gauss–Markov part of the accelerometer bias, per IMU axis (q in m²/s⁵).
+    pub accel_bias: GaussMarkov,
+    /// Gauss–Markov part of the current, per horizontal axis (q in m²/s³).
+    pub current: GaussMarkov,
 }
 
 /// Measurement-noise 1σ (SI), used unless a fix carries its own σ.
@@ -190,6 +289,12 @@ fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
+fn gauss_markov(key: &str, g: &GaussMarkov) -> Result<(), ConfigError> {
+    non_negative(&format!("{key}.psd"), g.psd)?;
+    // τ = ∞ is the random walk; any finite τ must be > 0.
+    if g.tau_s.is_infinite() && g.tau_s > 0.0 { Ok(()) } else { positive(&format!("{key}.tau_s"), g.tau_s) }
+}
+
 fn positive3(key: &str, v: &[f64; 3]) -> Result<(), ConfigError> {
     v.iter().enumerate().try_for_each(|(i, x)| positive(&format!("{key}[{i}]"), *x))
 }
@@ -209,13 +314,13 @@ impl EstimatorConfig {
         positive3("initial_sigma.position_m", &s.position_m.into())?;
         positive3("initial_sigma.gyro_drift_radps", &s.gyro_drift_radps.into())?;
         positive3("initial_sigma.accel_bias_mps2", &s.accel_bias_mps2.into())?;
-        positive("initial_sigma.current_mps", s.current_mps)?;
+        non_negative("initial_sigma.current_mps", s.current_mps)?;
         let q = &self.process_noise;
         non_negative3("process_noise.gyro_arw_psd", &q.gyro_arw_psd.into())?;
         non_negative3("process_noise.accel_vrw_psd", &q.accel_vrw_psd.into())?;
-        non_negative("process_noise.gyro_drift_rw_psd", q.gyro_drift_rw_psd)?;
-        non_negative("process_noise.accel_bias_rw_psd", q.accel_bias_rw_psd)?;
-        non_negative("process_noise.current_rw_psd", q.current_rw_psd)?;
+        gauss_markov("process_noise.gyro_drift", &q.gyro_drift)?;
+        gauss_markov("process_noise.accel_bias", &q.accel_bias)?;
+        gauss_markov("process_noise.current", &q.current)?;
         let r = &self.measurement_noise;
         positive("measurement_noise.gnss_position_horizontal_m", r.gnss_position_horizontal_m)?;
         positive("measurement_noise.gnss_position_vertical_m", r.gnss_position_vertical_m)?;
@@ -267,19 +372,42 @@ pub struct FileConfig {
     pub initial_gyro_drift_sigma_dph: [f64; 3],
     /// Initial accelerometer bias σ, IMU x, y, z \[m/s²\].
     pub initial_accel_bias_sigma_mps2: [f64; 3],
-    /// Initial current σ per horizontal component \[m/s\].
+    /// Initial σ of the constant part of the current per horizontal component
+    /// \[m/s\] (the mean current of the sea area; 0 = Gauss–Markov only).
     pub initial_current_sigma_mps: f64,
-    /// Gyro white noise (root PSD) \[deg/h/√Hz\] (method.md: 0.02).
-    pub gyro_noise_dph_rthz: f64,
-    /// Accelerometer white noise (root PSD) \[m/s²/√Hz\] (method.md: 3e-4).
-    pub accel_noise_mps2_rthz: f64,
-    /// Gyro drift random walk \[deg/h per √h\].
-    pub gyro_drift_rw_dph_rthr: f64,
-    /// Accelerometer bias random walk \[m/s² per √h\].
-    pub accel_bias_rw_mps2_rthr: f64,
-    /// Current random walk \[m/s per √h\]; a Markov current (σ, τ) has the same
-    /// short-term growth with `σ·√(2/τ[h])`.
-    pub current_rw_mps_rthr: f64,
+    /// Gyro white noise (root PSD) \[deg/h/√Hz\] (method.md: 0.02); or give
+    /// `gyro_arw_deg_rthr`, not both. Default 0.02.
+    pub gyro_noise_dph_rthz: Option<f64>,
+    /// Gyro angle random walk as datasheets give it \[deg/√h\] (= `gyro_noise_dph_rthz` / 60).
+    pub gyro_arw_deg_rthr: Option<f64>,
+    /// Accelerometer white noise (root PSD) \[m/s²/√Hz\] (method.md: 3e-4); or
+    /// give `accel_vrw_mps_rthr`, not both. Default 3e-4.
+    pub accel_noise_mps2_rthz: Option<f64>,
+    /// Accelerometer velocity random walk \[m/s/√h\] (= `accel_noise_mps2_rthz` × 60).
+    pub accel_vrw_mps_rthr: Option<f64>,
+    /// Gyro bias instability: σ of the in-run (first-order Gauss–Markov) drift
+    /// \[deg/h\]. Default [`DEFAULT_GYRO_BIAS_INSTABILITY_DPH`].
+    pub gyro_bias_instability_dph: Option<f64>,
+    /// Correlation time of the in-run gyro drift \[h\]. Default [`DEFAULT_TAU_H`].
+    pub gyro_bias_tau_h: Option<f64>,
+    /// Accelerometer bias instability: σ of the in-run bias \[m/s²\]. Default
+    /// [`DEFAULT_ACCEL_BIAS_INSTABILITY_MPS2`].
+    pub accel_bias_instability_mps2: Option<f64>,
+    /// Correlation time of the in-run accelerometer bias \[h\]. Default [`DEFAULT_TAU_H`].
+    pub accel_bias_tau_h: Option<f64>,
+    /// σ of the Gauss–Markov sea current per axis \[m/s\]. Default [`DEFAULT_CURRENT_SIGMA_MPS`].
+    pub current_sigma_mps: Option<f64>,
+    /// Correlation time of the current \[h\]. Default [`DEFAULT_TAU_H`].
+    pub current_tau_h: Option<f64>,
+    /// Old form: the in-run drift as a random walk \[deg/h per √h\] — the τ → ∞
+    /// limit of the Gauss–Markov part at fixed q (docs/error-model.md §5). Refused
+    /// together with `gyro_bias_instability_dph` / `gyro_bias_tau_h`.
+    pub gyro_drift_rw_dph_rthr: Option<f64>,
+    /// Old form: accelerometer bias random walk \[m/s² per √h\] (as above).
+    pub accel_bias_rw_mps2_rthr: Option<f64>,
+    /// Old form: current random walk \[m/s per √h\]; a Markov current (σ, τ) has the
+    /// same short-term growth with `σ·√(2/τ[h])`.
+    pub current_rw_mps_rthr: Option<f64>,
     /// GNSS horizontal position σ \[m\].
     pub gnss_position_sigma_horizontal_m: f64,
     /// GNSS vertical position σ \[m\].
@@ -317,7 +445,9 @@ pub struct FileConfig {
 impl Default for FileConfig {
     /// The paper's IMU class (method.md "Sensors": drift run-to-run 0.01–0.02 deg/h
     /// 3σ, in-run 0.003–0.01 deg/h; bias (1–3)e-3 m/s² 3σ; noise 0.02 deg/h/√Hz and
-    /// 3e-4 m/s²/√Hz) and its current (σ 0.2 m/s, τ 2 h → 0.2 m/s/√h).
+    /// 3e-4 m/s²/√Hz) and its current (Gauss–Markov σ 0.2 m/s, τ 2 h). The in-run
+    /// parts are Gauss–Markov (the `DEFAULT_*` constants above); the old
+    /// random-walk keys select the τ → ∞ limit instead.
     fn default() -> Self {
         let g = GateThresholds::default();
         Self {
@@ -329,15 +459,22 @@ impl Default for FileConfig {
             // or the filter would start inconsistent (NEES ≫ dof).
             initial_gyro_drift_sigma_dph: [0.02, 0.02, 0.02],
             initial_accel_bias_sigma_mps2: [0.01, 0.01, 0.01],
-            initial_current_sigma_mps: 0.3,
-            gyro_noise_dph_rthz: 0.02,
-            accel_noise_mps2_rthz: 3e-4,
-            // In-run variability (method.md: 0.003–0.01 °/h, (1–3)e-4 m/s²) as a
-            // random walk that reaches its lower end in 1 h; 3× smaller walks left
-            // the drift NEES at 3.8 for 2 dof after a turn (docs/paper-reproduction.md).
-            gyro_drift_rw_dph_rthr: 3e-3,
-            accel_bias_rw_mps2_rthr: 1e-4,
-            current_rw_mps_rthr: 0.2,
+            initial_current_sigma_mps: DEFAULT_CURRENT_CONSTANT_SIGMA_MPS,
+            // The noise and Gauss–Markov keys are resolved in `convert` (so that an
+            // old random-walk key in a file does not clash with a filled default).
+            gyro_noise_dph_rthz: None,
+            gyro_arw_deg_rthr: None,
+            accel_noise_mps2_rthz: None,
+            accel_vrw_mps_rthr: None,
+            gyro_bias_instability_dph: None,
+            gyro_bias_tau_h: None,
+            accel_bias_instability_mps2: None,
+            accel_bias_tau_h: None,
+            current_sigma_mps: None,
+            current_tau_h: None,
+            gyro_drift_rw_dph_rthr: None,
+            accel_bias_rw_mps2_rthr: None,
+            current_rw_mps_rthr: None,
             gnss_position_sigma_horizontal_m: 3.0,
             gnss_position_sigma_vertical_m: 5.0,
             gnss_velocity_sigma_horizontal_mps: 0.05,
@@ -366,12 +503,59 @@ impl FileConfig {
         positive3("initial_position_sigma_m", &self.initial_position_sigma_m)?;
         positive3("initial_gyro_drift_sigma_dph", &self.initial_gyro_drift_sigma_dph)?;
         positive3("initial_accel_bias_sigma_mps2", &self.initial_accel_bias_sigma_mps2)?;
-        positive("initial_current_sigma_mps", self.initial_current_sigma_mps)?;
-        non_negative("gyro_noise_dph_rthz", self.gyro_noise_dph_rthz)?;
-        non_negative("accel_noise_mps2_rthz", self.accel_noise_mps2_rthz)?;
-        non_negative("gyro_drift_rw_dph_rthr", self.gyro_drift_rw_dph_rthr)?;
-        non_negative("accel_bias_rw_mps2_rthr", self.accel_bias_rw_mps2_rthr)?;
-        non_negative("current_rw_mps_rthr", self.current_rw_mps_rthr)?;
+        non_negative("initial_current_sigma_mps", self.initial_current_sigma_mps)?;
+        let opt = |key: &str, v: Option<f64>, check: fn(&str, f64) -> Result<(), ConfigError>| match v {
+            Some(x) => check(key, x),
+            None => Ok(()),
+        };
+        opt("gyro_noise_dph_rthz", self.gyro_noise_dph_rthz, non_negative)?;
+        opt("gyro_arw_deg_rthr", self.gyro_arw_deg_rthr, non_negative)?;
+        opt("accel_noise_mps2_rthz", self.accel_noise_mps2_rthz, non_negative)?;
+        opt("accel_vrw_mps_rthr", self.accel_vrw_mps_rthr, non_negative)?;
+        opt("gyro_bias_instability_dph", self.gyro_bias_instability_dph, non_negative)?;
+        opt("gyro_bias_tau_h", self.gyro_bias_tau_h, positive)?;
+        opt("accel_bias_instability_mps2", self.accel_bias_instability_mps2, non_negative)?;
+        opt("accel_bias_tau_h", self.accel_bias_tau_h, positive)?;
+        opt("current_sigma_mps", self.current_sigma_mps, non_negative)?;
+        opt("current_tau_h", self.current_tau_h, positive)?;
+        opt("gyro_drift_rw_dph_rthr", self.gyro_drift_rw_dph_rthr, non_negative)?;
+        opt("accel_bias_rw_mps2_rthr", self.accel_bias_rw_mps2_rthr, non_negative)?;
+        opt("current_rw_mps_rthr", self.current_rw_mps_rthr, non_negative)?;
+        let one_of = |a: (&str, Option<f64>), b: &[(&str, Option<f64>)]| match (
+            a.1,
+            b.iter().find(|(_, v)| v.is_some()),
+        ) {
+            (Some(_), Some((other, _))) => {
+                Err(ConfigError::Conflict { key: a.0.to_owned(), other: (*other).to_owned() })
+            }
+            _ => Ok(()),
+        };
+        one_of(
+            ("gyro_noise_dph_rthz", self.gyro_noise_dph_rthz),
+            &[("gyro_arw_deg_rthr", self.gyro_arw_deg_rthr)],
+        )?;
+        one_of(
+            ("accel_noise_mps2_rthz", self.accel_noise_mps2_rthz),
+            &[("accel_vrw_mps_rthr", self.accel_vrw_mps_rthr)],
+        )?;
+        one_of(
+            ("gyro_drift_rw_dph_rthr", self.gyro_drift_rw_dph_rthr),
+            &[
+                ("gyro_bias_instability_dph", self.gyro_bias_instability_dph),
+                ("gyro_bias_tau_h", self.gyro_bias_tau_h),
+            ],
+        )?;
+        one_of(
+            ("accel_bias_rw_mps2_rthr", self.accel_bias_rw_mps2_rthr),
+            &[
+                ("accel_bias_instability_mps2", self.accel_bias_instability_mps2),
+                ("accel_bias_tau_h", self.accel_bias_tau_h),
+            ],
+        )?;
+        one_of(
+            ("current_rw_mps_rthr", self.current_rw_mps_rthr),
+            &[("current_sigma_mps", self.current_sigma_mps), ("current_tau_h", self.current_tau_h)],
+        )?;
         positive("gnss_position_sigma_horizontal_m", self.gnss_position_sigma_horizontal_m)?;
         positive("gnss_position_sigma_vertical_m", self.gnss_position_sigma_vertical_m)?;
         positive("gnss_velocity_sigma_horizontal_mps", self.gnss_velocity_sigma_horizontal_mps)?;
@@ -401,11 +585,32 @@ impl FileConfig {
     /// Unit conversion without validation.
     fn convert(&self) -> EstimatorConfig {
         let v3 = |a: [f64; 3], k: f64| Vector3::from(a) * k;
-        // Root PSD [unit/√Hz] squared is a PSD [unit²/Hz] = [unit²·s].
-        let gyro_psd = (self.gyro_noise_dph_rthz * DEG_PER_HOUR).powi(2);
-        let accel_psd = self.accel_noise_mps2_rthz.powi(2);
+        // Root PSD [unit/√Hz] squared is a PSD [unit²/Hz] = [unit²·s]. An ARW of
+        // N deg/√h is a root PSD of 60·N deg/h/√Hz (σ_θ(t) = N √(t/1 h)); a VRW of
+        // V m/s/√h is V/60 m/s²/√Hz.
+        let gyro_rthz = match (self.gyro_noise_dph_rthz, self.gyro_arw_deg_rthr) {
+            (Some(n), _) => n,
+            (None, Some(arw)) => 60.0 * arw,
+            (None, None) => DEFAULT_GYRO_NOISE_DPH_RTHZ,
+        };
+        let accel_rthz = match (self.accel_noise_mps2_rthz, self.accel_vrw_mps_rthr) {
+            (Some(n), _) => n,
+            (None, Some(vrw)) => vrw / 60.0,
+            (None, None) => DEFAULT_ACCEL_NOISE_MPS2_RTHZ,
+        };
+        let gyro_psd = (gyro_rthz * DEG_PER_HOUR).powi(2);
+        let accel_psd = accel_rthz.powi(2);
         // A random walk of x per √h grows as σ(t) = x √(t/3600): PSD = x²/3600.
         let rw = |x: f64| x * x / HOUR;
+        let part = |rw_key: Option<f64>, unit: f64, sigma: Option<f64>, tau_h: Option<f64>, d_sigma: f64| {
+            match rw_key {
+                Some(x) => GaussMarkov::random_walk(rw(x * unit)),
+                None => GaussMarkov::from_sigma_tau(
+                    sigma.unwrap_or(d_sigma) * unit,
+                    tau_h.unwrap_or(DEFAULT_TAU_H) * HOUR,
+                ),
+            }
+        };
         EstimatorConfig {
             initial_sigma: InitialSigma {
                 attitude_rad: v3(self.initial_attitude_sigma_deg, DEG),
@@ -418,9 +623,27 @@ impl FileConfig {
             process_noise: ProcessNoise {
                 gyro_arw_psd: Vector3::repeat(gyro_psd),
                 accel_vrw_psd: Vector3::repeat(accel_psd),
-                gyro_drift_rw_psd: rw(self.gyro_drift_rw_dph_rthr * DEG_PER_HOUR),
-                accel_bias_rw_psd: rw(self.accel_bias_rw_mps2_rthr),
-                current_rw_psd: rw(self.current_rw_mps_rthr),
+                gyro_drift: part(
+                    self.gyro_drift_rw_dph_rthr,
+                    DEG_PER_HOUR,
+                    self.gyro_bias_instability_dph,
+                    self.gyro_bias_tau_h,
+                    DEFAULT_GYRO_BIAS_INSTABILITY_DPH,
+                ),
+                accel_bias: part(
+                    self.accel_bias_rw_mps2_rthr,
+                    1.0,
+                    self.accel_bias_instability_mps2,
+                    self.accel_bias_tau_h,
+                    DEFAULT_ACCEL_BIAS_INSTABILITY_MPS2,
+                ),
+                current: part(
+                    self.current_rw_mps_rthr,
+                    1.0,
+                    self.current_sigma_mps,
+                    self.current_tau_h,
+                    DEFAULT_CURRENT_SIGMA_MPS,
+                ),
             },
             measurement_noise: MeasurementNoise {
                 gnss_position_horizontal_m: self.gnss_position_sigma_horizontal_m,

@@ -2,10 +2,10 @@
 //! discretization. Derivation and the sign of every coupling: docs/error-model.md;
 //! equation numbers (E1…E9) below refer to that document.
 
-use crate::config::ProcessNoise;
+use crate::config::{GaussMarkov, ProcessNoise};
 use crate::nav::NavSnapshot;
-use crate::state::{ATT, BIAS, CUR, DRIFT, POS, StateMatrix, VEL};
-use nalgebra::{Matrix3, Vector3};
+use crate::state::{ATT, AugMatrix, BIAS, DRIFT, N, POS, SPLITS, StateMatrix, VEL};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use shared_types::conventions::skew;
 use shared_types::earth::{self, A, E2, F as FLATTENING, GAMMA_E, M, OMEGA_E, SOMIGLIANA_K};
 
@@ -101,43 +101,90 @@ pub fn system_matrix(nav: &NavSnapshot) -> StateMatrix {
         0.0,
     );
     f.fixed_view_mut::<3, 3>(POS.idx, POS.idx).copy_from(&dr_dr);
-    // Drift, bias, current: random walks, no deterministic dynamics.
+    // Drift, bias, current (their constant parts in the augmented layout): no
+    // deterministic dynamics; the Gauss–Markov parts: `augmented_system_matrix`.
     f
 }
 
-/// Continuous process-noise covariance `G Q_w Gᵀ` (per unit time): sensor white
-/// noise mapped to n axes by `C_b^n` (attitude: −C, velocity: +C, E1/E5), random-walk
-/// PSDs on the sensor-error and current states.
+/// The Gauss–Markov process of each entry of [`SPLITS`] (drift, bias, current).
 #[must_use]
-pub fn continuous_noise(nav: &NavSnapshot, q: &ProcessNoise) -> StateMatrix {
+pub fn split_processes(q: &ProcessNoise) -> [GaussMarkov; 3] {
+    [q.gyro_drift, q.accel_bias, q.current]
+}
+
+/// The augmented system matrix (docs/error-model.md §5): the 17-state F of
+/// [`system_matrix`] on 0..17 (where DRIFT, BIAS, CUR are the constant parts, with
+/// no dynamics of their own), each Gauss–Markov part entering the navigation
+/// errors through the same column as its group's constant part (only the sum
+/// drives E1/E5), and `−1/τ` on its diagonal (0 in the random-walk limit).
+#[must_use]
+pub fn augmented_system_matrix(nav: &NavSnapshot, q: &ProcessNoise) -> AugMatrix {
+    let f = system_matrix(nav);
+    let mut fa = AugMatrix::zeros();
+    fa.fixed_view_mut::<N, N>(0, 0).copy_from(&f);
+    for ((base, gm), proc) in SPLITS.into_iter().zip(split_processes(q)) {
+        for k in 0..base.dof {
+            fa.fixed_view_mut::<N, 1>(0, gm.at(k)).copy_from(&f.column(base.at(k)));
+            fa[(gm.at(k), gm.at(k))] = proc.rate();
+        }
+    }
+    fa
+}
+
+/// Continuous process-noise covariance `G Q_w Gᵀ` (per unit time) of the augmented
+/// state: sensor white noise mapped to n axes by `C_b^n` (attitude: −C, velocity:
+/// +C, E1/E5), the driving-noise PSD q of each Gauss–Markov part on its diagonal;
+/// the constant parts have none.
+#[must_use]
+pub fn continuous_noise(nav: &NavSnapshot, q: &ProcessNoise) -> AugMatrix {
     let c = &nav.c_b_n;
-    let mut qc = StateMatrix::zeros();
+    let mut qc = AugMatrix::zeros();
     qc.fixed_view_mut::<3, 3>(ATT.idx, ATT.idx)
         .copy_from(&(c * Matrix3::from_diagonal(&q.gyro_arw_psd) * c.transpose()));
     qc.fixed_view_mut::<3, 3>(VEL.idx, VEL.idx)
         .copy_from(&(c * Matrix3::from_diagonal(&q.accel_vrw_psd) * c.transpose()));
-    for i in 0..DRIFT.dof {
-        qc[(DRIFT.at(i), DRIFT.at(i))] = q.gyro_drift_rw_psd;
-    }
-    for i in 0..BIAS.dof {
-        qc[(BIAS.at(i), BIAS.at(i))] = q.accel_bias_rw_psd;
-    }
-    for i in 0..CUR.dof {
-        qc[(CUR.at(i), CUR.at(i))] = q.current_rw_psd;
+    for ((_, gm), proc) in SPLITS.into_iter().zip(split_processes(q)) {
+        for k in 0..gm.dof {
+            qc[(gm.at(k), gm.at(k))] = proc.psd;
+        }
     }
     qc
 }
 
-/// Discrete transition and noise for one step `dt` (docs/error-model.md §4):
+/// Discrete transition and noise for one step `dt` (docs/error-model.md §8):
 /// `Φ = I + FΔt + ½(FΔt)²` and the trapezoid (second-order Van Loan)
 /// `Q = ½(Φ Q_c Φᵀ + Q_c) Δt`.
 #[must_use]
 #[allow(non_snake_case)]
-pub fn discretize(F: &StateMatrix, Qc: &StateMatrix, dt: f64) -> (StateMatrix, StateMatrix) {
+pub fn discretize<const D: usize>(
+    F: &SMatrix<f64, D, D>,
+    Qc: &SMatrix<f64, D, D>,
+    dt: f64,
+) -> (SMatrix<f64, D, D>, SMatrix<f64, D, D>) {
     let fdt = F * dt;
-    let phi = StateMatrix::identity() + fdt + 0.5 * fdt * fdt;
+    let phi = SMatrix::<f64, D, D>::identity() + fdt + 0.5 * fdt * fdt;
     let q = 0.5 * (phi * Qc * phi.transpose() + Qc) * dt;
     (phi, q)
+}
+
+/// The augmented Φ and Q_d for one step (docs/error-model.md §5, §8): the series of
+/// [`discretize`] for every coupling, with the diagonal of each Gauss–Markov part
+/// replaced by its exact values `e^{−Δt/τ}` and `(qτ/2)(1 − e^{−2Δt/τ})`
+/// ([`GaussMarkov::transition`], [`GaussMarkov::discrete_variance`]; they agree
+/// with the series to O((Δt/τ)³)).
+#[must_use]
+pub fn discretize_augmented(nav: &NavSnapshot, q: &ProcessNoise, dt: f64) -> (AugMatrix, AugMatrix) {
+    let f = augmented_system_matrix(nav, q);
+    let qc = continuous_noise(nav, q);
+    let (mut phi, mut qd) = discretize(&f, &qc, dt);
+    for ((_, gm), proc) in SPLITS.into_iter().zip(split_processes(q)) {
+        for k in 0..gm.dof {
+            let i = gm.at(k);
+            phi[(i, i)] = proc.transition(dt);
+            qd[(i, i)] = proc.discrete_variance(dt);
+        }
+    }
+    (phi, qd)
 }
 
 /// Rate of the navigation frame, `ω_in^n = ω_ie^n + ω_en^n` \[rad/s\] (used by callers

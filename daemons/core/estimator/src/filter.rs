@@ -1,10 +1,13 @@
 //! The filter: propagation, gated Joseph-form (consider) update, feedback.
 
 use crate::config::{ConfigError, EstimatorConfig};
-use crate::error_model::{continuous_noise, discretize, system_matrix};
+use crate::error_model::{discretize_augmented, split_processes};
 use crate::measurement::{self, InvalidMeasurement, Linearized, Measurement, MeasurementKind};
 use crate::nav::{Correction, NavSnapshot, metres_per_radian};
-use crate::state::{ATT, BIAS, CUR, DRIFT, N, POS, StateMatrix, StateVector, VEL};
+use crate::state::{
+    ATT, AugMatrix, AugVector, BIAS, BIAS_GM, CUR, DRIFT, DRIFT_GM, N, N_AUG, POS, ReportMatrix, SPLITS,
+    StateMatrix, StateVector, VEL, reduce_covariance, reduce_vector, report_matrix, reported_index,
+};
 use nalgebra::{SMatrix, SVector};
 
 /// Which sensor-error states may be corrected now. `false` = frozen: a consider
@@ -26,9 +29,11 @@ impl EstimationMask {
     /// Sensor errors frozen, current estimated (the paper's straight legs).
     pub const FROZEN: Self = Self { gyro_drift: [false; 3], accel_bias: [false; 3], current: true };
 
-    /// Whether state `i` may be corrected.
+    /// Whether state `i` may be corrected: `i` in the reported layout (0..17) or
+    /// in the augmented one (a Gauss–Markov part follows its group's axis).
     #[must_use]
     pub fn estimates(&self, i: usize) -> bool {
+        let i = reported_index(i);
         if (DRIFT.idx..DRIFT.end()).contains(&i) {
             self.gyro_drift[i - DRIFT.idx]
         } else if (BIAS.idx..BIAS.end()).contains(&i) {
@@ -161,12 +166,19 @@ impl GateCounters {
     }
 }
 
-/// The 17-state error-state Kalman filter.
+/// The error-state Kalman filter: 25 augmented states propagated and updated, the
+/// 17-state reported layout as its face (state.rs, docs/error-model.md §5).
 #[derive(Debug, Clone)]
 pub struct Estimator {
     config: EstimatorConfig,
-    x: StateVector,
-    p: StateMatrix,
+    x: AugVector,
+    p: AugMatrix,
+    /// The Gauss–Markov parts of drift and bias already fed back (the share of the
+    /// integrator's compensation that must decay with e^{−t/τ}); nonzero only in
+    /// the DRIFT_GM and BIAS_GM rows.
+    fed_back: AugVector,
+    /// `T` of state.rs.
+    report: ReportMatrix,
     counters: GateCounters,
     /// `(lat, h)` of the last snapshot, for converting δr \[m\] to δlat, δlon \[rad\]
     /// in [`Estimator::take_correction`].
@@ -174,14 +186,21 @@ pub struct Estimator {
     health: Option<CovarianceError>,
 }
 
-fn symmetrize(p: &mut StateMatrix) {
+fn symmetrize<const D: usize>(p: &mut SMatrix<f64, D, D>) {
     *p = 0.5 * (*p + p.transpose());
 }
 
-fn check_diagonal(p: &StateMatrix) -> Result<(), CovarianceError> {
-    for i in 0..N {
+/// The states whose variance may be exactly 0: the parts of the sensor groups and
+/// the current (a zero constant part or a random walk at its start, state.rs).
+fn may_be_zero(i: usize) -> bool {
+    i >= DRIFT.idx
+}
+
+fn check_diagonal<const D: usize>(p: &SMatrix<f64, D, D>) -> Result<(), CovarianceError> {
+    for i in 0..D {
         let v = p[(i, i)];
-        if !(v.is_finite() && v > 0.0) {
+        let ok = v.is_finite() && (v > 0.0 || (v == 0.0 && may_be_zero(i)));
+        if !ok {
             return Err(CovarianceError::NonPositiveDiagonal { index: i, value: v });
         }
     }
@@ -192,18 +211,12 @@ impl Estimator {
     /// A filter with x = 0 and P = diag(σ₀²); validates the configuration.
     pub fn new(config: EstimatorConfig) -> Result<Self, ConfigError> {
         config.validate()?;
-        let s = &config.initial_sigma;
-        let mut sigma = StateVector::zeros();
-        sigma.fixed_rows_mut::<3>(ATT.idx).copy_from(&s.attitude_rad);
-        sigma.fixed_rows_mut::<3>(VEL.idx).copy_from(&s.velocity_mps);
-        sigma.fixed_rows_mut::<3>(POS.idx).copy_from(&s.position_m);
-        sigma.fixed_rows_mut::<3>(DRIFT.idx).copy_from(&s.gyro_drift_radps);
-        sigma.fixed_rows_mut::<3>(BIAS.idx).copy_from(&s.accel_bias_mps2);
-        sigma.fixed_rows_mut::<2>(CUR.idx).fill(s.current_mps);
         Ok(Self {
+            p: AugMatrix::from_diagonal(&prior_variance(&config)),
             config,
-            x: StateVector::zeros(),
-            p: StateMatrix::from_diagonal(&sigma.component_mul(&sigma)),
+            x: AugVector::zeros(),
+            fed_back: AugVector::zeros(),
+            report: report_matrix(),
             counters: GateCounters::default(),
             last_metric_point: None,
             health: None,
@@ -232,13 +245,12 @@ impl Estimator {
         }
         let n_sub = (dt / self.config.max_substep_s).ceil().max(1.0) as usize;
         let h = dt / n_sub as f64;
-        let f = system_matrix(nav);
-        let qc = continuous_noise(nav, &self.config.process_noise);
-        let (phi, q) = discretize(&f, &qc, h);
+        let (phi, q) = discretize_augmented(nav, &self.config.process_noise, h);
+        let g = self.markov_input(&phi, h);
         let mut x = self.x;
         let mut p = self.p;
         for _ in 0..n_sub {
-            x = phi * x;
+            x = phi * x + g;
             p = phi * p * phi.transpose() + q;
             symmetrize(&mut p);
         }
@@ -249,6 +261,31 @@ impl Estimator {
         self.x = x;
         self.p = p;
         Ok(())
+    }
+
+    /// The known input of one sub-step `h` from the fed-back Gauss–Markov parts k
+    /// (docs/error-model.md §5, "feedback"): the residual `e = m − k` of a part
+    /// whose compensation k is held obeys `ė = −(e + k)/τ + w`, so over h it gets
+    /// `−(1 − e^{−h/τ}) k` (exact) and the navigation errors it drives get
+    /// `∫Φ(s)ds·u ≈ ½h(Φ − I)u` with `u = −k/τ` (second order, like Φ).
+    fn markov_input(&self, phi: &AugMatrix, h: f64) -> AugVector {
+        let mut u = AugVector::zeros();
+        let procs = split_processes(&self.config.process_noise);
+        for (gm, proc) in [(DRIFT_GM, procs[0]), (BIAS_GM, procs[1])] {
+            for k in 0..gm.dof {
+                u[gm.at(k)] = -self.fed_back[gm.at(k)] * -proc.rate();
+            }
+        }
+        if u.iter().all(|v| *v == 0.0) {
+            return u;
+        }
+        let mut g = 0.5 * h * (phi - AugMatrix::identity()) * u;
+        for (gm, proc) in [(DRIFT_GM, procs[0]), (BIAS_GM, procs[1])] {
+            for k in 0..gm.dof {
+                g[gm.at(k)] = -(1.0 - proc.transition(h)) * self.fed_back[gm.at(k)];
+            }
+        }
+        g
     }
 
     /// Update with one measurement (R as configured / per fix).
@@ -299,7 +336,7 @@ impl Estimator {
         let cfg = &{ self.config };
         let g = &cfg.gates;
         let noise = &cfg.measurement_noise;
-        let x = &{ self.x };
+        let x = &reduce_vector(&self.x);
         let scale3 = |mut l: Linearized<3>| {
             l.R *= r_scale;
             l
@@ -378,7 +415,8 @@ impl Estimator {
         mask: &EstimationMask,
         threshold: f64,
     ) -> UpdateOutcome {
-        let H = &lin.H;
+        // The measurement sees the totals (reported layout): H_aug = H T.
+        let H: &SMatrix<f64, M, N_AUG> = &(lin.H * self.report);
         let P = &self.p;
         let S: SMatrix<f64, M, M> = H * P * H.transpose() + lin.R;
         let S = 0.5 * (S + S.transpose());
@@ -394,14 +432,14 @@ impl Estimator {
             return UpdateOutcome::Rejected { nis, threshold };
         }
         // Kᵀ = S⁻¹ H P (P symmetric).
-        let kt: SMatrix<f64, M, N> = chol.solve(&(H * P));
-        let mut K: SMatrix<f64, N, M> = kt.transpose();
-        for i in 0..N {
+        let kt: SMatrix<f64, M, N_AUG> = chol.solve(&(H * P));
+        let mut K: SMatrix<f64, N_AUG, M> = kt.transpose();
+        for i in 0..N_AUG {
             if !mask.estimates(i) {
                 K.row_mut(i).fill(0.0);
             }
         }
-        let ikh = StateMatrix::identity() - K * H;
+        let ikh = AugMatrix::identity() - K * H;
         let mut p_new = ikh * P * ikh.transpose() + K * lin.R * K.transpose();
         symmetrize(&mut p_new);
         if let Err(e) = check_diagonal(&p_new) {
@@ -413,8 +451,10 @@ impl Estimator {
     }
 
     /// Full-state feedback: return the estimated navigation errors, drifts and
-    /// biases and zero them in x (P is unchanged: the feedback is deterministic).
-    /// The current stays in the state. δr \[m\] is converted to δlat, δlon \[rad\] with
+    /// biases (each the sum of its constant and Gauss–Markov parts) and zero them
+    /// in x (P is unchanged: the feedback is deterministic); the Gauss–Markov
+    /// parts fed back are remembered so that their compensation decays
+    /// ([`Estimator::markov_feedback`]). The current stays in the state. δr \[m\] is converted to δlat, δlon \[rad\] with
     /// the radii at the last snapshot seen (metres of the state, state.rs).
     pub fn take_correction(&mut self) -> Correction {
         let (lat, h) = self.last_metric_point.unwrap_or((0.0, 0.0));
@@ -426,29 +466,66 @@ impl Estimator {
             d_lat: x[POS.at(1)] / m_lat,
             d_lon: x[POS.at(0)] / m_lon,
             d_h: x[POS.at(2)],
-            gyro_drift_b: x.fixed_rows::<3>(DRIFT.idx).into_owned(),
-            accel_bias_b: x.fixed_rows::<3>(BIAS.idx).into_owned(),
+            gyro_drift_b: x.fixed_rows::<3>(DRIFT.idx) + x.fixed_rows::<3>(DRIFT_GM.idx),
+            accel_bias_b: x.fixed_rows::<3>(BIAS.idx) + x.fixed_rows::<3>(BIAS_GM.idx),
         };
+        for gm in [DRIFT_GM, BIAS_GM] {
+            for k in 0..gm.dof {
+                self.fed_back[gm.at(k)] += self.x[gm.at(k)];
+                self.x[gm.at(k)] = 0.0;
+            }
+        }
         self.x.rows_mut(0, CUR.idx).fill(0.0);
         c
     }
 
-    /// The error-state estimate.
+    /// The error-state estimate in the reported (17-state) layout: each sensor
+    /// group and the current as the total of its parts.
     #[must_use]
-    pub fn state(&self) -> &StateVector {
+    pub fn state(&self) -> StateVector {
+        reduce_vector(&self.x)
+    }
+
+    /// The error-state covariance in the reported layout, `T P_aug Tᵀ`.
+    #[must_use]
+    pub fn covariance(&self) -> StateMatrix {
+        let mut p = reduce_covariance(&self.p);
+        // T P Tᵀ sums in different orders above and below the diagonal.
+        symmetrize(&mut p);
+        p
+    }
+
+    /// 1σ of every reported state, √diag(T P_aug Tᵀ).
+    #[must_use]
+    pub fn sigma(&self) -> StateVector {
+        let mut v = self.p.diagonal().fixed_rows::<N>(0).into_owned();
+        for (base, gm) in SPLITS {
+            for k in 0..base.dof {
+                let (b, m) = (base.at(k), gm.at(k));
+                v[b] += self.p[(m, m)] + 2.0 * self.p[(b, m)];
+            }
+        }
+        v.map(|v| v.max(0.0).sqrt())
+    }
+
+    /// The augmented estimate (state.rs: constant parts at DRIFT, BIAS, CUR, the
+    /// Gauss–Markov parts at DRIFT_GM, BIAS_GM, CUR_GM).
+    #[must_use]
+    pub fn augmented_state(&self) -> &AugVector {
         &self.x
     }
 
-    /// The error-state covariance.
+    /// The augmented covariance.
     #[must_use]
-    pub fn covariance(&self) -> &StateMatrix {
+    pub fn augmented_covariance(&self) -> &AugMatrix {
         &self.p
     }
 
-    /// 1σ of every state, √diag(P).
+    /// The Gauss–Markov parts of drift and bias fed back so far (augmented layout,
+    /// nonzero only in DRIFT_GM and BIAS_GM): persisted with the state.
     #[must_use]
-    pub fn sigma(&self) -> StateVector {
-        self.p.diagonal().map(|v| v.max(0.0).sqrt())
+    pub fn markov_feedback(&self) -> &AugVector {
+        &self.fed_back
     }
 
     /// Outcome counters per measurement kind.
@@ -463,14 +540,92 @@ impl Estimator {
         self.health
     }
 
-    /// Replace x and P (re-initialisation, tests). Rejects a P with a non-positive
-    /// diagonal or that is not symmetric to 1e-12 relative.
+    /// Replace x and P from the reported (17-state) layout: a hand-over, the
+    /// advisor's prediction, tests. The totals are split into constant and
+    /// Gauss–Markov parts by the prior (docs/error-model.md §5, "lifting"), exactly:
+    /// afterwards [`Estimator::state`] and [`Estimator::covariance`] return x and P.
+    /// The fed-back Gauss–Markov compensation is reset to 0. Rejects a P with a
+    /// non-positive diagonal (nav states) or a negative one.
     pub fn set_state(&mut self, x: StateVector, p: StateMatrix) -> Result<(), CovarianceError> {
+        check_diagonal(&p)?;
+        let (xa, pa) = lift(&self.config, &x, &p);
+        self.set_augmented_state(xa, pa, AugVector::zeros())
+    }
+
+    /// Replace the augmented x, P and fed-back Gauss–Markov compensation (the
+    /// state file). P is symmetrized.
+    pub fn set_augmented_state(
+        &mut self,
+        x: AugVector,
+        p: AugMatrix,
+        fed_back: AugVector,
+    ) -> Result<(), CovarianceError> {
         check_diagonal(&p)?;
         let mut p = p;
         symmetrize(&mut p);
         self.x = x;
         self.p = p;
+        let mut k = AugVector::zeros();
+        for gm in [DRIFT_GM, BIAS_GM] {
+            for i in gm.idx..gm.end() {
+                k[i] = fed_back[i];
+            }
+        }
+        self.fed_back = k;
         Ok(())
     }
+}
+
+/// The prior variances of the augmented state: σ₀² of the configuration for the
+/// navigation errors and the constant parts, [`crate::config::GaussMarkov::initial_variance`]
+/// for the Gauss–Markov parts.
+#[must_use]
+pub fn prior_variance(config: &EstimatorConfig) -> AugVector {
+    let s = &config.initial_sigma;
+    let mut v = AugVector::zeros();
+    v.fixed_rows_mut::<3>(ATT.idx).copy_from(&s.attitude_rad.component_mul(&s.attitude_rad));
+    v.fixed_rows_mut::<3>(VEL.idx).copy_from(&s.velocity_mps.component_mul(&s.velocity_mps));
+    v.fixed_rows_mut::<3>(POS.idx).copy_from(&s.position_m.component_mul(&s.position_m));
+    v.fixed_rows_mut::<3>(DRIFT.idx).copy_from(&s.gyro_drift_radps.component_mul(&s.gyro_drift_radps));
+    v.fixed_rows_mut::<3>(BIAS.idx).copy_from(&s.accel_bias_mps2.component_mul(&s.accel_bias_mps2));
+    v.fixed_rows_mut::<2>(CUR.idx).fill(s.current_mps * s.current_mps);
+    for ((_, gm), proc) in SPLITS.into_iter().zip(split_processes(&config.process_noise)) {
+        for k in 0..gm.dof {
+            v[gm.at(k)] = proc.initial_variance();
+        }
+    }
+    v
+}
+
+/// Lift a reported (x, P) to the augmented layout (docs/error-model.md §5): with
+/// the prior P₀ of the parts (independent constant and Gauss–Markov parts), the
+/// parts given their total s are `A s + r`, `A = P₀Tᵀ(TP₀Tᵀ)⁻¹` (per axis: weights
+/// P₀c/(P₀c+P₀m) and P₀m/(P₀c+P₀m)), r independent of s with covariance
+/// `P₀ − A T P₀` (per axis `P₀cP₀m/(P₀c+P₀m)·[[1, −1], [−1, 1]]`). Then
+/// `x_aug = A x`, `P_aug = A P Aᵀ + (P₀ − A T P₀)`, and `T x_aug = x`,
+/// `T P_aug Tᵀ = P` exactly (T A = I, T(P₀ − A T P₀)Tᵀ = 0).
+#[must_use]
+pub fn lift(config: &EstimatorConfig, x: &StateVector, p: &StateMatrix) -> (AugVector, AugMatrix) {
+    let prior = prior_variance(config);
+    let mut a = SMatrix::<f64, N_AUG, N>::zeros();
+    for i in 0..N {
+        a[(i, i)] = 1.0;
+    }
+    let mut d = AugMatrix::zeros();
+    for (base, gm) in SPLITS {
+        for k in 0..base.dof {
+            let (b, m) = (base.at(k), gm.at(k));
+            let (pc, pm) = (prior[b], prior[m]);
+            let s = pc + pm;
+            let (wc, wm) = if s > 0.0 { (pc / s, pm / s) } else { (1.0, 0.0) };
+            a[(b, b)] = wc;
+            a[(m, b)] = wm;
+            let r = if s > 0.0 { pc * pm / s } else { 0.0 };
+            d[(b, b)] = r;
+            d[(m, m)] = r;
+            d[(b, m)] = -r;
+            d[(m, b)] = -r;
+        }
+    }
+    (a * x, a * p * a.transpose() + d)
 }

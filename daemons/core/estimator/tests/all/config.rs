@@ -32,8 +32,13 @@ fn units_are_converted_once_at_load() {
     assert!((c.initial_sigma.attitude_rad.z - 3.0 * DEG).abs() < 1e-15);
     assert!((c.initial_sigma.gyro_drift_radps.y - 0.02 * DEG_PER_HOUR).abs() < 1e-20);
     assert!((c.process_noise.gyro_arw_psd.x - (0.02 * DEG_PER_HOUR).powi(2)).abs() < 1e-25);
-    assert!((c.process_noise.gyro_drift_rw_psd - (0.006 * DEG_PER_HOUR).powi(2) / 3600.0).abs() < 1e-30);
-    assert!((c.process_noise.current_rw_psd - 0.36 / 3600.0).abs() < 1e-15);
+    // The old random-walk keys select the τ → ∞ limit with q = x²/3600.
+    assert!(c.process_noise.gyro_drift.is_random_walk());
+    assert!((c.process_noise.gyro_drift.psd - (0.006 * DEG_PER_HOUR).powi(2) / 3600.0).abs() < 1e-30);
+    assert!(c.process_noise.current.is_random_walk());
+    assert!((c.process_noise.current.psd - 0.36 / 3600.0).abs() < 1e-15);
+    // Not given: the accelerometer bias keeps the Gauss–Markov default.
+    assert!(!c.process_noise.accel_bias.is_random_walk());
     assert_eq!(c.measurement_noise.gnss_position_horizontal_m, 2.5);
     // Rows as written: row 0 = [0, −1, 0] ⇒ c_b_o[(0, 1)] = −1.
     assert_eq!(c.c_b_o[(0, 1)], -1.0);

@@ -37,8 +37,12 @@ fn frozen_current_two_state_toy_matches_scalar_consider_recursion_and_monte_carl
     // Independent scalar consider recursion for z = v + c + n, c frozen
     // (Schmidt: K_v = (P_vv + P_vc)/S, K_c = 0; the error of v̂ evolves as
     // e_v⁺ = (1−K)e_v − K c − K n, so):
-    let (mut pvv, mut pvc, pcc) =
-        (cfg.initial_sigma.velocity_mps.y.powi(2), 0.0_f64, cfg.initial_sigma.current_mps.powi(2));
+    // The current's prior is its total: constant part plus stationary Gauss–Markov part.
+    let pcc = Estimator::new(cfg).expect("valid").covariance()[(cn, cn)];
+    let expected_pcc =
+        cfg.initial_sigma.current_mps.powi(2) + cfg.process_noise.current.stationary_variance();
+    assert!((pcc / expected_pcc - 1.0).abs() < 1e-15, "current prior {pcc} vs {expected_pcc}");
+    let (mut pvv, mut pvc) = (cfg.initial_sigma.velocity_mps.y.powi(2), 0.0_f64);
     for _ in 0..updates {
         let s = pvv + 2.0 * pvc + pcc + r;
         let k = (pvv + pvc) / s;
@@ -55,7 +59,7 @@ fn frozen_current_two_state_toy_matches_scalar_consider_recursion_and_monte_carl
     for _ in 0..runs {
         let mut est = Estimator::new(cfg).expect("default config is valid");
         let dv_true = rng.gauss() * cfg.initial_sigma.velocity_mps.y;
-        let c_true = rng.gauss() * cfg.initial_sigma.current_mps;
+        let c_true = rng.gauss() * pcc.sqrt();
         for _ in 0..updates {
             // Computed v_N = 10 = true + δv ⇒ the log reads (10 − δv) − c + n.
             let v_long = nav.v_n.y - dv_true - c_true + rng.gauss() * r.sqrt();
@@ -64,12 +68,12 @@ fn frozen_current_two_state_toy_matches_scalar_consider_recursion_and_monte_carl
             assert!(est.state()[cn] == 0.0, "a frozen state must not move");
         }
         sum_sq += (est.state()[vn] - dv_true).powi(2);
-        p_filter = Some(*est.covariance());
+        p_filter = Some(est.covariance());
     }
     let p = p_filter.expect("ran");
     assert!((p[(vn, vn)] - pvv).abs() < 1e-12 * pvv, "P_vv {} vs recursion {pvv}", p[(vn, vn)]);
     assert!((p[(vn, cn)] - pvc).abs() < 1e-12 * pcc, "P_vc {} vs recursion {pvc}", p[(vn, cn)]);
-    assert!(p[(cn, cn)] == pcc, "a frozen state keeps its prior σ without dynamics");
+    assert!((p[(cn, cn)] - pcc).abs() <= 1e-15 * pcc, "a frozen state keeps its prior σ without dynamics");
     // Sample variance of 1000 runs: relative σ √(2/1000) = 4.5 %, bound at 3σ.
     let var = sum_sq / f64::from(runs);
     assert!((var / pvv - 1.0).abs() < 0.135, "sample variance {var:.4e} vs consider P_vv {pvv:.4e}");
@@ -116,7 +120,7 @@ fn frozen_sensor_states_follow_partitioned_schmidt_kalman_through_a_turn() {
     let mut est = Estimator::new(cfg).expect("valid");
     let mask = EstimationMask::FROZEN;
     let mut rng = Rng::new(5);
-    let x0 = *est.state();
+    let x0 = est.state();
     for k in 0..120 {
         let heading = (30.0 + f64::from(k.min(90))).to_radians();
         let att =
@@ -140,14 +144,17 @@ fn frozen_sensor_states_follow_partitioned_schmidt_kalman_through_a_turn() {
             assert!(est.state()[i] == x0[i], "frozen state {i} moved");
         }
     }
-    // The frozen σ must equal the propagated prior: σ₀² + q·t exactly (random
-    // walk, Φ_dd = I; a zero gain row leaves P_dd untouched by Joseph).
+    // The frozen σ must equal the propagated prior (a zero gain row leaves the
+    // parts' block untouched by Joseph): the constant part keeps σ₀² (Φ = 1, no
+    // noise: it does not decay), the Gauss–Markov part started at its stationary
+    // variance and stays there (e^{−2h/τ}σ² + σ²(1 − e^{−2h/τ}) = σ²), and the
+    // two are uncorrelated: σ² = σ₀² + qτ/2.
     let s = est.sigma();
-    let q = cfg.process_noise.gyro_drift_rw_psd;
-    let expected = (cfg.initial_sigma.gyro_drift_radps.x.powi(2) + q * 120.0).sqrt();
+    let gm = cfg.process_noise.gyro_drift;
+    let expected = (cfg.initial_sigma.gyro_drift_radps.x.powi(2) + gm.stationary_variance()).sqrt();
     assert!(
         (s[DRIFT.at(0)] / expected - 1.0).abs() < 1e-9,
-        "frozen drift σ {} vs prior+RW {expected}",
+        "frozen drift σ {} vs constant + stationary Gauss–Markov {expected}",
         s[DRIFT.at(0)]
     );
 }
@@ -177,7 +184,7 @@ fn joseph_with_zeroed_gain_rows_equals_partitioned_schmidt_per_update() {
         };
         est.predict(1.0, &nav).expect("valid predict");
         let prior = DMatrix::from_column_slice(N, N, est.covariance().as_slice());
-        let x_prior = *est.state();
+        let x_prior = est.state();
         let v_long = 10.0 + rng.gauss() * 0.1;
         let lin =
             estimator::measurement::log_one_component(&nav, &x_prior, v_long, &cfg, 1.0).expect("valid");

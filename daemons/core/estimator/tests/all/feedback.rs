@@ -1,6 +1,7 @@
 //! Feedback (take_correction) and long-step propagation.
 
 use crate::common::metric;
+use estimator::config::GaussMarkov;
 use estimator::error_model::system_matrix;
 use estimator::state::{ATT, BIAS, CUR, DRIFT, N, POS, StateMatrix, StateVector, VEL};
 use estimator::{Estimator, EstimatorConfig, NavSnapshot};
@@ -30,7 +31,7 @@ fn correction_returns_errors_in_radians_and_keeps_the_current() {
     for i in 0..N {
         x[i] = (i + 1) as f64 * 1e-3;
     }
-    est.set_state(x, *est.covariance()).expect("valid P");
+    est.set_state(x, est.covariance()).expect("valid P");
     let c = est.take_correction();
     let (m_lat, m_lon) = metric(n.lat, n.h);
     assert_eq!(c.phi_n, x.fixed_rows::<3>(ATT.idx).into_owned());
@@ -38,13 +39,15 @@ fn correction_returns_errors_in_radians_and_keeps_the_current() {
     assert!((c.d_lat - x[POS.at(1)] / m_lat).abs() < 1e-18);
     assert!((c.d_lon - x[POS.at(0)] / m_lon).abs() < 1e-18);
     assert_eq!(c.d_h, x[POS.at(2)]);
-    assert_eq!(c.gyro_drift_b, x.fixed_rows::<3>(DRIFT.idx).into_owned());
-    assert_eq!(c.accel_bias_b, x.fixed_rows::<3>(BIAS.idx).into_owned());
+    // The totals were split into constant and Gauss–Markov parts by set_state
+    // (weights summing to 1) and are added back: equal to rounding.
+    assert!((c.gyro_drift_b - x.fixed_rows::<3>(DRIFT.idx)).amax() < 1e-17, "{}", c.gyro_drift_b);
+    assert!((c.accel_bias_b - x.fixed_rows::<3>(BIAS.idx)).amax() < 1e-17, "{}", c.accel_bias_b);
     let after = est.state();
     for i in 0..CUR.idx {
         assert_eq!(after[i], 0.0, "fed-back state {i} must be zeroed");
     }
-    assert_eq!(after[CUR.at(0)], x[CUR.at(0)], "the current is not fed back");
+    assert!((after[CUR.at(0)] - x[CUR.at(0)]).abs() < 1e-17, "the current is not fed back");
 }
 
 /// e^{A} by scaling and squaring with a 20-term Taylor series (Moler & Van Loan,
@@ -69,12 +72,13 @@ fn a_long_predict_is_sub_stepped_and_matches_the_matrix_exponential() {
     let mut cfg = EstimatorConfig::default();
     cfg.process_noise.gyro_arw_psd = Vector3::zeros();
     cfg.process_noise.accel_vrw_psd = Vector3::zeros();
-    cfg.process_noise.gyro_drift_rw_psd = 0.0;
-    cfg.process_noise.accel_bias_rw_psd = 0.0;
-    cfg.process_noise.current_rw_psd = 0.0;
+    // No Gauss–Markov noise: the reported P then evolves as the 17-state F alone.
+    cfg.process_noise.gyro_drift = GaussMarkov::random_walk(0.0);
+    cfg.process_noise.accel_bias = GaussMarkov::random_walk(0.0);
+    cfg.process_noise.current = GaussMarkov::random_walk(0.0);
     let mut est = Estimator::new(cfg).expect("valid");
     let n = nav();
-    let p0 = *est.covariance();
+    let p0 = est.covariance();
     let dt = 60.0; // 60 sub-steps of 1 s
     est.predict(dt, &n).expect("valid");
     let phi = expm(&(system_matrix(&n) * dt));

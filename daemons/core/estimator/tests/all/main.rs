@@ -6,6 +6,7 @@ mod consider;
 mod error_model_fd;
 mod feedback;
 mod gate;
+mod gauss_markov;
 mod gyrocompass;
 mod health;
 mod horizontal_position;
