@@ -115,30 +115,37 @@ pub fn maneuver_off() -> Variant {
     Variant { name: "no-maneuver".into(), edit: |c: &mut RunConfig| c.estimation.maneuver_estimation = false }
 }
 
+/// The filter of before issue 17: the in-run drift, bias and current as random
+/// walks (the old keys and their old defaults, docs/error-model.md §5 "old
+/// keys") and the old initial current σ. Run beside the default on the same
+/// seeds, it is the "before" of every Monte Carlo table.
+#[must_use]
+pub fn random_walk_model() -> Variant {
+    Variant {
+        name: "random walk (old model)".into(),
+        edit: |c: &mut RunConfig| {
+            c.estimator.gyro_drift_rw_dph_rthr = Some(3e-3);
+            c.estimator.accel_bias_rw_mps2_rthr = Some(1e-4);
+            c.estimator.current_rw_mps_rthr = Some(0.2);
+            c.estimator.initial_current_sigma_mps = 0.3;
+        },
+    }
+}
+
 /// Alternative filter settings for the consistency comparison (documented
 /// nav.toml keys only; see docs/paper-reproduction.md "Alternative settings").
 #[must_use]
 pub fn alternatives() -> Vec<Variant> {
     vec![
         Variant {
-            // The simulator's in-run drift and bias are first-order Markov (σ, τ = 2 h):
-            // over times ≪ τ they grow like a random walk of σ·√(2/τ[h]) per √h,
-            // 0.003 °/h/√h and 1e-4 m/s²/√h — the defaults. This variant is the
-            // earlier, 3× smaller walks.
-            name: "sensor rw ÷3".into(),
-            edit: |c: &mut RunConfig| {
-                c.estimator.gyro_drift_rw_dph_rthr = 0.001;
-                c.estimator.accel_bias_rw_mps2_rthr = 3e-5;
-            },
-        },
-        Variant {
             // method.md eq. 3: the zero transverse speed through the water measured too.
             name: "zero-transverse log".into(),
             edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::ZeroTransverse,
         },
         Variant {
-            name: "current rw ×2".into(),
-            edit: |c: &mut RunConfig| c.estimator.current_rw_mps_rthr *= 2.0,
+            // The paper's upper end of the current's σ (method.md: 0.2–0.3 m/s).
+            name: "current σ 0.3".into(),
+            edit: |c: &mut RunConfig| c.estimator.current_sigma_mps = Some(0.3),
         },
         Variant {
             // The simulator's log noise is 0.05 m/s; the default filter assumes 0.1.
@@ -149,4 +156,28 @@ pub fn alternatives() -> Vec<Variant> {
             },
         },
     ]
+}
+
+/// The second Monte Carlo case (issue 17): the main case with other drift and
+/// bias values, another heading and a turn to port — the filter is not tuned to
+/// one geometry. Initial heading 150°, 90° to port at 1°/s at t = 2 h, drifts
+/// [−0.012, 0.018, 0.02] °/h, biases [0.002, −0.004, −0.001] m/s², in-run Markov
+/// parts as in the main case.
+///
+/// # Errors
+/// The embedded scenario does not parse.
+pub fn second_case(seed: u64) -> Result<Case, StudyError> {
+    let mut sc = parse("90deg-1dps", PAPER_90_1)?;
+    sc.seed = 1000 + seed;
+    sc.motion.heading_deg = 150.0;
+    if let Some(t) = sc.turns.first_mut() {
+        t.angle_deg = -90.0;
+    }
+    sc.imu.gyro_drift_dph = [-0.012, 0.018, 0.02];
+    sc.imu.accel_bias_mps2 = [0.002, -0.004, -0.001];
+    Ok(Case {
+        name: format!("port-90deg-1dps-1c-seed{seed}"),
+        label: "90° to port at 1°/s from 150°, other drifts and biases, one-component log".into(),
+        scenario: sc,
+    })
 }

@@ -11,6 +11,10 @@ use crate::metrics::{self, Pick};
 use crate::montecarlo::{self, KIND_NAMES, NeesSeries};
 use crate::study::{CaseResult, StudyResults};
 
+/// The "Paper vs ours" table of the tool before issue 17 (Gauss–Markov error
+/// model), for the before/after comparison.
+const BEFORE_ISSUE_17: &str = include_str!("before_issue17.md");
+
 /// Threshold of the error-based transient \[deg/h\] (above the paper's 0.003–0.004 level).
 pub const SETTLE_THRESHOLD_DPH: f64 = 0.005;
 /// Factor of the σ-based transient: σ within 1.2× its value at the end of the window.
@@ -322,6 +326,13 @@ pub fn document(
         );
     }
 
+    let _ = writeln!(
+        o,
+        "\n### The same table before issue 17 (random-walk drift, bias and current)\n\n\
+         Output of this tool built at commit da40c9e (the filter with random-walk sensor errors and current), same \
+         scenarios and seeds (`before_issue17.md` in tools/paper/src, copied from that run):\n\n{BEFORE_ISSUE_17}"
+    );
+
     // ---------------- grid
     let _ = writeln!(
         o,
@@ -512,8 +523,93 @@ pub fn document(
     for name in ["nees.png", "mc-drift.png", "nees-alternatives.png"] {
         fig(&mut o, name);
     }
+    second_case_section(&mut o, res);
     o.push_str(&crate::discussion::discussion(res, nees));
     o
+}
+
+/// The second Monte Carlo case: NEES per phase, drift σ against the RMS error,
+/// and the σ ratio end of window / turn start, default filter and old model.
+fn second_case_section(o: &mut String, res: &StudyResults) {
+    let Some(c) = res.second_mc.first() else { return };
+    let n = res.second_mc.len();
+    let ph = phases(c);
+    let (b3, b2) = (montecarlo::nees_bounds(n, 3), montecarlo::nees_bounds(n, 2));
+    let _ = writeln!(
+        o,
+        "\n## Second Monte Carlo case ({n} seeds): {}\n\n\
+         Scenario `scenarios/paper-90deg-1dps.toml` with `heading_deg = 150`, the turn `angle_deg = −90` (port), \
+         `gyro_drift_dph = [−0.012, 0.018, 0.02]`, `accel_bias_mps2 = [0.002, −0.004, −0.001]`, seeds 1001…{} \
+         (`paper::cases::second_case`). 95 % bounds: attitude [{:.2}, {:.2}], drift [{:.2}, {:.2}].\n\n\
+         | filter | phase | mean attitude NEES | inside bounds | mean drift NEES | inside bounds |\n|---|---|---|---|---|---|",
+        c.case.label,
+        1000 + n,
+        b3.0,
+        b3.1,
+        b2.0,
+        b2.1
+    );
+    let te = c.case.turn_end();
+    let ts = c.case.turn_start();
+    for v in [crate::cases::maneuver_on().name, crate::cases::random_walk_model().name] {
+        let runs = res.second_runs(&v);
+        let s = montecarlo::average_nees(&runs);
+        for p in &ph {
+            let _ = writeln!(
+                o,
+                "| {v} | {} | {} | {:.0} % | {} | {:.0} % |",
+                p.name,
+                f(montecarlo::window_mean(&s.t_s, &s.attitude, p.t0, p.t1), 2),
+                100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, p.t0, p.t1, b3),
+                f(montecarlo::window_mean(&s.t_s, &s.drift_xy, p.t0, p.t1), 2),
+                100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, p.t0, p.t1, b2),
+            );
+        }
+        let (t0, t1) = (0.0, c.case.end());
+        let _ = writeln!(
+            o,
+            "| {v} | **whole run** | {} | **{:.0} %** | {} | **{:.0} %** |",
+            f(montecarlo::window_mean(&s.t_s, &s.attitude, t0, t1), 2),
+            100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, t0, t1, b3),
+            f(montecarlo::window_mean(&s.t_s, &s.drift_xy, t0, t1), 2),
+            100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, t0, t1, b2),
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nDrift σ against the error over the seeds (°/h) and the σ ratio of the x, y drift, end of the window / turn start \
+         (mean over seeds):\n\n| filter | time | RMS error x; y | RMS σ x; y | σ / RMS error x; y | σ ratio x; y |\n|---|---|---|---|---|---|"
+    );
+    for v in [crate::cases::maneuver_on().name, crate::cases::random_walk_model().name] {
+        let runs = res.second_runs(&v);
+        let ratio = |k: usize| {
+            let r: Vec<f64> = runs
+                .iter()
+                .map(|r| metrics::sigma_ratio(&r.samples, te + 3.0 * HOUR, ts, metrics::DRIFT_XY_SIGMA[k]))
+                .filter(|x| x.is_finite())
+                .collect();
+            r.iter().sum::<f64>() / r.len().max(1) as f64
+        };
+        for dh in [1.0, 3.0, 5.0] {
+            let t = te + dh * HOUR;
+            let (ex, _) = mc_at(&runs, t, metrics::DRIFT_XY_ERR[0]);
+            let (ey, _) = mc_at(&runs, t, metrics::DRIFT_XY_ERR[1]);
+            let (sx, _) = mc_at(&runs, t, metrics::DRIFT_XY_SIGMA[0]);
+            let (sy, _) = mc_at(&runs, t, metrics::DRIFT_XY_SIGMA[1]);
+            let rr =
+                if dh == 3.0 { format!("{}; {}", f(ratio(0), 3), f(ratio(1), 3)) } else { String::new() };
+            let _ = writeln!(
+                o,
+                "| {v} | t_e + {dh:.0} h | {}; {} | {}; {} | {}; {} | {rr} |",
+                f(ex, 4),
+                f(ey, 4),
+                f(sx, 4),
+                f(sy, 4),
+                f(sx / ex, 2),
+                f(sy / ey, 2)
+            );
+        }
+    }
 }
 
 fn median(v: &[f64]) -> Option<f64> {

@@ -27,6 +27,9 @@ struct Cli {
     /// Leave out the alternative filter settings.
     #[arg(long)]
     no_alternatives: bool,
+    /// Leave out the second Monte Carlo case (port turn, other drifts).
+    #[arg(long)]
+    no_second_case: bool,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -35,6 +38,7 @@ fn main() -> anyhow::Result<()> {
         seeds: if cli.quick { 4 } else { cli.seeds },
         jobs: cli.jobs,
         alternatives: !(cli.quick || cli.no_alternatives),
+        second_case: !(cli.quick || cli.no_second_case),
         ..Options::default()
     };
     let progress = |s: &str| eprintln!("{s}");

@@ -19,11 +19,13 @@ pub struct Options {
     pub alternatives: bool,
     /// Sample interval of the runs \[s\].
     pub every_s: f64,
+    /// Also run the second Monte Carlo case (`cases::second_case`, same seeds).
+    pub second_case: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Self { seeds: 24, jobs: 2, alternatives: true, every_s: 10.0 }
+        Self { seeds: 24, jobs: 2, alternatives: true, every_s: 10.0, second_case: true }
     }
 }
 
@@ -47,6 +49,9 @@ pub struct StudyResults {
     pub grid: Vec<CaseResult>,
     /// The main case over seeds 1..=N (all variants).
     pub monte_carlo: Vec<CaseResult>,
+    /// The second Monte Carlo case over seeds 1..=N (default filter and the old
+    /// random-walk model).
+    pub second_mc: Vec<CaseResult>,
     /// Variant names of the Monte Carlo runs, in order.
     pub mc_variants: Vec<String>,
     /// Wall time of the whole study \[s\].
@@ -59,6 +64,7 @@ struct Job {
     variants: Vec<Variant>,
     in_grid: bool,
     in_mc: bool,
+    in_second: bool,
 }
 
 /// Run the study.
@@ -67,7 +73,7 @@ struct Job {
 /// Any case fails (the error names it).
 pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<StudyResults, StudyError> {
     let start = Instant::now();
-    let mut mc_variants = vec![cases::maneuver_on(), cases::maneuver_off()];
+    let mut mc_variants = vec![cases::maneuver_on(), cases::maneuver_off(), cases::random_walk_model()];
     if opts.alternatives {
         mc_variants.extend(cases::alternatives());
     }
@@ -76,7 +82,14 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
         let main = case.name == "90deg-1dps-1c";
         let variants =
             if main { mc_variants.clone() } else { vec![cases::maneuver_on(), cases::maneuver_off()] };
-        jobs.push(Job { seed: case.scenario.seed, case, variants, in_grid: true, in_mc: main });
+        jobs.push(Job {
+            seed: case.scenario.seed,
+            case,
+            variants,
+            in_grid: true,
+            in_mc: main,
+            in_second: false,
+        });
     }
     for seed in 2..=opts.seeds.max(1) {
         jobs.push(Job {
@@ -85,7 +98,20 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
             variants: mc_variants.clone(),
             in_grid: false,
             in_mc: true,
+            in_second: false,
         });
+    }
+    if opts.second_case {
+        for seed in 1..=opts.seeds.max(1) {
+            jobs.push(Job {
+                case: cases::second_case(seed)?,
+                seed,
+                variants: vec![cases::maneuver_on(), cases::random_walk_model()],
+                in_grid: false,
+                in_mc: false,
+                in_second: true,
+            });
+        }
     }
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<(usize, Result<CaseResult, StudyError>)>> = Mutex::new(Vec::new());
@@ -117,11 +143,15 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
     results.sort_by_key(|(i, _)| *i);
     let mut grid = Vec::new();
     let mut monte_carlo = Vec::new();
+    let mut second_mc = Vec::new();
     for (i, r) in results {
         let r = r?;
         let job = &jobs[i];
         if job.in_mc {
             monte_carlo.push(r.clone());
+        }
+        if job.in_second {
+            second_mc.push(r.clone());
         }
         if job.in_grid {
             grid.push(r);
@@ -131,6 +161,7 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
         options: opts.clone(),
         grid,
         monte_carlo,
+        second_mc,
         mc_variants: mc_variants.into_iter().map(|v| v.name).collect(),
         wall_s: start.elapsed().as_secs_f64(),
     })
@@ -141,6 +172,12 @@ impl StudyResults {
     #[must_use]
     pub fn case(&self, name: &str) -> Option<&CaseResult> {
         self.grid.iter().find(|c| c.case.name == name)
+    }
+
+    /// The second case's Monte Carlo runs of variant `v`.
+    #[must_use]
+    pub fn second_runs(&self, v: &str) -> Vec<&RunResult> {
+        self.second_mc.iter().filter_map(|c| c.runs.iter().find(|r| r.variant == v)).collect()
     }
 
     /// The Monte Carlo runs of variant `v`.

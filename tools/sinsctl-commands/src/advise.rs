@@ -52,7 +52,7 @@ pub struct AdviseArgs {
 }
 
 /// The decision point and covariance from the daemons' state files: P from the
-/// estimator's (column-major 17 × 17), position, velocity and attitude from the
+/// estimator's (column-major 25 × 25 augmented, reduced to the 17 totals), position, velocity and attitude from the
 /// integrator's (heading from `C_o^n = C_b^n (C_b^o)ᵀ`, conventions.rs), the time
 /// from the estimator's. The schedule is not persisted: a restarted system starts
 /// with the window closed (pipeline `EstimatorNode::restore`), so is the prediction.
@@ -67,9 +67,11 @@ fn from_state(
         sinsd::persist::read(est)?.with_context(|| format!("{}: no estimator state file", est.display()))?;
     let i: pipeline::persist::IntegratorState = sinsd::persist::read(integ)?
         .with_context(|| format!("{}: no integrator state file", integ.display()))?;
-    let n = estimator::state::N;
+    // The file holds the augmented covariance (issue 17); the advisor takes the
+    // reported (17-state) one, as the estimator's Covariance message carries it.
+    let n = estimator::state::N_AUG;
     anyhow::ensure!(e.p.len() == n * n, "{}: {} covariance entries, not {}", est.display(), e.p.len(), n * n);
-    let p = estimator::state::StateMatrix::from_column_slice(&e.p);
+    let p = estimator::state::reduce_covariance(&estimator::state::AugMatrix::from_column_slice(&e.p));
     let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
         i.q_b_n[0], i.q_b_n[1], i.q_b_n[2], i.q_b_n[3],
     ));

@@ -16,10 +16,17 @@ fn advise_from_state_files_uses_their_covariance_and_time() -> anyhow::Result<()
     std::fs::write(&nav, NAV)?;
     // A covariance unlike any the config would give: the initial P with the heading
     // variance scaled by 4 (σ doubled).
-    let mut p = *Estimator::new(EstimatorConfig::default()).map_err(|e| anyhow::anyhow!("{e}"))?.covariance();
+    let mut p = *Estimator::new(EstimatorConfig::default())
+        .map_err(|e| anyhow::anyhow!("{e}"))?
+        .augmented_covariance();
     p[(2, 2)] *= 4.0;
-    let est =
-        EstimatorState { t_s: 5000.0, x: vec![0.0; 17], p: p.iter().copied().collect(), last_gnss_t_s: None };
+    let est = EstimatorState {
+        t_s: 5000.0,
+        x: vec![0.0; 25],
+        p: p.iter().copied().collect(),
+        markov_feedback: vec![0.0; 25],
+        last_gnss_t_s: None,
+    };
     // Level ship, heading 30°: q_b_n of C_o^n = R_z(−30°) (conventions.rs), IMU = ship axes.
     let k = 30f64.to_radians();
     let q = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), -k);

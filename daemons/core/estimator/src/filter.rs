@@ -179,6 +179,9 @@ pub struct Estimator {
     fed_back: AugVector,
     /// `T` of state.rs.
     report: ReportMatrix,
+    /// The reported x and P (`T x`, `T P Tᵀ`), refreshed after every change.
+    x_rep: StateVector,
+    p_rep: StateMatrix,
     counters: GateCounters,
     /// `(lat, h)` of the last snapshot, for converting δr \[m\] to δlat, δlon \[rad\]
     /// in [`Estimator::take_correction`].
@@ -211,7 +214,9 @@ impl Estimator {
     /// A filter with x = 0 and P = diag(σ₀²); validates the configuration.
     pub fn new(config: EstimatorConfig) -> Result<Self, ConfigError> {
         config.validate()?;
-        Ok(Self {
+        let mut est = Self {
+            x_rep: StateVector::zeros(),
+            p_rep: StateMatrix::zeros(),
             p: AugMatrix::from_diagonal(&prior_variance(&config)),
             config,
             x: AugVector::zeros(),
@@ -220,7 +225,9 @@ impl Estimator {
             counters: GateCounters::default(),
             last_metric_point: None,
             health: None,
-        })
+        };
+        est.refresh();
+        Ok(est)
     }
 
     /// The configuration in use.
@@ -260,6 +267,7 @@ impl Estimator {
         }
         self.x = x;
         self.p = p;
+        self.refresh();
         Ok(())
     }
 
@@ -336,7 +344,7 @@ impl Estimator {
         let cfg = &{ self.config };
         let g = &cfg.gates;
         let noise = &cfg.measurement_noise;
-        let x = &reduce_vector(&self.x);
+        let x = &{ self.x_rep };
         let scale3 = |mut l: Linearized<3>| {
             l.R *= r_scale;
             l
@@ -447,6 +455,7 @@ impl Estimator {
         }
         self.x += K * lin.nu;
         self.p = p_new;
+        self.refresh();
         UpdateOutcome::Accepted { nis, dof: M }
     }
 
@@ -476,36 +485,36 @@ impl Estimator {
             }
         }
         self.x.rows_mut(0, CUR.idx).fill(0.0);
+        self.refresh();
         c
+    }
+
+    /// Recompute the reported x and P after a change of the augmented ones.
+    fn refresh(&mut self) {
+        self.x_rep = reduce_vector(&self.x);
+        let mut p = reduce_covariance(&self.p);
+        // T P Tᵀ sums in different orders above and below the diagonal.
+        symmetrize(&mut p);
+        self.p_rep = p;
     }
 
     /// The error-state estimate in the reported (17-state) layout: each sensor
     /// group and the current as the total of its parts.
     #[must_use]
-    pub fn state(&self) -> StateVector {
-        reduce_vector(&self.x)
+    pub fn state(&self) -> &StateVector {
+        &self.x_rep
     }
 
     /// The error-state covariance in the reported layout, `T P_aug Tᵀ`.
     #[must_use]
-    pub fn covariance(&self) -> StateMatrix {
-        let mut p = reduce_covariance(&self.p);
-        // T P Tᵀ sums in different orders above and below the diagonal.
-        symmetrize(&mut p);
-        p
+    pub fn covariance(&self) -> &StateMatrix {
+        &self.p_rep
     }
 
     /// 1σ of every reported state, √diag(T P_aug Tᵀ).
     #[must_use]
     pub fn sigma(&self) -> StateVector {
-        let mut v = self.p.diagonal().fixed_rows::<N>(0).into_owned();
-        for (base, gm) in SPLITS {
-            for k in 0..base.dof {
-                let (b, m) = (base.at(k), gm.at(k));
-                v[b] += self.p[(m, m)] + 2.0 * self.p[(b, m)];
-            }
-        }
-        v.map(|v| v.max(0.0).sqrt())
+        self.p_rep.diagonal().map(|v| v.max(0.0).sqrt())
     }
 
     /// The augmented estimate (state.rs: constant parts at DRIFT, BIAS, CUR, the
@@ -572,6 +581,7 @@ impl Estimator {
             }
         }
         self.fed_back = k;
+        self.refresh();
         Ok(())
     }
 }

@@ -130,7 +130,7 @@ impl Estimator {
         if !nav.is_finite() {
             return UpdateOutcome::Skipped(SkipReason::Invalid(InvalidMeasurement::NonFiniteNav));
         }
-        let x = self.state();
+        let x = *self.state();
         let lin = match *meas {
             MooredMeasurement::ZeroVelocity => zero_velocity(nav, &x, noise),
             MooredMeasurement::PositionHold { lat, lon, h } => position_hold(nav, &x, (lat, lon, h), noise),

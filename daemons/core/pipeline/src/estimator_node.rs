@@ -164,8 +164,9 @@ impl EstimatorNode {
     pub fn save(&self, t_s: f64) -> crate::persist::EstimatorState {
         crate::persist::EstimatorState {
             t_s,
-            x: self.estimator.state().iter().copied().collect(),
-            p: self.estimator.covariance().iter().copied().collect(),
+            x: self.estimator.augmented_state().iter().copied().collect(),
+            p: self.estimator.augmented_covariance().iter().copied().collect(),
+            markov_feedback: self.estimator.markov_feedback().iter().copied().collect(),
             last_gnss_t_s: self.last_gnss_t,
         }
     }
@@ -175,19 +176,21 @@ impl EstimatorNode {
     /// the next epoch; an estimation window that was open stays closed until the
     /// next turn).
     pub fn restore(&mut self, s: &crate::persist::EstimatorState) -> Result<(), NavError> {
-        let n = estimator::state::N;
-        if s.x.len() != n || s.p.len() != n * n {
+        let n = estimator::state::N_AUG;
+        if s.x.len() != n || s.p.len() != n * n || s.markov_feedback.len() != n {
             return Err(NavError::Config(format!(
-                "state file holds {} states and {} covariance entries, not {n} and {}",
+                "state file holds {} states, {} covariance entries and {} fed-back Markov parts, not {n}, {} and {n}",
                 s.x.len(),
                 s.p.len(),
+                s.markov_feedback.len(),
                 n * n
             )));
         }
-        let x = estimator::state::StateVector::from_column_slice(&s.x);
-        let p = estimator::state::StateMatrix::from_column_slice(&s.p);
+        let x = estimator::state::AugVector::from_column_slice(&s.x);
+        let p = estimator::state::AugMatrix::from_column_slice(&s.p);
+        let k = estimator::state::AugVector::from_column_slice(&s.markov_feedback);
         self.estimator
-            .set_state(x, p)
+            .set_augmented_state(x, p, k)
             .map_err(|e| NavError::Config(format!("state file covariance: {e}")))?;
         self.last_gnss_t = s.last_gnss_t_s;
         // The schedule starts afresh with its origin at t = 0: a restarted filter

@@ -10,10 +10,16 @@ use serde::{Deserialize, Serialize};
 pub struct EstimatorState {
     /// Epoch time the state refers to [s].
     pub t_s: f64,
-    /// The 17 error states (filter order, `estimator::state`).
+    /// The 25 augmented error states (filter order, `estimator::state`: the 17
+    /// with the constant parts of drift, bias and current, then their
+    /// Gauss–Markov parts).
     pub x: Vec<f64>,
-    /// The 17 × 17 covariance, column-major.
+    /// The 25 × 25 augmented covariance, column-major.
     pub p: Vec<f64>,
+    /// The Gauss–Markov parts of drift and bias already fed back to the
+    /// integrator (25 entries, augmented order; `Estimator::markov_feedback`):
+    /// their compensation keeps decaying after a restart.
+    pub markov_feedback: Vec<f64>,
     /// Time of the last GNSS fix used [s].
     pub last_gnss_t_s: Option<f64>,
 }
@@ -72,7 +78,8 @@ pub trait Persisted {
 
 impl Persisted for EstimatorState {
     const KIND: [u8; 4] = *b"ESTM";
-    const VERSION: u16 = 1;
+    /// 2: the augmented 25-state layout and `markov_feedback` (issue 17).
+    const VERSION: u16 = 2;
 }
 
 impl Persisted for IntegratorState {

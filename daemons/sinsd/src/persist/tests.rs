@@ -122,7 +122,13 @@ fn another_layout_version_is_refused() {
 
 #[test]
 fn another_daemons_file_is_refused() {
-    let est = EstimatorState { t_s: 1.0, x: vec![0.0; 17], p: vec![1.0; 289], last_gnss_t_s: None };
+    let est = EstimatorState {
+        t_s: 1.0,
+        x: vec![0.0; 25],
+        p: vec![1.0; 625],
+        markov_feedback: vec![0.0; 25],
+        last_gnss_t_s: None,
+    };
     assert_refused(
         &encode(&est).expect("encode"),
         "state file FILE: holds a `ESTM` state, this daemon reads `INTG`",

@@ -68,7 +68,7 @@ fn frozen_current_two_state_toy_matches_scalar_consider_recursion_and_monte_carl
             assert!(est.state()[cn] == 0.0, "a frozen state must not move");
         }
         sum_sq += (est.state()[vn] - dv_true).powi(2);
-        p_filter = Some(est.covariance());
+        p_filter = Some(*est.covariance());
     }
     let p = p_filter.expect("ran");
     assert!((p[(vn, vn)] - pvv).abs() < 1e-12 * pvv, "P_vv {} vs recursion {pvv}", p[(vn, vn)]);
@@ -120,7 +120,7 @@ fn frozen_sensor_states_follow_partitioned_schmidt_kalman_through_a_turn() {
     let mut est = Estimator::new(cfg).expect("valid");
     let mask = EstimationMask::FROZEN;
     let mut rng = Rng::new(5);
-    let x0 = est.state();
+    let x0 = *est.state();
     for k in 0..120 {
         let heading = (30.0 + f64::from(k.min(90))).to_radians();
         let att =
@@ -184,7 +184,7 @@ fn joseph_with_zeroed_gain_rows_equals_partitioned_schmidt_per_update() {
         };
         est.predict(1.0, &nav).expect("valid predict");
         let prior = DMatrix::from_column_slice(N, N, est.covariance().as_slice());
-        let x_prior = est.state();
+        let x_prior = *est.state();
         let v_long = 10.0 + rng.gauss() * 0.1;
         let lin =
             estimator::measurement::log_one_component(&nav, &x_prior, v_long, &cfg, 1.0).expect("valid");

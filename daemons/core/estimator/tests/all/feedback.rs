@@ -31,7 +31,7 @@ fn correction_returns_errors_in_radians_and_keeps_the_current() {
     for i in 0..N {
         x[i] = (i + 1) as f64 * 1e-3;
     }
-    est.set_state(x, est.covariance()).expect("valid P");
+    est.set_state(x, *est.covariance()).expect("valid P");
     let c = est.take_correction();
     let (m_lat, m_lon) = metric(n.lat, n.h);
     assert_eq!(c.phi_n, x.fixed_rows::<3>(ATT.idx).into_owned());
@@ -78,7 +78,7 @@ fn a_long_predict_is_sub_stepped_and_matches_the_matrix_exponential() {
     cfg.process_noise.current = GaussMarkov::random_walk(0.0);
     let mut est = Estimator::new(cfg).expect("valid");
     let n = nav();
-    let p0 = est.covariance();
+    let p0 = *est.covariance();
     let dt = 60.0; // 60 sub-steps of 1 s
     est.predict(dt, &n).expect("valid");
     let phi = expm(&(system_matrix(&n) * dt));

@@ -40,7 +40,7 @@ fn gate_rejects_a_100_m_jump_and_accepts_normal_fixes() {
         est.take_correction();
     }
     est.predict(1.0, &nav).expect("valid");
-    let (x, p) = (est.state(), est.covariance());
+    let (x, p) = (*est.state(), *est.covariance());
     let out = est.update(&fix(&mut rng, 100.0), &nav, &EstimationMask::ALL);
     match out {
         UpdateOutcome::Rejected { nis, threshold } => {
@@ -50,7 +50,7 @@ fn gate_rejects_a_100_m_jump_and_accepts_normal_fixes() {
         }
         other => panic!("jump not rejected: {other:?}"),
     }
-    assert!(est.state() == x && est.covariance() == p, "a rejection must leave x and P untouched");
+    assert!(*est.state() == x && *est.covariance() == p, "a rejection must leave x and P untouched");
     let out = est.update(&fix(&mut rng, 0.0), &nav, &EstimationMask::ALL);
     assert!(matches!(out, UpdateOutcome::Accepted { .. }), "{out:?}");
     let c = est.gate_counters().of(MeasurementKind::GnssPosition);
@@ -71,7 +71,7 @@ fn invalid_inputs_are_skipped_not_applied() {
         w_ib_b: Vector3::zeros(),
     };
     let mut est = Estimator::new(EstimatorConfig::default()).expect("valid");
-    let p = est.covariance();
+    let p = *est.covariance();
     let bad = [
         Measurement::GnssPosition { lat: f64::NAN, lon: 0.3, h: 0.0, sigma_m: None },
         Measurement::GnssVelocity { v_n: Vector3::zeros(), sigma_mps: Some(-1.0) },
@@ -82,7 +82,7 @@ fn invalid_inputs_are_skipped_not_applied() {
     }
     let out = est.update_scaled(&Measurement::Height { h_ref: 0.0 }, &nav, &EstimationMask::ALL, 0.0);
     assert!(matches!(out, UpdateOutcome::Skipped(_)));
-    assert!(est.covariance() == p);
+    assert!(*est.covariance() == p);
     assert!(est.predict(-1.0, &nav).is_err());
     assert!(est.predict(f64::NAN, &nav).is_err());
 }

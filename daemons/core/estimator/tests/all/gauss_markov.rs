@@ -278,10 +278,10 @@ fn lifting_a_reported_state_is_exact_and_its_parts_follow_the_prior() {
         est.predict(1.0, &nav).expect("predict");
         est.update(&Measurement::LogOneComponent { v_long: 10.05 }, &nav, &EstimationMask::ALL);
     }
-    let (x, p): (StateVector, StateMatrix) = (est.state(), est.covariance());
+    let (x, p): (StateVector, StateMatrix) = (*est.state(), *est.covariance());
     let mut other = Estimator::new(cfg).expect("valid");
     other.set_state(x, p).expect("lift");
-    let (x2, p2) = (other.state(), other.covariance());
+    let (x2, p2) = (*other.state(), *other.covariance());
     for i in 0..N {
         assert!((x2[i] - x[i]).abs() <= 1e-15 * x[i].abs().max(1e-30), "x[{i}]");
         for j in 0..N {

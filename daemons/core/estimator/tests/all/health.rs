@@ -62,7 +62,7 @@ fn covariance_stays_symmetric_and_positive_definite() {
             est.take_correction();
         }
         let p = est.covariance();
-        assert!(p == p.transpose(), "cycle {k}: P not symmetric");
+        assert!(*p == p.transpose(), "cycle {k}: P not symmetric");
         assert!(p.cholesky().is_some(), "cycle {k}: P not positive definite");
     }
     assert!(est.health().is_none());

@@ -34,7 +34,7 @@ fn predicted() -> Estimator {
 fn nan_height_is_a_two_row_position_update_equal_to_an_independent_computation() {
     let nav = snapshot();
     let mut est = predicted();
-    let p = est.covariance();
+    let p = *est.covariance();
     let sigma = est.config().measurement_noise.gnss_position_horizontal_m;
     let (m_lat, m_lon) = metres_per_radian(nav.lat, nav.h);
     // A fix 2 m east and 3 m south of the computed position.

@@ -35,7 +35,7 @@ fn predicted() -> Estimator {
 fn nan_vertical_velocity_is_a_two_row_update_equal_to_an_independent_computation() {
     let nav = snapshot();
     let mut est = predicted();
-    let p = est.covariance();
+    let p = *est.covariance();
     let noise: MeasurementNoise = est.config().measurement_noise;
     let meas = Vector2::new(3.08, 3.95);
     let out = est.update(
