@@ -132,16 +132,22 @@ pub fn random_walk_model() -> Variant {
     }
 }
 
+/// method.md eq. 3: the zero transverse speed through the water measured too
+/// (`[filter] one_component_log = "zero_transverse"`).
+#[must_use]
+pub fn zero_transverse_log() -> Variant {
+    Variant {
+        name: "zero-transverse log".into(),
+        edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::ZeroTransverse,
+    }
+}
+
 /// Alternative filter settings for the consistency comparison (documented
 /// nav.toml keys only; see docs/paper-reproduction.md "Alternative settings").
 #[must_use]
 pub fn alternatives() -> Vec<Variant> {
     vec![
-        Variant {
-            // method.md eq. 3: the zero transverse speed through the water measured too.
-            name: "zero-transverse log".into(),
-            edit: |c: &mut RunConfig| c.filter.one_component_log = OneComponentLog::ZeroTransverse,
-        },
+        zero_transverse_log(),
         Variant {
             // The paper's upper end of the current's σ (method.md: 0.2–0.3 m/s).
             name: "current σ 0.3".into(),

@@ -105,23 +105,31 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         );
         k += 1;
     }
-    if let Some(rw) = get("sensor rw ÷3") {
+    if let Some(rw) = get("random walk (old model)") {
         let (d, d2) = (window(def, &def.drift_xy, ts, w1), window(def, &def.drift_xy, w1, end));
         let (r, r2) = (window(rw, &rw.drift_xy, ts, w1), window(rw, &rw.drift_xy, w1, end));
+        let (a, a2) = (window(def, &def.attitude, ts, w1), window(def, &def.attitude, w1, end));
+        let (ra, ra2) = (window(rw, &rw.attitude, ts, w1), window(rw, &rw.attitude, w1, end));
         let _ = writeln!(
             o,
-            "{k}. **Drift random walk.** The simulator's in-run drifts are first-order Markov (σ 0.003 °/h, τ 2 h; \
-             biases 1e-4 m/s², 2 h), which over hours grow like random walks of σ√(2/τ) = 0.003 °/h/√h and \
-             1e-4 m/s²/√h: the defaults (`gyro_drift_rw_dph_rthr`, `accel_bias_rw_mps2_rthr`). With them the drift \
-             NEES is {d:.2} in the window and {d2:.2} after it (bounds [{:.2}, {:.2}]): {} / {}. With 3× smaller walks \
-             (variant \"sensor rw ÷3\", the first defaults) it is {r:.2} / {r2:.2}: {} / {}. A random walk cannot match a \
-             Markov process at every horizon; a Markov drift state would.",
+            "{k}. **Drift model (issue 17).** The simulator's in-run drifts, biases and current are first-order Markov \
+             (σ 0.003 °/h, 1e-4 m/s², 0.2 m/s; τ 2 h) on top of constant parts. The filter before issue 17 modelled them \
+             as random walks of σ√(2/τ) per √h (variant \"random walk (old model)\": the old keys \
+             `gyro_drift_rw_dph_rthr` = 0.003, `accel_bias_rw_mps2_rthr` = 1e-4, `current_rw_mps_rthr` = 0.2), whose σ \
+             grows without bound: drift NEES {r:.2} in the window and {r2:.2} after it (bounds [{:.2}, {:.2}]: {} / {}), \
+             attitude NEES {ra:.2} / {ra2:.2} ({} / {}). The default filter now carries a constant and a Gauss–Markov \
+             part per group (docs/error-model.md §5): drift NEES {d:.2} / {d2:.2} ({} / {}), attitude {a:.2} / {a2:.2} \
+             ({} / {}).",
             b2.0,
             b2.1,
+            verdict(r, b2),
+            verdict(r2, b2),
+            verdict(ra, b3),
+            verdict(ra2, b3),
             verdict(d, b2),
             verdict(d2, b2),
-            verdict(r, b2),
-            verdict(r2, b2)
+            verdict(a, b3),
+            verdict(a2, b3)
         );
         k += 1;
     }
@@ -194,12 +202,43 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         crate::doc::SETTLE_THRESHOLD_DPH
     );
     k += 1;
-    let _ = writeln!(
-        o,
-        "{k}. **Bench test drift errors** are above the paper's ≈ 0.003 °/h (table \"Paper vs ours\"). Not diagnosed; \
-         candidates: the moored IMU has no speed, so the log measures minus the current only, and the scenario's \
-         interpretation of the bench test (hold_position, a y bias of −0.01 m/s² in total) is ours \
-         (`scenarios/bench-test.toml`), not necessarily the paper's setup."
-    );
+    if let Some(bc) = res.case("bench")
+        && let (Some(lo), Some(zt)) = (bc.run("maneuver"), bc.run("zero-transverse log"))
+    {
+        let (bte, bw) = (bc.case.turn_end(), bc.case.turn_end() + 3.0 * HOUR);
+        let mx = |r: &crate::harness::RunResult, k: usize| {
+            crate::metrics::max_abs(&r.samples, bte + HOUR, bw, crate::metrics::DRIFT_XY_ERR[k])
+        };
+        let (worst_lo, worst_zt) = (mx(lo, 0).max(mx(lo, 1)), mx(zt, 0).max(mx(zt, 1)));
+        if worst_zt >= 0.6 * worst_lo {
+            let _ = writeln!(
+                o,
+                "{k}. **Bench test drift errors** are above the paper's ≈ 0.003 °/h: {:.4} / {:.4} °/h with the \
+                 longitudinal-only log, {:.4} / {:.4} °/h with the paper's eq. 3 log model — the log model does not \
+                 explain it; not diagnosed.",
+                mx(lo, 0),
+                mx(lo, 1),
+                mx(zt, 0),
+                mx(zt, 1)
+            );
+            return o;
+        }
+        let _ = writeln!(
+            o,
+            "{k}. **Bench test drift errors (diagnosed).** With the navigator's default one-component log model \
+             (`longitudinal_only`) the largest |drift error| x, y over t_e + 1 h … t_e + 3 h is {:.4} / {:.4} °/h against the \
+             paper's ≈ 0.003; with the paper's own log model, eq. 3 (`one_component_log = \"zero_transverse\"`: the scalar \
+             log speed turned into E and N components, i.e. a zero transverse speed measured too) it is {:.4} / {:.4} °/h. \
+             Cause: the turntable does not move, so the longitudinal-only model observes one horizontal direction of the \
+             velocity error (along the bow) and leaves the other to the current's model, while the paper's eq. 3 \
+             observes both (its zero transverse speed is exact on a turntable, which has no sideslip; at sea it is \
+             not, deviation 1). The paper's bench result is that of eq. 3; at zero speed the navigator should use \
+             `zero_transverse` (a moored or stopped ship has no sideslip either).",
+            mx(lo, 0),
+            mx(lo, 1),
+            mx(zt, 0),
+            mx(zt, 1)
+        );
+    }
     o
 }

@@ -324,6 +324,20 @@ pub fn document(
             f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::BIAS_XY_ERR[0]), 5),
             f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::BIAS_XY_ERR[1]), 5)
         );
+        if let Some(z) = c.run("zero-transverse log") {
+            let _ = writeln!(
+                o,
+                "| bench test with the paper's eq. 3 log (zero transverse speed): max |drift error| x, y, °/h | ≈ 0.003 | {} , {} | single run |",
+                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[0]), 4),
+                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[1]), 4)
+            );
+            let _ = writeln!(
+                o,
+                "| same, max |bias error| x, y, m/s² | ≈ 0.001 | {} , {} | single run |",
+                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::BIAS_XY_ERR[0]), 5),
+                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::BIAS_XY_ERR[1]), 5)
+            );
+        }
     }
 
     let _ = writeln!(

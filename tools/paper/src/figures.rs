@@ -276,7 +276,7 @@ pub fn all_figures(
             });
         }
         let alts: Vec<(&str, &NeesSeries)> =
-            ["maneuver", "sensor rw ÷3", "zero-transverse log", "log σ = sim (0.05)"]
+            ["maneuver", "random walk (old model)", "zero-transverse log", "log σ = sim (0.05)"]
                 .iter()
                 .filter_map(|w| nees.iter().find(|(n, _)| n == w))
                 .map(|(n, s)| (n.as_str(), s))

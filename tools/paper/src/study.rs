@@ -80,8 +80,15 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
     let mut jobs = Vec::new();
     for case in cases::paper_cases(1)? {
         let main = case.name == "90deg-1dps-1c";
-        let variants =
-            if main { mc_variants.clone() } else { vec![cases::maneuver_on(), cases::maneuver_off()] };
+        let variants = if main {
+            mc_variants.clone()
+        } else if case.name == "bench" {
+            // Deviation 7: the paper's eq. 3 log (zero transverse speed, both E and N
+            // observed) is exact on a turntable, which has no sideslip.
+            vec![cases::maneuver_on(), cases::maneuver_off(), cases::zero_transverse_log()]
+        } else {
+            vec![cases::maneuver_on(), cases::maneuver_off()]
+        };
         jobs.push(Job {
             seed: case.scenario.seed,
             case,
