@@ -20,7 +20,7 @@
 //!   tens of seconds on a straight leg keep the σ curves within 1 % of the 1 Hz
 //!   cadence (test `coarse_cadence_matches_the_filter_cadence`, docs/advisor.md).
 
-use estimator::state::{ATT, BIAS, DRIFT, StateMatrix, StateVector};
+use estimator::state::{ATT, AugMatrix, AugVector, BIAS, DRIFT, StateMatrix, StateVector};
 use estimator::{EstimationMask, Estimator, EstimatorConfig, Measurement, NavSnapshot, UpdateOutcome};
 use nalgebra::Vector3;
 use supervisor::{DetectorConfig, EstimationConfig, Mask};
@@ -162,8 +162,12 @@ pub struct SigmaCurve {
     pub window_open: Vec<bool>,
     /// The turn's start and end \[s\] (equal for no turn).
     pub turn_span: (f64, f64),
-    /// The whole covariance at the end of the horizon (to chain predictions).
+    /// The whole covariance at the end of the horizon (reported 17-state layout).
     pub p_end: StateMatrix,
+    /// The augmented covariance at the end (constant and Gauss–Markov parts,
+    /// `estimator::state`): chain predictions with [`predict_augmented`] to keep the
+    /// split of the parts exact.
+    pub p_end_augmented: AugMatrix,
 }
 
 impl SigmaCurve {
@@ -268,10 +272,43 @@ fn measurements(
 }
 
 /// Predict the σ curves of one candidate from the filter's covariance `p0` at the
-/// decision point `nav`.
+/// decision point `nav`, in the reported (17-state) layout the `Covariance`
+/// message carries: the totals are split into constant and Gauss–Markov parts by
+/// the prior (`estimator::filter::lift`, docs/error-model.md §5), exact for the
+/// totals.
 pub fn predict(
     cfg: &PredictorConfig,
     p0: &StateMatrix,
+    nav: NavPoint,
+    aiding: Aiding,
+    window: WindowState,
+    candidate: &Candidate,
+) -> Result<SigmaCurve, AdvisorError> {
+    predict_from(cfg, Prior::Reported(p0), nav, aiding, window, candidate)
+}
+
+/// As [`predict`], from the filter's augmented covariance (the state file, a
+/// chained prediction's [`SigmaCurve::p_end_augmented`]).
+pub fn predict_augmented(
+    cfg: &PredictorConfig,
+    p0: &AugMatrix,
+    nav: NavPoint,
+    aiding: Aiding,
+    window: WindowState,
+    candidate: &Candidate,
+) -> Result<SigmaCurve, AdvisorError> {
+    predict_from(cfg, Prior::Augmented(p0), nav, aiding, window, candidate)
+}
+
+#[derive(Clone, Copy)]
+enum Prior<'a> {
+    Reported(&'a StateMatrix),
+    Augmented(&'a AugMatrix),
+}
+
+fn predict_from(
+    cfg: &PredictorConfig,
+    p0: Prior<'_>,
     nav: NavPoint,
     aiding: Aiding,
     window: WindowState,
@@ -300,7 +337,11 @@ pub fn predict(
     est_cfg.max_substep_s = est_cfg.max_substep_s.max(3600.0);
     let mut est =
         Estimator::new(est_cfg).map_err(|e| AdvisorError::Schedule(format!("estimator config: {e}")))?;
-    est.set_state(StateVector::zeros(), *p0).map_err(|e| AdvisorError::Covariance(e.to_string()))?;
+    match p0 {
+        Prior::Reported(p) => est.set_state(StateVector::zeros(), *p),
+        Prior::Augmented(p) => est.set_augmented_state(AugVector::zeros(), *p, AugVector::zeros()),
+    }
+    .map_err(|e| AdvisorError::Covariance(e.to_string()))?;
 
     let (ts, te) = motion.turn_span();
     let t0 = nav.t_s;
@@ -362,6 +403,7 @@ pub fn predict(
         }
     }
     curve.p_end = *est.covariance();
+    curve.p_end_augmented = *est.augmented_covariance();
     Ok(curve)
 }
 

@@ -8,7 +8,7 @@ use estimator::state::StateMatrix;
 
 use crate::error::AdvisorError;
 use crate::motion::{Candidate, NavPoint};
-use crate::predict::{Cadence, PredictorConfig, predict};
+use crate::predict::{Cadence, PredictorConfig, predict_augmented};
 use crate::timeline::{Aiding, WindowState};
 
 /// The P at `nav.t_s` (the point's time) after `gnss_s` of GNSS from t = 0 and the
@@ -26,19 +26,26 @@ pub fn straight_course_prior(
     }
     let p0 = *Estimator::new(cfg.estimator)
         .map_err(|e| AdvisorError::Schedule(format!("estimator config: {e}")))?
-        .covariance();
+        .augmented_covariance();
+    // Chained in the augmented layout (the split of constant and Gauss–Markov parts
+    // follows the path), reported at the end.
     let mut c = PredictorConfig { cadence: Cadence::Filter, sample_s: 1.0, ..*cfg };
     let at = |t_s| NavPoint { t_s, ..nav };
     let mut p = p0;
+    let mut reported = estimator::state::reduce_covariance(&p0);
     let gnss_end = gnss_s.min(nav.t_s).floor();
     if gnss_end >= 1.0 {
         c.horizon_s = gnss_end;
-        p = predict(&c, &p, at(0.0), Aiding::Gnss, WindowState::Closed, &Candidate::STRAIGHT)?.p_end;
+        let r = predict_augmented(&c, &p, at(0.0), Aiding::Gnss, WindowState::Closed, &Candidate::STRAIGHT)?;
+        (p, reported) = (r.p_end_augmented, r.p_end);
     }
     let rest = (nav.t_s - gnss_end).floor();
     if rest >= 1.0 {
         c.horizon_s = rest;
-        p = predict(&c, &p, at(gnss_end), Aiding::Log, WindowState::Closed, &Candidate::STRAIGHT)?.p_end;
+        let r =
+            predict_augmented(&c, &p, at(gnss_end), Aiding::Log, WindowState::Closed, &Candidate::STRAIGHT)?;
+        (p, reported) = (r.p_end_augmented, r.p_end);
     }
-    Ok(p)
+    let _ = p;
+    Ok(reported)
 }

@@ -1,6 +1,6 @@
 //! What the advisor's tests share: the paper's case as a decision point.
 
-use advisor::{Aiding, Candidate, NavPoint, PredictorConfig, WindowState, predict};
+use advisor::{Aiding, Candidate, NavPoint, PredictorConfig, WindowState, predict_augmented};
 use estimator::state::StateMatrix;
 use estimator::{Estimator, EstimatorConfig};
 
@@ -31,13 +31,22 @@ pub fn paper_prior(t_decision: f64) -> StateMatrix {
         yaw_rms_rad: paper_yaw_rms(),
         ..PredictorConfig::default()
     };
-    let p0 = *Estimator::new(EstimatorConfig::default()).expect("default config").covariance();
+    // Chained in the augmented layout: the split of constant and Gauss–Markov parts
+    // follows the path (the supervisor's advisor gets the 17-state totals only).
+    let p0 = *Estimator::new(EstimatorConfig::default()).expect("default config").augmented_covariance();
     cfg.horizon_s = 1080.0;
-    let gnss = predict(&cfg, &p0, paper_nav(0.0), Aiding::Gnss, WindowState::Closed, &Candidate::STRAIGHT)
-        .expect("gnss");
+    let gnss =
+        predict_augmented(&cfg, &p0, paper_nav(0.0), Aiding::Gnss, WindowState::Closed, &Candidate::STRAIGHT)
+            .expect("gnss");
     cfg.horizon_s = t_decision - 1080.0;
-    let log =
-        predict(&cfg, &gnss.p_end, paper_nav(1080.0), Aiding::Log, WindowState::Closed, &Candidate::STRAIGHT)
-            .expect("log");
+    let log = predict_augmented(
+        &cfg,
+        &gnss.p_end_augmented,
+        paper_nav(1080.0),
+        Aiding::Log,
+        WindowState::Closed,
+        &Candidate::STRAIGHT,
+    )
+    .expect("log");
     log.p_end
 }
