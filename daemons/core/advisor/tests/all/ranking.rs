@@ -39,8 +39,10 @@ fn paper_case_ranks_90_above_10_and_fast_above_slow() {
     // Relative σ √(P/P0) of the horizontal drifts 3 h after the turn end, P0 at the
     // turn start (the normalisation of docs/paper-reproduction.md). Independent
     // reference: the filter's own values in the simulated runs of that document
-    // (seed 1): 90° at 1°/s 0.358 / 0.506, 10° 0.908 / 0.976, 90° at 0.15°/s
-    // 0.369 / 0.513. The predictor must reproduce them within 10 %.
+    // (seed 1, Gauss–Markov error model of issue 17): 90° at 1°/s 0.257 / 0.366,
+    // 10° 0.841 / 0.899, 90° at 0.15°/s 0.260 / 0.361 (before issue 17, random
+    // walks: 0.358 / 0.506, 0.908 / 0.976, 0.369 / 0.513). The predictor must
+    // reproduce them within 10 %.
     let sd0 = |i: usize| p0[(9 + i, 9 + i)].sqrt();
     let ratio = |c: &Candidate| {
         let a = &r.ranked[pos(c)];
@@ -48,7 +50,7 @@ fn paper_case_ranks_90_above_10_and_fast_above_slow() {
         let k = a.curve.t_s.iter().position(|&ti| ti >= t - 1e-6).expect("sample after the window");
         [a.curve.drift_xy[k][0] / sd0(0), a.curve.drift_xy[k][1] / sd0(1)]
     };
-    for (c, want) in [(c90, [0.358, 0.506]), (c10, [0.908, 0.976]), (c90s, [0.369, 0.513])] {
+    for (c, want) in [(c90, [0.257, 0.366]), (c10, [0.841, 0.899]), (c90s, [0.260, 0.361])] {
         let got = ratio(&c);
         eprintln!(
             "{}: relative drift σ at t_e + 3 h {:.3} {:.3} (filter in simulation {want:?})",
