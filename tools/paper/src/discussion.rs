@@ -165,6 +165,25 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
         );
         k += 1;
     }
+    if let Some(l) = nis[2] {
+        let _ = writeln!(
+            o,
+            "{k}. **Log NIS {:.3} for 1 dof ≈ (0.05/0.1)² = 0.25.** The filter's log σ (`log_long_sigma_mps` 0.1 m/s) is \
+             twice the simulator's 0.05 m/s, and the prediction's own variance is small against R: the innovations are \
+             white but four times smaller than the filter assumes. The level axes are observed through the log, which \
+             is why they are the conservative part of the attitude NEES (window: φ_E {:.2}, φ_N {:.2}, φ_U {:.2}; 1-dof \
+             bounds [{:.2}, {:.2}]); the error model of the drifts does not change this (the old model's per-axis values \
+             are the same). The log σ is a sensor setting, not part of the error model: 0.1 m/s is kept for a real \
+             log (calibration, flow disturbance).",
+            l.mean,
+            axis(def, 0, ts, w1),
+            axis(def, 1, ts, w1),
+            axis(def, 2, ts, w1),
+            b1.0,
+            b1.1
+        );
+        k += 1;
+    }
     if let Some(l) = nis[3] {
         let alt = get("log σ = sim (0.05)").map(|s| window(s, &s.attitude, ts, w1));
         let alt_nis = montecarlo::nis_stats(&res.mc_runs("log σ = sim (0.05)"))[3].map(|x| x.mean);

@@ -36,7 +36,9 @@ pub use advice::{AdviceContext, advice_message};
 pub use config::from_run_config;
 pub use error::AdvisorError;
 pub use motion::{Candidate, NavPoint, PlannedMotion};
-pub use predict::{Cadence, LogModel, PredictorConfig, SigmaCurve, attitude_sigmas, predict, predict_augmented};
+pub use predict::{
+    Cadence, LogModel, PredictorConfig, SigmaCurve, attitude_sigmas, predict, predict_augmented,
+};
 pub use prior::straight_course_prior;
 pub use rank::{Assessment, Ranking, rank, standard_candidates};
 pub use timeline::{Aiding, MaskTimeline, WindowState};

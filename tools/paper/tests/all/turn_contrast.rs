@@ -30,17 +30,18 @@ fn ninety_degree_turn_estimates_the_horizontal_drifts() {
     for (axis, (e, s)) in DRIFT_XY_ERR.into_iter().zip(DRIFT_XY_SIGMA).enumerate() {
         // Paper: the relative σ "drops sharply" after 90° (its Fig. 4 goes well
         // below 0.5); < 0.5 two hours after the turn is a loose reading of that
-        // (later, the in-run random walk of the drift grows σ back: 0.53 on y at
-        // t_e + 3 h for this seed).
+        // (later, the in-run Gauss–Markov part of the drift grows σ back towards
+        // its stationary level; docs/paper-reproduction.md, 90° at 1°/s: 0.257 / 0.366
+        // at t_e + 3 h for the 8 h case).
         let ratio = sigma_ratio(&r.samples, te + 2.0 * HOUR, ts, s);
         assert!(ratio < 0.5, "axis {axis}: σ ratio {ratio}");
         // Paper: 0.003–0.004 °/h after a 90° turn. One seed's error is one draw
         // (the Monte Carlo RMS is ≈ 0.005 °/h, docs/paper-reproduction.md), so the
         // level is asserted on the filter's σ — within 2× the paper's upper value,
-        // < 0.008 °/h (this 5 h case has σ ≈ 0.0060 °/h on x: the filter models the
-        // in-run drift, Markov σ 0.003 °/h over τ = 2 h in the simulator, as a
-        // 0.003 °/h/√h random walk, which keeps the drift NEES inside its bounds) —
-        // and the error within 3σ of it (99.7 % for a consistent filter).
+        // < 0.008 °/h (the filter models the in-run drift as the simulator's
+        // first-order Markov σ 0.003 °/h, τ = 2 h, plus a constant part; the Monte
+        // Carlo σ at t_e + 2 h is 0.0043 °/h) — and the error within 3σ of it
+        // (99.7 % for a consistent filter).
         let t = te + 2.0 * HOUR;
         let sigma = value_at(&r.samples, t, s);
         let err = value_at(&r.samples, t, e).abs();
@@ -56,7 +57,8 @@ fn ten_degree_turn_practically_does_not_estimate_them() {
     let (ts, te) = (c.turn_start(), c.turn_end());
     for (axis, s) in DRIFT_XY_SIGMA.into_iter().enumerate() {
         // Paper: "a 10° turn practically does not estimate the drifts": σ stays
-        // near its value before the turn (> 0.8 of it).
+        // near its value before the turn (> 0.8 of it; 0.841 / 0.899 in the 8 h
+        // case of docs/paper-reproduction.md with the Gauss–Markov model).
         let ratio = sigma_ratio(&r.samples, te + 3.0 * HOUR, ts, s);
         assert!(ratio > 0.8, "axis {axis}: σ ratio {ratio}");
     }
