@@ -553,12 +553,14 @@ impl Estimator {
     /// advisor's prediction, tests. The totals are split into constant and
     /// Gauss–Markov parts by the prior (docs/error-model.md §5, "lifting"), exactly:
     /// afterwards [`Estimator::state`] and [`Estimator::covariance`] return x and P.
-    /// The fed-back Gauss–Markov compensation is reset to 0. Rejects a P with a
-    /// non-positive diagonal (nav states) or a negative one.
+    /// The fed-back Gauss–Markov compensation is kept (the integrator still holds
+    /// it; 0 for a new filter). Rejects a P with a non-positive diagonal (nav
+    /// states) or a negative one.
     pub fn set_state(&mut self, x: StateVector, p: StateMatrix) -> Result<(), CovarianceError> {
         check_diagonal(&p)?;
         let (xa, pa) = lift(&self.config, &x, &p);
-        self.set_augmented_state(xa, pa, AugVector::zeros())
+        let k = self.fed_back;
+        self.set_augmented_state(xa, pa, k)
     }
 
     /// Replace the augmented x, P and fed-back Gauss–Markov compensation (the
