@@ -13,7 +13,9 @@
 //!
 //! Uses the named blocks of [`crate::state`] only.
 
-use crate::state::{ATT, POS, StateMatrix, VEL};
+use nalgebra::SMatrix;
+
+use crate::state::{ATT, POS, VEL};
 
 /// What an IMU gap did to the navigation errors (1σ, ENU; rad, m/s, m).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,8 +59,11 @@ impl GapReset {
         })
     }
 
-    /// Apply to `p` (symmetric in, symmetric out).
-    pub fn apply(&self, p: &mut StateMatrix) {
+    /// Apply to `p` (symmetric in, symmetric out): the reported 17-state
+    /// covariance or the filter's augmented one (state.rs: the navigation states
+    /// have the same indices in both, so the level rows and columns are cleared
+    /// over every state, the Gauss–Markov parts included).
+    pub fn apply<const D: usize>(&self, p: &mut SMatrix<f64, D, D>) {
         for (i, s) in self.level.iter().enumerate() {
             let k = ATT.at(i);
             p.row_mut(k).fill(0.0);
@@ -76,7 +81,7 @@ impl GapReset {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::state::{BIAS, N};
+    use crate::state::{AugMatrix, BIAS, DRIFT_GM, N, N_AUG, StateMatrix};
 
     fn spd() -> StateMatrix {
         // A dense symmetric positive-definite matrix: A Aᵀ + I.
@@ -103,6 +108,23 @@ mod tests {
         // Correlations of the inflated states are kept.
         assert_eq!(p[(ATT.at(2), BIAS.at(0))], p0[(ATT.at(2), BIAS.at(0))]);
         assert_eq!(p, p.transpose());
+        assert!(p.cholesky().is_some(), "still positive definite");
+    }
+
+    #[test]
+    fn on_the_augmented_covariance_the_level_rows_are_cleared_over_the_markov_parts_too() {
+        let a = AugMatrix::from_fn(|i, j| ((i * 5 + j * 3) % 13) as f64 * 0.1 - 0.6);
+        let p0 = a * a.transpose() + AugMatrix::identity();
+        let mut p = p0;
+        let r = GapReset::from_sigma(&[0.01, 0.02, 0.1, 0.5, 0.6, 0.0, 10.0, 20.0, 0.0]).expect("valid");
+        r.apply(&mut p);
+        for j in (0..N_AUG).filter(|j| *j != ATT.at(1)) {
+            assert_eq!((p[(ATT.at(1), j)], p[(j, ATT.at(1))]), (0.0, 0.0), "column {j}");
+        }
+        // A Gauss–Markov part's variance and its cross term with the heading stay.
+        let gm = DRIFT_GM.at(2);
+        assert_eq!(p[(gm, gm)], p0[(gm, gm)]);
+        assert_eq!(p[(ATT.at(2), gm)], p0[(ATT.at(2), gm)]);
         assert!(p.cholesky().is_some(), "still positive definite");
     }
 

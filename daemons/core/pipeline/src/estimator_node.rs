@@ -168,8 +168,9 @@ impl EstimatorNode {
     pub fn save(&self, t_s: f64) -> crate::persist::EstimatorState {
         crate::persist::EstimatorState {
             t_s,
-            x: self.estimator.state().iter().copied().collect(),
-            p: self.estimator.covariance().iter().copied().collect(),
+            x: self.estimator.augmented_state().iter().copied().collect(),
+            p: self.estimator.augmented_covariance().iter().copied().collect(),
+            markov_feedback: self.estimator.markov_feedback().iter().copied().collect(),
             last_gnss_t_s: self.last_gnss_t,
         }
     }
@@ -179,19 +180,21 @@ impl EstimatorNode {
     /// the next epoch; an estimation window that was open stays closed until the
     /// next turn).
     pub fn restore(&mut self, s: &crate::persist::EstimatorState) -> Result<(), NavError> {
-        let n = estimator::state::N;
-        if s.x.len() != n || s.p.len() != n * n {
+        let n = estimator::state::N_AUG;
+        if s.x.len() != n || s.p.len() != n * n || s.markov_feedback.len() != n {
             return Err(NavError::Config(format!(
-                "state file holds {} states and {} covariance entries, not {n} and {}",
+                "state file holds {} states, {} covariance entries and {} fed-back Markov parts, not {n}, {} and {n}",
                 s.x.len(),
                 s.p.len(),
+                s.markov_feedback.len(),
                 n * n
             )));
         }
-        let x = estimator::state::StateVector::from_column_slice(&s.x);
-        let p = estimator::state::StateMatrix::from_column_slice(&s.p);
+        let x = estimator::state::AugVector::from_column_slice(&s.x);
+        let p = estimator::state::AugMatrix::from_column_slice(&s.p);
+        let k = estimator::state::AugVector::from_column_slice(&s.markov_feedback);
         self.estimator
-            .set_state(x, p)
+            .set_augmented_state(x, p, k)
             .map_err(|e| NavError::Config(format!("state file covariance: {e}")))?;
         self.last_gnss_t = s.last_gnss_t_s;
         // The schedule starts afresh with its origin at t = 0: a restarted filter
@@ -451,10 +454,13 @@ impl EstimatorNode {
         s[1] = s[1].hypot(p_f[(0, 0)].max(0.0).sqrt() / g);
         let reset = estimator::covariance_reset::GapReset::from_sigma(&s);
         let applied = reset.map(|r| {
-            let mut p = *self.estimator.covariance();
+            // On the augmented covariance, so that the split of drift, bias and
+            // current into constant and Gauss–Markov parts the filter has learnt
+            // is kept (set_state would re-split the totals by the prior).
+            let mut p = *self.estimator.augmented_covariance();
             r.apply(&mut p);
-            let x = *self.estimator.state();
-            self.estimator.set_state(x, p).map_err(|e| e.to_string())
+            let (x, fed_back) = (*self.estimator.augmented_state(), *self.estimator.markov_feedback());
+            self.estimator.set_augmented_state(x, p, fed_back).map_err(|e| e.to_string())
         });
         match applied {
             Ok(Ok(())) => {
