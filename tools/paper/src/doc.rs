@@ -39,6 +39,32 @@ pub struct Phase {
     pub t1: f64,
 }
 
+/// The NEES table's rows of one filter: per phase and for the whole run (to
+/// `end`), the mean attitude and horizontal-drift NEES and the share of epochs
+/// inside their 95 % bounds `(attitude, drift)`.
+fn nees_rows(
+    o: &mut String,
+    name: &str,
+    s: &montecarlo::NeesSeries,
+    ph: &[Phase],
+    end: f64,
+    (b3, b2): ((f64, f64), (f64, f64)),
+) {
+    let row = |o: &mut String, phase: &str, t0: f64, t1: f64, bold: &str| {
+        let _ = writeln!(
+            o,
+            "| {name} | {phase} | {} | {bold}{:.0} %{bold} | {} | {bold}{:.0} %{bold} |",
+            f(montecarlo::window_mean(&s.t_s, &s.attitude, t0, t1), 2),
+            100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, t0, t1, b3),
+            f(montecarlo::window_mean(&s.t_s, &s.drift_xy, t0, t1), 2),
+            100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, t0, t1, b2),
+        );
+    };
+    for p in ph {
+        row(o, p.name, p.t0, p.t1, "");
+    }
+    row(o, "**whole run**", 0.0, end, "**");
+}
 /// The phases of a case: observation, autonomous before the turn, turn + window, frozen after.
 #[must_use]
 pub fn phases(c: &CaseResult) -> [Phase; 4] {
@@ -456,26 +482,7 @@ pub fn document(
             b3.0, b3.1, b2.0, b2.1
         );
         for (name, s) in nees {
-            for p in &ph {
-                let _ = writeln!(
-                    o,
-                    "| {name} | {} | {} | {:.0} % | {} | {:.0} % |",
-                    p.name,
-                    f(montecarlo::window_mean(&s.t_s, &s.attitude, p.t0, p.t1), 2),
-                    100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, p.t0, p.t1, b3),
-                    f(montecarlo::window_mean(&s.t_s, &s.drift_xy, p.t0, p.t1), 2),
-                    100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, p.t0, p.t1, b2),
-                );
-            }
-            let (t0, t1) = (0.0, c.case.end());
-            let _ = writeln!(
-                o,
-                "| {name} | **whole run** | {} | **{:.0} %** | {} | **{:.0} %** |",
-                f(montecarlo::window_mean(&s.t_s, &s.attitude, t0, t1), 2),
-                100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, t0, t1, b3),
-                f(montecarlo::window_mean(&s.t_s, &s.drift_xy, t0, t1), 2),
-                100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, t0, t1, b2),
-            );
+            nees_rows(&mut o, name, s, &ph, c.case.end(), (b3, b2));
         }
         let _ = writeln!(
             o,
@@ -581,26 +588,7 @@ fn second_case_section(o: &mut String, res: &StudyResults) {
     for v in [crate::cases::maneuver_on().name, crate::cases::random_walk_model().name] {
         let runs = res.second_runs(&v);
         let s = montecarlo::average_nees(&runs);
-        for p in &ph {
-            let _ = writeln!(
-                o,
-                "| {v} | {} | {} | {:.0} % | {} | {:.0} % |",
-                p.name,
-                f(montecarlo::window_mean(&s.t_s, &s.attitude, p.t0, p.t1), 2),
-                100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, p.t0, p.t1, b3),
-                f(montecarlo::window_mean(&s.t_s, &s.drift_xy, p.t0, p.t1), 2),
-                100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, p.t0, p.t1, b2),
-            );
-        }
-        let (t0, t1) = (0.0, c.case.end());
-        let _ = writeln!(
-            o,
-            "| {v} | **whole run** | {} | **{:.0} %** | {} | **{:.0} %** |",
-            f(montecarlo::window_mean(&s.t_s, &s.attitude, t0, t1), 2),
-            100.0 * montecarlo::fraction_inside(&s.t_s, &s.attitude, t0, t1, b3),
-            f(montecarlo::window_mean(&s.t_s, &s.drift_xy, t0, t1), 2),
-            100.0 * montecarlo::fraction_inside(&s.t_s, &s.drift_xy, t0, t1, b2),
-        );
+        nees_rows(o, &v, &s, &ph, c.case.end(), (b3, b2));
     }
     let _ = writeln!(
         o,
