@@ -137,7 +137,13 @@ pub fn run(a: &Args) -> anyhow::Result<()> {
         md += &format!(
             "| {what} | {target} | {} | **{m:.digits$}** | {} |\n",
             each(v, digits),
-            if m.is_nan() { "not measured" } else { verdict(ok(m)) }
+            if m.is_nan() {
+                "not measured"
+            } else if target == "—" {
+                "—"
+            } else {
+                verdict(ok(m))
+            }
         );
         rows.push(obj(&[("requirement", s(what)), ("target", s(target)), ("median", num(m))]));
     };
