@@ -12,7 +12,8 @@
 //! (Waiting for the epoch's own state instead makes each correction wait for a
 //! second process: with the supervisor woken every 10 samples the 30× realtime
 //! test failed by 70 σ; woken at each epoch and the estimator holding the epoch
-//! for at most 50 ms, it failed by 0.47 σ at load 11.)
+//! for at most 50 ms, it failed by 0.47 σ at load 11, where the old daemons fail
+//! by 0.33 σ: docs/decisions.md, "Wake-up rates".)
 //!
 //! With `[initial] align = "quay" | "sea"` the filter is created when the
 //! integrator's `AlignmentState` says aligned (it precedes the first epoch), with
