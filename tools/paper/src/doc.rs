@@ -351,31 +351,48 @@ pub fn document(
     {
         let te = c.case.turn_end();
         let w = te + 3.0 * HOUR;
-        let _ = writeln!(
-            o,
-            "| bench test: max |drift error| x, y over t_e + 1 h … t_e + 3 h, °/h | ≈ 0.003 | {} , {} | single run |",
-            f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[0]), 4),
-            f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[1]), 4)
+        // One row: the max |error| of the x and y columns over t_e + 1 h … t_e + 3 h.
+        let row = |o: &mut String,
+                   what: &str,
+                   paper: &str,
+                   samples: &[crate::harness::Sample],
+                   cols: [Pick; 2],
+                   decimals: usize| {
+            let _ = writeln!(
+                o,
+                "| {what} | {paper} | {} , {} | single run |",
+                f(metrics::max_abs(samples, te + HOUR, w, cols[0]), decimals),
+                f(metrics::max_abs(samples, te + HOUR, w, cols[1]), decimals)
+            );
+        };
+        let drift = metrics::DRIFT_XY_ERR;
+        let bias = metrics::BIAS_XY_ERR;
+        row(
+            &mut o,
+            "bench test: max |drift error| x, y over t_e + 1 h … t_e + 3 h, °/h",
+            "≈ 0.003",
+            &r.samples,
+            drift,
+            4,
         );
-        let _ = writeln!(
-            o,
-            "| bench test: max |bias error| x, y over the same span, m/s² | ≈ 0.001 | {} , {} | single run |",
-            f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::BIAS_XY_ERR[0]), 5),
-            f(metrics::max_abs(&r.samples, te + HOUR, w, metrics::BIAS_XY_ERR[1]), 5)
+        row(
+            &mut o,
+            "bench test: max |bias error| x, y over the same span, m/s²",
+            "≈ 0.001",
+            &r.samples,
+            bias,
+            5,
         );
         if let Some(z) = c.run("zero-transverse log") {
-            let _ = writeln!(
-                o,
-                "| bench test with the paper's eq. 3 log (zero transverse speed): max |drift error| x, y, °/h | ≈ 0.003 | {} , {} | single run |",
-                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[0]), 4),
-                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::DRIFT_XY_ERR[1]), 4)
+            row(
+                &mut o,
+                "bench test with the paper's eq. 3 log (zero transverse speed): max |drift error| x, y, °/h",
+                "≈ 0.003",
+                &z.samples,
+                drift,
+                4,
             );
-            let _ = writeln!(
-                o,
-                "| same, max |bias error| x, y, m/s² | ≈ 0.001 | {} , {} | single run |",
-                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::BIAS_XY_ERR[0]), 5),
-                f(metrics::max_abs(&z.samples, te + HOUR, w, metrics::BIAS_XY_ERR[1]), 5)
-            );
+            row(&mut o, "same, max |bias error| x, y, m/s²", "≈ 0.001", &z.samples, bias, 5);
         }
     }
 

@@ -193,16 +193,11 @@ fn python_consumer_without_publisher_asks_whether_sinsd_runs() {
 #[test]
 fn python_consumer_survives_sigstop_and_sigcont() {
     let py = python_with_iceoryx2();
-    let prefix = common::unique_prefix("pystop");
-    let publisher = Publisher::start(&prefix, &[]);
     let mut cmd = Command::new(&py);
-    cmd.current_dir(python_dir()).arg("consumer.py").args(["--prefix", &prefix, "--count", "300"]);
-    let out = common::run_through_stop_and_continue(cmd, &publisher, "the Python consumer");
-    let (status, publisher_err) = publisher.stop();
-    assert!(out.status.success(), "{}", show(&out));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let last = stdout.lines().last().unwrap_or_default();
-    assert!(last.starts_with("received 300 samples, lost "), "{}", show(&out));
-    assert!(status.success(), "publisher: {status:?} {publisher_err}");
-    assert_clean_and_remove_global_segment(&prefix);
+    cmd.current_dir(python_dir()).arg("consumer.py");
+    common::assert_consumer_survives_stop_and_continue(
+        &common::unique_prefix("pystop"),
+        cmd,
+        "the Python consumer",
+    );
 }

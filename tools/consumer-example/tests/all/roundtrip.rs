@@ -116,18 +116,9 @@ fn bad_arguments_are_a_usage_error() {
 /// must still end by its count, with every sample counted as received or lost.
 #[test]
 fn consumer_and_publisher_survive_sigstop_and_sigcont() {
-    let prefix = common::unique_prefix("stop");
-    let publisher = Publisher::start(&prefix, &[]);
-    let mut cmd = std::process::Command::new(common::BIN);
-    cmd.args(["--prefix", &prefix, "--count", "300"]);
-    let out = common::run_through_stop_and_continue(cmd, &publisher, "the Rust consumer");
-    let (status, publisher_err) = publisher.stop();
-    assert!(out.status.success(), "{}", show(&out));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let last = stdout.lines().last().unwrap_or_default();
-    assert!(last.starts_with("received 300 samples, lost "), "{}", show(&out));
-    // The publisher was still publishing after SIGCONT (else the consumer would
-    // not have reached 300) and stops on SIGTERM only.
-    assert!(status.success(), "publisher: {status:?} {publisher_err}");
-    assert_clean_and_remove_global_segment(&prefix);
+    common::assert_consumer_survives_stop_and_continue(
+        &common::unique_prefix("stop"),
+        std::process::Command::new(common::BIN),
+        "the Rust consumer",
+    );
 }

@@ -273,3 +273,25 @@ pub fn run_through_stop_and_continue(mut cmd: Command, publisher: &Publisher, wh
     let stdout = reader.join().unwrap_or_default().join("\n").into_bytes();
     Output { status, stdout, stderr: err.and_then(|h| h.join().ok()).unwrap_or_default() }
 }
+
+/// The Ctrl-Z drill of a consumer (issue 20, item 4): `cmd` (the Rust or the
+/// Python consumer, `--prefix prefix --count 300` appended) against a test
+/// publisher, both stopped and continued once the consumer is waiting
+/// ([`run_through_stop_and_continue`]). 300 samples at 100 Hz take 3 s, so the
+/// stop falls inside the run: the consumer must still end by its count, with
+/// every sample counted as received or lost, and the publisher stop on SIGTERM
+/// only.
+pub fn assert_consumer_survives_stop_and_continue(prefix: &str, mut cmd: Command, what: &str) {
+    cmd.args(["--prefix", prefix, "--count", "300"]);
+    let publisher = Publisher::start(prefix, &[]);
+    let out = run_through_stop_and_continue(cmd, &publisher, what);
+    let (status, publisher_err) = publisher.stop();
+    assert!(out.status.success(), "{}", show(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let last = stdout.lines().last().unwrap_or_default();
+    assert!(last.starts_with("received 300 samples, lost "), "{}", show(&out));
+    // The publisher was still publishing after SIGCONT (else the consumer would
+    // not have reached 300) and stops on SIGTERM only.
+    assert!(status.success(), "publisher: {status:?} {publisher_err}");
+    assert_clean_and_remove_global_segment(prefix);
+}
