@@ -3,6 +3,7 @@
 //! equation numbers (E1…E9) below refer to that document.
 
 use crate::config::{GaussMarkov, ProcessNoise};
+use crate::exact_product::rhs_sparse;
 use crate::nav::NavSnapshot;
 use crate::state::{ATT, AugMatrix, BIAS, DRIFT, N, POS, SPLITS, StateMatrix, VEL};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -161,9 +162,11 @@ pub fn discretize<const D: usize>(
     Qc: &SMatrix<f64, D, D>,
     dt: f64,
 ) -> (SMatrix<f64, D, D>, SMatrix<f64, D, D>) {
+    // The products skip their zero factors with the dense products' bits
+    // (exact_product.rs): F, Q_c and Φ are block-sparse.
     let fdt = F * dt;
-    let phi = SMatrix::<f64, D, D>::identity() + fdt + 0.5 * fdt * fdt;
-    let q = 0.5 * (phi * Qc * phi.transpose() + Qc) * dt;
+    let phi = SMatrix::<f64, D, D>::identity() + fdt + rhs_sparse(&(0.5 * fdt), &fdt);
+    let q = 0.5 * (rhs_sparse(&rhs_sparse(&phi, Qc), &phi.transpose()) + Qc) * dt;
     (phi, q)
 }
 

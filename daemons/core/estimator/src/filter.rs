@@ -2,11 +2,12 @@
 
 use crate::config::{ConfigError, EstimatorConfig};
 use crate::error_model::{discretize_augmented, split_processes};
+use crate::exact_product;
 use crate::measurement::{self, InvalidMeasurement, Linearized, Measurement, MeasurementKind};
 use crate::nav::{Correction, NavSnapshot, metres_per_radian};
 use crate::state::{
     ATT, AugMatrix, AugVector, BIAS, BIAS_GM, CUR, DRIFT, DRIFT_GM, N, N_AUG, POS, ReportMatrix, SPLITS,
-    StateMatrix, StateVector, VEL, reduce_covariance, reduce_vector, report_matrix, reported_index,
+    StateMatrix, StateVector, VEL, reduce_vector, report_matrix, reported_index,
 };
 use nalgebra::{SMatrix, SVector};
 
@@ -492,7 +493,9 @@ impl Estimator {
     /// Recompute the reported x and P after a change of the augmented ones.
     fn refresh(&mut self) {
         self.x_rep = reduce_vector(&self.x);
-        let mut p = reduce_covariance(&self.p);
+        // `reduce_covariance` (T P Tᵀ) from T's ones, the same bits
+        // (exact_product.rs; 2.5× faster, issue 22).
+        let mut p = exact_product::report_covariance(&self.p);
         // T P Tᵀ sums in different orders above and below the diagonal.
         symmetrize(&mut p);
         self.p_rep = p;

@@ -34,6 +34,7 @@
 pub mod config;
 pub mod covariance_reset;
 pub mod error_model;
+pub mod exact_product;
 pub mod filter;
 pub mod measurement;
 pub mod moored;

@@ -4,6 +4,7 @@ mod common;
 mod config;
 mod consider;
 mod error_model_fd;
+mod exact_product;
 mod feedback;
 mod gate;
 mod gauss_markov;
