@@ -122,7 +122,10 @@ fn next_due<T, E, S>(
 where
     S: Iterator<Item = Result<T, E>>,
 {
-    stream?.next_if(|r| r.as_ref().map_or(true, |r| due_s(time(r), t)))
+    // `peek` then `next`, not `next_if`: `next_if` moves the peeked row out and
+    // back at every IMU row that nothing is due at (most rows).
+    let stream = stream?;
+    if stream.peek()?.as_ref().map_or(true, |r| due_s(time(r), t)) { stream.next() } else { None }
 }
 
 impl<E, I, G, L> SensorSource for TimeMerge<I, G, L>
