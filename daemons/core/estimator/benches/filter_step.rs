@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
 fn products(c: &mut Criterion) {
     use estimator::error_model::discretize_augmented;
     use estimator::error_model::{augmented_system_matrix, continuous_noise, discretize};
-    use estimator::exact_product::report_covariance;
+    use estimator::exact_product::{report_covariance, top_rows_congruence};
     use estimator::state::{AugMatrix, report_matrix};
     let nav = NavSnapshot {
         t: 0.0,
@@ -60,6 +60,9 @@ fn products(c: &mut Criterion) {
     let (phi, _) = discretize_augmented(&nav, &est.config().process_noise, 1.0);
     let t = report_matrix();
     c.bench_function("phi_p_phit_dense", |b| b.iter(|| black_box(&phi) * black_box(&p) * phi.transpose()));
+    c.bench_function("phi_p_phit_top_rows", |b| {
+        b.iter(|| top_rows_congruence::<9, 25>(black_box(&phi), black_box(&p)))
+    });
     c.bench_function("t_p_tt_dense", |b| b.iter(|| black_box(&t) * black_box(&p) * t.transpose()));
     c.bench_function("t_p_tt_report_covariance", |b| b.iter(|| report_covariance(black_box(&p))));
     let f = augmented_system_matrix(&nav, &est.config().process_noise);

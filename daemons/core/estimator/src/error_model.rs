@@ -3,7 +3,7 @@
 //! equation numbers (E1…E9) below refer to that document.
 
 use crate::config::{GaussMarkov, ProcessNoise};
-use crate::exact_product::rhs_sparse;
+use crate::exact_product::{mul_top_rows_t, rhs_sparse, top_rows_mul};
 use crate::nav::NavSnapshot;
 use crate::state::{ATT, AugMatrix, BIAS, DRIFT, N, POS, SPLITS, StateMatrix, VEL};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -165,8 +165,10 @@ pub fn discretize<const D: usize>(
     // The products skip their zero factors with the dense products' bits
     // (exact_product.rs): F, Q_c and Φ are block-sparse.
     let fdt = F * dt;
-    let phi = SMatrix::<f64, D, D>::identity() + fdt + rhs_sparse(&(0.5 * fdt), &fdt);
-    let q = 0.5 * (rhs_sparse(&rhs_sparse(&phi, Qc), &phi.transpose()) + Qc) * dt;
+    // F's rows below the navigation errors are diagonal (constants and
+    // first-order Gauss–Markov parts), and so are Φ's.
+    let phi = SMatrix::<f64, D, D>::identity() + fdt + top_rows_mul::<{ POS.end() }, D>(&(0.5 * fdt), &fdt);
+    let q = 0.5 * (mul_top_rows_t::<{ POS.end() }, D>(&rhs_sparse(&phi, Qc), &phi) + Qc) * dt;
     (phi, q)
 }
 

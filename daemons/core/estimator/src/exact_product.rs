@@ -174,3 +174,98 @@ fn unit_congruence_with<const R: usize, const K: usize>(
     }
     out
 }
+
+/// Whether every row of `a` from `TOP` on is diagonal (its off-diagonal entries
+/// `±0`): Φ and F of the error model below the navigation errors (the sensor
+/// parts and the current are constants or first-order Gauss–Markov processes).
+fn diagonal_below<const TOP: usize, const D: usize>(a: &SMatrix<f64, D, D>) -> bool {
+    let s = a.as_slice();
+    let mut ok = TOP <= D;
+    for k in 0..D {
+        for i in TOP.max(k + 1)..D {
+            ok &= s[k * D + i] == 0.0;
+        }
+        for i in TOP..k.min(D) {
+            ok &= s[k * D + i] == 0.0;
+        }
+    }
+    ok
+}
+
+/// `A B`, bit for bit nalgebra's `a * b`, for an `A` whose rows from `TOP` on
+/// are diagonal: rows `0..TOP` are nalgebra's own product of those rows (the same
+/// fold, entry by entry), every other row one term `A[i,i] B[i,c]` (the others
+/// are `±0`; a zero result by [`zero_sign`]). Any other `A`, or a non-finite `B`,
+/// takes nalgebra's product.
+#[must_use]
+pub fn top_rows_mul<const TOP: usize, const D: usize>(
+    a: &SMatrix<f64, D, D>,
+    b: &SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
+    if !diagonal_below::<TOP, D>(a) || !all_finite(b.as_slice()) {
+        return a * b;
+    }
+    let mut out = SMatrix::<f64, D, D>::zeros();
+    out.fixed_rows_mut::<TOP>(0).copy_from(&(a.fixed_rows::<TOP>(0) * b));
+    let a_s = a.as_slice();
+    let b_s = b.as_slice();
+    for c in 0..D {
+        let b_col = &b_s[c * D..(c + 1) * D];
+        let o_col = &mut out.as_mut_slice()[c * D..(c + 1) * D];
+        for i in TOP..D {
+            let v = a_s[i * D + i] * b_col[i];
+            o_col[i] = if v == 0.0 { zero_sign(a_s, b_col, D, i) } else { v };
+        }
+    }
+    out
+}
+
+/// `M Aᵀ`, bit for bit nalgebra's `m * a.transpose()`, for the `A` of
+/// [`top_rows_mul`]: columns `0..TOP` by nalgebra's product with those rows of `A`
+/// transposed, every other column one term `M[i,c] A[c,c]`. Any other `A`, or a
+/// non-finite `M`, takes nalgebra's product.
+#[must_use]
+pub fn mul_top_rows_t<const TOP: usize, const D: usize>(
+    m: &SMatrix<f64, D, D>,
+    a: &SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
+    if !diagonal_below::<TOP, D>(a) || !all_finite(m.as_slice()) {
+        return m * a.transpose();
+    }
+    let mut out = SMatrix::<f64, D, D>::zeros();
+    out.fixed_columns_mut::<TOP>(0).copy_from(&(m * a.fixed_rows::<TOP>(0).transpose()));
+    let m_s = m.as_slice();
+    let mut a_row = [0.0; D];
+    let a_s = a.as_slice();
+    for c in TOP..D {
+        let acc = a_s[c * D + c];
+        let m_col = &m_s[c * D..(c + 1) * D];
+        let o_col = &mut out.as_mut_slice()[c * D..(c + 1) * D];
+        let mut gathered = false;
+        for (i, (o, &x)) in o_col.iter_mut().zip(m_col).enumerate() {
+            let v = x * acc;
+            *o = if v == 0.0 {
+                if !gathered {
+                    for (k, r) in a_row.iter_mut().enumerate() {
+                        *r = a_s[k * D + c];
+                    }
+                    gathered = true;
+                }
+                zero_sign(m_s, &a_row, D, i)
+            } else {
+                v
+            };
+        }
+    }
+    out
+}
+
+/// `A B Aᵀ` as nalgebra's `a * b * a.transpose()`, bit for bit, for the `A` of
+/// [`top_rows_mul`] (Φ P Φᵀ: 2 × 9/25 of the dense work).
+#[must_use]
+pub fn top_rows_congruence<const TOP: usize, const D: usize>(
+    a: &SMatrix<f64, D, D>,
+    b: &SMatrix<f64, D, D>,
+) -> SMatrix<f64, D, D> {
+    mul_top_rows_t::<TOP, D>(&top_rows_mul::<TOP, D>(a, b), a)
+}

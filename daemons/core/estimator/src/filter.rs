@@ -259,7 +259,9 @@ impl Estimator {
         let mut p = self.p;
         for _ in 0..n_sub {
             x = phi * x + g;
-            p = phi * p * phi.transpose() + q;
+            // Φ P Φᵀ with Φ's diagonal rows below the navigation errors taken
+            // as one term each, nalgebra's bits (exact_product.rs).
+            p = exact_product::top_rows_congruence::<{ POS.end() }, N_AUG>(&phi, &p) + q;
             symmetrize(&mut p);
         }
         if let Err(e) = check_diagonal(&p) {

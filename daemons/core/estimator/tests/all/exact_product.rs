@@ -4,7 +4,9 @@
 //! real Φ, Q_c and `T`.
 
 use estimator::error_model::{augmented_system_matrix, continuous_noise, discretize_augmented};
-use estimator::exact_product::{report_covariance, rhs_sparse};
+use estimator::exact_product::{
+    mul_top_rows_t, report_covariance, rhs_sparse, top_rows_congruence, top_rows_mul,
+};
 use estimator::state::{AugMatrix, report_matrix};
 use estimator::{EstimatorConfig, NavSnapshot};
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -154,4 +156,53 @@ fn all_negative_zero_terms_give_negative_zero_like_nalgebra() {
     let (x2, y2) = (rhs_sparse(&a, &b), a * b);
     assert_eq!(y2[(2, 3)].to_bits(), (-0.0f64).to_bits(), "all terms −0");
     assert!(same_bits(&x, &y) && same_bits(&x2, &y2));
+}
+
+#[test]
+fn top_rows_products_are_nalgebras_bit_for_bit() {
+    // Random A with rows 9.. diagonal (the shape of Φ and F), random and
+    // sparse B, ±0 and cancelling entries; and an A that is not of that shape
+    // (nalgebra's product).
+    let mut rng = Rng(0xA5A5_5A5A_1234_5678);
+    for round in 0..400 {
+        let share = [0.0, 0.3, 0.7, 0.95][round % 4];
+        let mut a: AugMatrix = rng.matrix(share);
+        for i in 9..25 {
+            for k in 0..25 {
+                if k != i {
+                    a[(i, k)] = if rng.next() & 1 == 0 { 0.0 } else { -0.0 };
+                }
+            }
+        }
+        let b: AugMatrix = rng.matrix(share);
+        assert!(same_bits(&top_rows_mul::<9, 25>(&a, &b), &(a * b)), "round {round}");
+        assert!(same_bits(&mul_top_rows_t::<9, 25>(&b, &a), &(b * a.transpose())), "round {round}");
+        assert!(same_bits(&top_rows_congruence::<9, 25>(&a, &b), &(a * b * a.transpose())), "round {round}");
+        let mut a2 = a;
+        a2[(20, 3)] = 1.5;
+        assert!(
+            same_bits(&top_rows_congruence::<9, 25>(&a2, &b), &(a2 * b * a2.transpose())),
+            "round {round}"
+        );
+    }
+    // The filter's own Φ (moving ship) against a covariance with a zero state.
+    let nav = NavSnapshot {
+        t: 0.0,
+        lat: 59.9f64.to_radians(),
+        lon: 30.3f64.to_radians(),
+        h: 3.0,
+        v_n: Vector3::new(4.8, 8.4, 0.01),
+        c_b_n: Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0),
+        f_n: Vector3::new(0.01, -0.02, 9.819),
+        w_ib_b: Vector3::zeros(),
+    };
+    let (phi, _) = discretize_augmented(&nav, &EstimatorConfig::default().process_noise, 1.0);
+    let m: AugMatrix = rng.matrix(0.0);
+    let mut p = m * m.transpose();
+    p.row_mut(16).fill(0.0);
+    p.column_mut(16).fill(-0.0);
+    assert!(same_bits(&top_rows_congruence::<9, 25>(&phi, &p), &(phi * p * phi.transpose())));
+    // Shapes where the check must refuse: diagonal below is false for a full A.
+    let full: AugMatrix = rng.matrix(0.0);
+    assert!(same_bits(&top_rows_mul::<9, 25>(&full, &p), &(full * p)));
 }
