@@ -23,6 +23,9 @@ pub struct Case {
     pub label: String,
     /// The scenario.
     pub scenario: Scenario,
+    /// Error of the navigator's initial attitude, heading/pitch/roll \[deg\] (0:
+    /// it starts from the true state, as `sinsctl simulate` writes nav.toml).
+    pub start_error_deg: [f64; 3],
 }
 
 impl Case {
@@ -76,6 +79,7 @@ pub fn paper_cases(seed: u64) -> Result<Vec<Case>, StudyError> {
                 name: format!("{name}-{suffix}"),
                 label: format!("{label}, {what}"),
                 scenario: sc,
+                start_error_deg: [0.0; 3],
             });
         }
     }
@@ -84,6 +88,7 @@ pub fn paper_cases(seed: u64) -> Result<Vec<Case>, StudyError> {
         name: "bench".into(),
         label: "bench test (90° at 0.1°/s, moored)".into(),
         scenario: bench,
+        start_error_deg: [0.0; 3],
     });
     Ok(out)
 }
@@ -99,6 +104,22 @@ pub fn main_case(seed: u64) -> Result<Case, StudyError> {
         name: format!("90deg-1dps-1c-seed{seed}"),
         label: "90° at 1°/s, one-component log".into(),
         scenario: sc,
+        start_error_deg: [0.0; 3],
+    })
+}
+
+/// The bench test (method.md "Bench test") with another seed (the grid's run is seed 2).
+///
+/// # Errors
+/// The embedded scenario does not parse.
+pub fn bench_case(seed: u64) -> Result<Case, StudyError> {
+    let mut sc = parse("bench", BENCH)?;
+    sc.seed = seed;
+    Ok(Case {
+        name: format!("bench-seed{seed}"),
+        label: "bench test (90° at 0.1°/s, moored)".into(),
+        scenario: sc,
+        start_error_deg: [0.0; 3],
     })
 }
 
@@ -142,6 +163,37 @@ pub fn zero_transverse_log() -> Variant {
     }
 }
 
+/// The filter configured with the simulator's own statistics (issue 17's
+/// mismatch audit, docs/paper-reproduction.md "Model audit"): a consistency
+/// study must run the filter with the truth's statistics. Every other key
+/// (ARW/VRW, the Gauss–Markov σ and τ of drift, bias and current, the initial
+/// drift and bias σ) already equals the simulator's value (`tools/sim/README.md`
+/// defaults vs `estimator::config` defaults). Changed here:
+/// * log σ 0.05 m/s (sim `[log] sigma_mps`; default 0.1 for a real log);
+/// * height σ 0.354 m: the RMS of the 0.5 m sinusoidal heave (0.5/√2), which the
+///   height pseudo-measurement (eq. 4) sees as its noise (default 1 m);
+/// * GNSS σ: horizontal 2 m (the fixes carry it), vertical 3 m (sim
+///   `sigma_h_m`), velocity 0.05 m/s on all three axes (default 3/5 m, 0.05/0.1);
+/// * constant current σ 0: the simulator's current is Markov about a zero mean
+///   (`mean_en_mps = [0, 0]`; default 0.1 m/s for a sea area's mean current).
+pub fn matched_edit(c: &mut RunConfig) {
+    let e = &mut c.estimator;
+    e.log_long_sigma_mps = 0.05;
+    e.log_trans_sigma_mps = 0.05;
+    e.height_sigma_m = 0.5 / std::f64::consts::SQRT_2;
+    e.gnss_position_sigma_horizontal_m = 2.0;
+    e.gnss_position_sigma_vertical_m = 3.0;
+    e.gnss_velocity_sigma_horizontal_mps = 0.05;
+    e.gnss_velocity_sigma_vertical_mps = 0.05;
+    e.initial_current_sigma_mps = 0.0;
+}
+
+/// The default navigator with [`matched_edit`]: the consistency study's filter.
+#[must_use]
+pub fn matched() -> Variant {
+    Variant { name: "matched statistics".into(), edit: matched_edit }
+}
+
 /// Alternative filter settings for the consistency comparison (documented
 /// nav.toml keys only; see docs/paper-reproduction.md "Alternative settings").
 #[must_use]
@@ -164,11 +216,51 @@ pub fn alternatives() -> Vec<Variant> {
     ]
 }
 
-/// The second Monte Carlo case (issue 17): the main case with other drift and
-/// bias values, another heading and a turn to port — the filter is not tuned to
-/// one geometry. Initial heading 150°, 90° to port at 1°/s at t = 2 h, drifts
-/// [−0.012, 0.018, 0.02] °/h, biases [0.002, −0.004, −0.001] m/s², in-run Markov
-/// parts as in the main case.
+/// Standard normal draws from a seed (splitmix64 and Box–Muller): the
+/// study's own stream, apart from the simulator's (which it never touches).
+#[derive(Debug, Clone)]
+pub struct Normals(u64);
+
+impl Normals {
+    /// A stream for `seed`.
+    #[must_use]
+    pub fn new(seed: u64) -> Self {
+        Self(seed ^ 0x5EED_0F17_0000_0000)
+    }
+
+    fn next_u64(&mut self) -> u64 {
+        // splitmix64 (Steele, Lea, Flood 2014).
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn uniform(&mut self) -> f64 {
+        // (0, 1]: 53 random bits, never 0 (ln below).
+        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// One N(0, 1) draw (Box–Muller, the cosine branch).
+    pub fn draw(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// The second Monte Carlo case (issue 17): another heading, a turn to port, and
+/// the run's constant errors **drawn from the filter's prior** in every seed —
+/// the gyro drifts from N(0, σ²) with the filter's initial drift σ, the
+/// accelerometer biases likewise, and the navigator's initial pitch and roll
+/// errors from its initial level σ (the default `[estimator]` values,
+/// the same in the default and the "matched statistics" filter). A Monte Carlo
+/// over seeds of *one* fixed drift and bias (the paper's values, or the fixed
+/// ones this case had before) measures that value against σ, not the filter:
+/// with the paper's bias (y at 1 σ, x and z at 0.1 σ) the level NEES of the
+/// straight leg is set by where the bias happens to lie. Initial heading 150°,
+/// 90° to port at 1°/s at t = 2 h, in-run Markov parts, noise, current, GNSS and
+/// log as in the main case; seeds 1001….
 ///
 /// # Errors
 /// The embedded scenario does not parse.
@@ -179,11 +271,101 @@ pub fn second_case(seed: u64) -> Result<Case, StudyError> {
     if let Some(t) = sc.turns.first_mut() {
         t.angle_deg = -90.0;
     }
-    sc.imu.gyro_drift_dph = [-0.012, 0.018, 0.02];
-    sc.imu.accel_bias_mps2 = [0.002, -0.004, -0.001];
+    let prior = estimator::FileConfig::default();
+    let mut n = Normals::new(sc.seed);
+    for k in 0..3 {
+        sc.imu.gyro_drift_dph[k] = prior.initial_gyro_drift_sigma_dph[k] * n.draw();
+        sc.imu.accel_bias_mps2[k] = prior.initial_accel_bias_sigma_mps2[k] * n.draw();
+    }
+    // The level errors φ_E, φ_N of the prior as pitch and roll errors (their σ are
+    // equal, so the mapping of the two does not matter). The heading starts true,
+    // as in the main case: the 1° heading σ is a start-up setting that 0.3 h of
+    // GNSS on a straight course cannot gyrocompass away, and the case is about
+    // the turn, not about that.
+    let a = prior.initial_attitude_sigma_deg;
+    let start_error_deg = [0.0, a[0] * n.draw(), a[1] * n.draw()];
     Ok(Case {
         name: format!("port-90deg-1dps-1c-seed{seed}"),
-        label: "90° to port at 1°/s from 150°, other drifts and biases, one-component log".into(),
+        label: "90° to port at 1°/s from 150°, constant drifts, biases and initial level error drawn from the filter's \
+                prior, one-component log"
+            .into(),
         scenario: sc,
+        start_error_deg,
     })
+}
+
+/// A variant by its short command-line name (`sinsd-paper --variants`):
+/// `maneuver`, `no-maneuver`, `random-walk`, `matched`, `zero-transverse`.
+#[must_use]
+pub fn by_name(name: &str) -> Option<Variant> {
+    Some(match name {
+        "maneuver" => maneuver_on(),
+        "no-maneuver" => maneuver_off(),
+        "random-walk" => random_walk_model(),
+        "matched" => matched(),
+        "zero-transverse" => zero_transverse_log(),
+        // Single parts of `matched_edit`, for the audit (which mismatch does what).
+        "log-only" => Variant {
+            name: "log σ 0.05 only".into(),
+            edit: |c: &mut RunConfig| {
+                c.estimator.log_long_sigma_mps = 0.05;
+                c.estimator.log_trans_sigma_mps = 0.05;
+            },
+        },
+        "drift-prior-0.04" => Variant {
+            name: "initial drift σ 0.04 °/h".into(),
+            edit: |c: &mut RunConfig| c.estimator.initial_gyro_drift_sigma_dph = [0.04; 3],
+        },
+        "zt-drift-prior-0.04" => Variant {
+            name: "zero-transverse log, initial drift σ 0.04 °/h".into(),
+            edit: |c: &mut RunConfig| {
+                c.filter.one_component_log = OneComponentLog::ZeroTransverse;
+                c.estimator.initial_gyro_drift_sigma_dph = [0.04; 3];
+            },
+        },
+        "matched-cc" => Variant {
+            name: "matched, constant current σ 0.1 kept".into(),
+            edit: |c: &mut RunConfig| {
+                matched_edit(c);
+                c.estimator.initial_current_sigma_mps = 0.1;
+            },
+        },
+        _ => return None,
+    })
+}
+
+/// Every variant the study may run, for looking one up by its display name.
+#[must_use]
+pub fn all_variants() -> Vec<Variant> {
+    let mut v = vec![maneuver_on(), maneuver_off(), random_walk_model(), matched()];
+    v.extend(alternatives());
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normal_draws_have_unit_variance() {
+        // 20 000 draws: the sample mean is within 4σ/√n = 0.028 of 0 and the
+        // variance within 4·√(2/n) = 0.04 of 1 (standard errors of a normal sample).
+        let mut n = Normals::new(7);
+        let v: Vec<f64> = (0..20_000).map(|_| n.draw()).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+        assert!(mean.abs() < 0.028, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.04, "variance {var}");
+    }
+
+    #[test]
+    fn second_case_draws_differ_per_seed_and_repeat_per_seed() {
+        let a = second_case(1).expect("case");
+        let b = second_case(2).expect("case");
+        let a2 = second_case(1).expect("case");
+        assert_ne!(a.scenario.imu.gyro_drift_dph, b.scenario.imu.gyro_drift_dph);
+        assert_eq!(a.scenario.imu.gyro_drift_dph, a2.scenario.imu.gyro_drift_dph);
+        assert_eq!(a.start_error_deg, a2.start_error_deg);
+        assert_eq!(a.start_error_deg[0], 0.0);
+    }
 }

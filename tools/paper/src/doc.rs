@@ -68,8 +68,14 @@ fn nees_rows(
 /// The phases of a case: observation, autonomous before the turn, turn + window, frozen after.
 #[must_use]
 pub fn phases(c: &CaseResult) -> [Phase; 4] {
-    let g = c.case.scenario.gnss.available_until_s.unwrap_or(0.0);
-    let (ts, te, end) = (c.case.turn_start(), c.case.turn_end(), c.case.end());
+    phases_of(&c.case)
+}
+
+/// The phases of a case (as [`phases`]).
+#[must_use]
+pub fn phases_of(c: &crate::cases::Case) -> [Phase; 4] {
+    let g = c.scenario.gnss.available_until_s.unwrap_or(0.0);
+    let (ts, te, end) = (c.turn_start(), c.turn_end(), c.end());
     [
         Phase { name: "observation (GNSS), 0–0.3 h", t0: 0.0, t1: g },
         Phase { name: "autonomous, straight, 0.3–2 h", t0: g + 1.0, t1: ts },
@@ -487,6 +493,22 @@ pub fn document(
     }
 
     // ---------------- Monte Carlo
+    if let Some(c) = main {
+        let _ = writeln!(
+            o,
+            "\n## Model audit: the simulated truth against the filter's model (issue 17)\n\n\
+             A consistency study must run the filter with the statistics of the truth it is fed. The shipped defaults are \
+             settings for real sensors (a real log, a real sea state); the variant \"matched statistics\" \
+             (`paper::cases::matched`) is the default filter with every σ that differs from the simulator's set to the \
+             simulator's value, and it is the filter the consistency verdict below is about. Values from the main \
+             case's scenario and the two configurations themselves (`paper::audit`):\n\n{}",
+            crate::audit::audit_table(
+                &c.case.scenario,
+                &crate::audit::variant_config(&crate::cases::maneuver_on()),
+                &crate::audit::variant_config(&crate::cases::matched()),
+            )
+        );
+    }
     let _ = writeln!(o, "\n## Monte Carlo consistency ({n_mc} seeds of the main case)\n");
     if let Some(c) = main {
         let ph = phases(c);
@@ -519,16 +541,53 @@ pub fn document(
         }
         let _ = writeln!(
             o,
-            "\nNormalized innovations (mean over each run, then over the {n_mc} runs; min–max of the per-run means; 95 % bounds for \
-             white innovations):\n\n| filter | measurement | dof | mean NIS | per-run range | bounds | updates |\n|---|---|---|---|---|---|---|"
+            "\nAttitude error against the filter's σ per axis and phase (arcmin): RMS over the runs and epochs of the error / of \
+             σ, their ratio σ/RMS (1 = consistent, > 1 conservative), and the part of the error common to every seed (the \
+             mean over the seeds at each epoch, RMS over the epochs: fixed truth values and the motion, not noise).\n\n\
+             | filter | phase | φ_E RMS / σ (σ/RMS) | common | φ_N RMS / σ (σ/RMS) | common | φ_U RMS / σ (σ/RMS) | common |\n\
+             |---|---|---|---|---|---|---|---|"
         );
+        for v in ["maneuver", "matched statistics"] {
+            let runs = res.mc_runs(v);
+            if runs.is_empty() {
+                continue;
+            }
+            for p in &ph {
+                let mut line = format!("| {v} | {} |", p.name);
+                for (_, pick) in &crate::diagnose::AXES[..3] {
+                    let a = crate::diagnose::axis_stats(&runs, *pick, p.t0, p.t1);
+                    let _ = write!(
+                        line,
+                        " {} / {} ({}) | {} |",
+                        f(a.rms_error, 2),
+                        f(a.rms_sigma, 2),
+                        f(a.rms_sigma / a.rms_error, 2),
+                        f(a.common, 2)
+                    );
+                }
+                let _ = writeln!(o, "{line}");
+            }
+        }
+        let _ = writeln!(
+            o,
+            "\nNormalized innovations (mean over each run, then over the {n_mc} runs; min–max of the per-run means; 95 % bounds for \
+             white innovations; expected: Σ σ_true²/σ_cfg² over the components, from the simulator's σ and the σ this filter is \
+             configured with, `paper::audit::expected_nis`, valid while HPHᵀ ≪ R):\n\n\
+             | filter | measurement | dof | mean NIS | expected | per-run range | bounds | updates |\n|---|---|---|---|---|---|---|---|"
+        );
+        let all = crate::cases::all_variants();
         for v in &res.mc_variants {
             let runs = res.mc_runs(v);
+            let cfg = all.iter().find(|x| &x.name == v).map(crate::audit::variant_config);
             for (k, st) in montecarlo::nis_stats(&runs).iter().enumerate() {
                 if let Some(st) = st {
+                    let expected = cfg
+                        .as_ref()
+                        .and_then(|fc| crate::audit::expected_nis(k, &c.case.scenario, fc))
+                        .map_or_else(|| "–".into(), |x| f(x, 3));
                     let _ = writeln!(
                         o,
-                        "| {v} | {} | {} | {} | {}–{} | [{:.3}, {:.3}] | {} |",
+                        "| {v} | {} | {} | {} | {expected} | {}–{} | [{:.3}, {:.3}] | {} |",
                         KIND_NAMES[k],
                         st.dof,
                         f(st.mean, 3),
@@ -602,7 +661,11 @@ fn second_case_section(o: &mut String, res: &StudyResults) {
     );
     let te = c.case.turn_end();
     let ts = c.case.turn_start();
-    for v in [crate::cases::maneuver_on().name, crate::cases::random_walk_model().name] {
+    for v in [
+        crate::cases::maneuver_on().name,
+        crate::cases::random_walk_model().name,
+        crate::cases::matched().name,
+    ] {
         let runs = res.second_runs(&v);
         let s = montecarlo::average_nees(&runs);
         nees_rows(o, &v, &s, &ph, c.case.end(), (b3, b2));
@@ -612,7 +675,11 @@ fn second_case_section(o: &mut String, res: &StudyResults) {
         "\nDrift σ against the error over the seeds (°/h) and the σ ratio of the x, y drift, end of the window / turn start \
          (mean over seeds):\n\n| filter | time | RMS error x; y | RMS σ x; y | σ / RMS error x; y | σ ratio x; y |\n|---|---|---|---|---|---|"
     );
-    for v in [crate::cases::maneuver_on().name, crate::cases::random_walk_model().name] {
+    for v in [
+        crate::cases::maneuver_on().name,
+        crate::cases::random_walk_model().name,
+        crate::cases::matched().name,
+    ] {
         let runs = res.second_runs(&v);
         let ratio = |k: usize| {
             let r: Vec<f64> = runs

@@ -137,6 +137,9 @@ struct Harness<'a> {
     every_s: f64,
     /// The latest truth epoch is still to be sampled.
     epoch_open: bool,
+    /// Error of the navigators' initial attitude, heading/pitch/roll \[deg\]
+    /// (`Case::start_error_deg`).
+    start_error_deg: [f64; 3],
 }
 
 fn other(msg: String) -> SinkError {
@@ -149,8 +152,12 @@ impl Harness<'_> {
     fn start(&mut self, t0: &NavRow) -> Result<(), SinkError> {
         let have_gnss = self.scenario.gnss.enabled;
         let have_log = self.scenario.log.enabled;
+        let mut start = *t0;
+        start.heading_deg += self.start_error_deg[0];
+        start.pitch_deg += self.start_error_deg[1];
+        start.roll_deg += self.start_error_deg[2];
         for lane in &mut self.lanes {
-            let text = nav_toml_text(t0, self.scenario);
+            let text = nav_toml_text(&start, self.scenario);
             let mut cfg =
                 RunConfig::from_toml_str(&text, "nav.toml (from truth)").map_err(|e| other(e.to_string()))?;
             (lane.variant.edit)(&mut cfg);
@@ -290,7 +297,8 @@ impl RecordSink for Harness<'_> {
 }
 
 /// Simulate `scenario` once and run every variant on it, keeping a sample every
-/// `every_s` seconds (a multiple of the 1 s truth interval).
+/// `every_s` seconds (a multiple of the 1 s truth interval). The navigators start
+/// from the true state plus `start_error_deg` (heading, pitch, roll \[deg\]).
 ///
 /// # Errors
 /// The scenario is invalid, a configuration is rejected, or a navigator fails.
@@ -299,6 +307,7 @@ pub fn run_case(
     scenario: &Scenario,
     variants: &[Variant],
     every_s: f64,
+    start_error_deg: [f64; 3],
 ) -> Result<Vec<RunResult>, StudyError> {
     let mut h = Harness {
         scenario,
@@ -311,6 +320,7 @@ pub fn run_case(
         truth: None,
         sensor_truth: None,
         epoch_open: false,
+        start_error_deg,
     };
     sim::simulate(scenario, &mut h)
         .map_err(|source| StudyError::Sim { case: case.into(), source: Box::new(source) })?;

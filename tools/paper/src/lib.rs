@@ -11,7 +11,9 @@
 //! * [`figures`], [`doc`]: the PNG figures and the Markdown document;
 //! * [`palette`]: palette re-encoding of the committed PNGs.
 
+pub mod audit;
 pub mod cases;
+pub mod diagnose;
 pub mod discussion;
 pub mod doc;
 pub mod figures;

@@ -30,10 +30,32 @@ struct Cli {
     /// Leave out the second Monte Carlo case (port turn, other drifts).
     #[arg(long)]
     no_second_case: bool,
+    /// Diagnosis only (issue 17): run `--seeds` seeds of one case with the
+    /// variants of `--variants`, print per-phase and per-axis NEES, σ against
+    /// RMS and NIS to stdout; `--out` is not written.
+    #[arg(long, value_enum)]
+    diagnose: Option<paper::diagnose::DiagnoseCase>,
+    /// Change of the simulated truth for `--diagnose` (which part of it the model misses).
+    #[arg(long, value_enum, default_value = "as-is")]
+    truth: paper::diagnose::TruthEdit,
+    /// Variants of `--diagnose`, comma-separated names of `paper::cases::by_name`.
+    #[arg(long, default_value = "maneuver,matched")]
+    variants: String,
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
+    let progress = |s: &str| eprintln!("{s}");
+    if let Some(which) = cli.diagnose {
+        let variants = cli
+            .variants
+            .split(',')
+            .map(|n| paper::cases::by_name(n.trim()).with_context(|| format!("unknown variant `{n}`")))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let text = paper::diagnose::diagnose(which, cli.truth, cli.seeds, cli.jobs, &variants, &progress)?;
+        println!("{text}");
+        return Ok(());
+    }
     let opts = Options {
         seeds: if cli.quick { 4 } else { cli.seeds },
         jobs: cli.jobs,
@@ -41,7 +63,6 @@ fn main() -> anyhow::Result<()> {
         second_case: !(cli.quick || cli.no_second_case),
         ..Options::default()
     };
-    let progress = |s: &str| eprintln!("{s}");
     let res = run_study(&opts, &progress)?;
     let nees: Vec<(String, paper::montecarlo::NeesSeries)> =
         res.mc_variants.iter().map(|v| (v.clone(), average_nees(&res.mc_runs(v)))).collect();

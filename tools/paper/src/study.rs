@@ -73,7 +73,8 @@ struct Job {
 /// Any case fails (the error names it).
 pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<StudyResults, StudyError> {
     let start = Instant::now();
-    let mut mc_variants = vec![cases::maneuver_on(), cases::maneuver_off(), cases::random_walk_model()];
+    let mut mc_variants =
+        vec![cases::maneuver_on(), cases::maneuver_off(), cases::random_walk_model(), cases::matched()];
     if opts.alternatives {
         mc_variants.extend(cases::alternatives());
     }
@@ -113,7 +114,7 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
             jobs.push(Job {
                 case: cases::second_case(seed)?,
                 seed,
-                variants: vec![cases::maneuver_on(), cases::random_walk_model()],
+                variants: vec![cases::maneuver_on(), cases::random_walk_model(), cases::matched()],
                 in_grid: false,
                 in_mc: false,
                 in_second: true,
@@ -130,8 +131,18 @@ pub fn run_study(opts: &Options, progress: &(dyn Fn(&str) + Sync)) -> Result<Stu
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
                     let t = Instant::now();
-                    let r = run_case(&job.case.name, &job.case.scenario, &job.variants, opts.every_s)
-                        .map(|runs| CaseResult { case: job.case.clone(), seed: job.seed, runs });
+                    let r = run_case(
+                        &job.case.name,
+                        &job.case.scenario,
+                        &job.variants,
+                        opts.every_s,
+                        job.case.start_error_deg,
+                    )
+                    .map(|runs| CaseResult {
+                        case: job.case.clone(),
+                        seed: job.seed,
+                        runs,
+                    });
                     progress(&format!(
                         "[{}/{n_jobs}] {} (seed {}): {:.1} s",
                         i + 1,

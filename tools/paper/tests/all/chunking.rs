@@ -14,7 +14,7 @@ fn chunked_run_equals_one_whole_run() {
     let mut c = main_case(3).expect("embedded scenario parses");
     c.scenario.duration_s = 240.0;
     c.scenario.gnss.available_until_s = Some(120.0);
-    let chunked = run_case(&c.name, &c.scenario, &[maneuver_on()], 1.0).expect("runs");
+    let chunked = run_case(&c.name, &c.scenario, &[maneuver_on()], 1.0, c.start_error_deg).expect("runs");
     let last = chunked[0].samples.last().copied().expect("samples");
 
     let mut rec = VecSink::default();

@@ -1,4 +1,5 @@
 //! The paper tool's integration tests, one binary.
 
 mod chunking;
+mod start_error;
 mod turn_contrast;

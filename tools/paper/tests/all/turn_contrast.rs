@@ -18,7 +18,7 @@ fn short_case(angle: f64, ramp: f64) -> Case {
 }
 
 fn run(c: &Case) -> RunResult {
-    let mut r = run_case(&c.name, &c.scenario, &[maneuver_on()], 10.0).expect("case runs");
+    let mut r = run_case(&c.name, &c.scenario, &[maneuver_on()], 10.0, c.start_error_deg).expect("case runs");
     r.pop().expect("one variant")
 }
 
