@@ -93,6 +93,9 @@ pub fn audit_table(sc: &Scenario, default: &FileConfig, matched: &FileConfig) ->
     let gm = |g: estimator::config::GaussMarkov, unit: f64, dec: usize| {
         format!("σ {:.dec$}, τ {:.1} h", g.stationary_variance().sqrt() / unit, g.tau_s / HOUR)
     };
+    let gm_e = |g: estimator::config::GaussMarkov| {
+        format!("σ {:.1e}, τ {:.1} h", g.stationary_variance().sqrt(), g.tau_s / HOUR)
+    };
     row(
         "in-run gyro drift (Gauss–Markov), °/h",
         format!("σ {:.4}, τ {:.1} h", sc.imu.gyro_markov_sigma_dph[0], sc.imu.gyro_markov_tau_s / HOUR),
@@ -103,8 +106,8 @@ pub fn audit_table(sc: &Scenario, default: &FileConfig, matched: &FileConfig) ->
     row(
         "in-run accelerometer bias (Gauss–Markov), m/s²",
         format!("σ {:.1e}, τ {:.1} h", sc.imu.accel_markov_sigma_mps2[0], sc.imu.accel_markov_tau_s / HOUR),
-        gm(d.process_noise.accel_bias, 1.0, 5),
-        gm(m.process_noise.accel_bias, 1.0, 5),
+        gm_e(d.process_noise.accel_bias),
+        gm_e(m.process_noise.accel_bias),
         "equal",
     );
     row(

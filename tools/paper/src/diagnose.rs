@@ -147,6 +147,21 @@ pub fn diagnose(
             .collect();
         let line: Vec<String> = per_seed.iter().map(|(x, y)| format!("{x:.4}/{y:.4}")).collect();
         let _ = writeln!(o, "max |drift error| x/y over t_e+1 h … t_e+3 h per seed, °/h: {}", line.join(" "));
+        for dh in [1.0, 3.0] {
+            let t = te + dh * HOUR;
+            let rms = |p: crate::metrics::Pick| {
+                let v: Vec<f64> = vr.iter().map(|r| crate::metrics::value_at(&r.samples, t, p)).collect();
+                (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+            };
+            let (ex, ey) = (rms(crate::metrics::DRIFT_XY_ERR[0]), rms(crate::metrics::DRIFT_XY_ERR[1]));
+            let (sx, sy) = (rms(crate::metrics::DRIFT_XY_SIGMA[0]), rms(crate::metrics::DRIFT_XY_SIGMA[1]));
+            let _ = writeln!(
+                o,
+                "t_e + {dh:.0} h: drift RMS error x/y {ex:.4}/{ey:.4}, RMS σ {sx:.4}/{sy:.4}, σ/RMS {:.2}/{:.2}",
+                sx / ex,
+                sy / ey
+            );
+        }
     }
     Ok(o)
 }

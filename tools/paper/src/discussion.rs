@@ -216,29 +216,42 @@ pub fn discussion(res: &StudyResults, nees: &[(String, NeesSeries)]) -> String {
              against the simulator's σ predicts (table \"Model audit\", column \"expected\" of the NIS table: \
              Σ σ_true²/σ_cfg²): the log σ 0.1 m/s is twice the simulator's 0.05, the height σ 1 m is 2.8 × the heave's RMS \
              0.354 m, the GNSS vertical σ is 3.3 m / 0.1 m/s against 3 m / 0.05 m/s. Default → matched statistics: {}. \
-             The remaining gaps of the matched filter: the log is a little below 1 because its prediction variance HPHᵀ \
-             is not negligible (the filter is slightly conservative on the velocity along the bow), the height \
-             pseudo-measurement's noise is a sinusoid, not white (its NIS averages right, its whiteness bounds do not \
-             apply). The shipped defaults stay: they are settings for a real log and a real sea state \
+             The remaining gaps of the matched filter: the log NIS is a little below 1 (outside the white-noise \
+             bounds): the filter's predicted variance HPHᵀ of the bow velocity is larger than the actual error's, i.e. it \
+             is slightly conservative there; the height pseudo-measurement's noise is a sinusoid, not white (its NIS \
+             averages right, its whiteness bounds do not apply). The shipped defaults stay: they are settings for a real log and a real sea state \
              (docs/decisions.md, issue 17).",
             items.join("; ")
         );
         k += 1;
     }
+    let lvl = |v: &str, k: usize, t0: f64, t1: f64| {
+        let runs = res.mc_runs(v);
+        if runs.is_empty() {
+            return (f64::NAN, f64::NAN);
+        }
+        let a = crate::diagnose::axis_stats(&runs, crate::diagnose::AXES[k].1, t0, t1);
+        (a.rms_error, a.rms_sigma)
+    };
+    let (dw, mw) = (lvl("maneuver", 0, ts, w1), lvl("matched statistics", 0, ts, w1));
+    let (da, ma) = (lvl("maneuver", 0, w1, end), lvl("matched statistics", 0, w1, end));
+    let (nw, na) = (lvl("matched statistics", 1, ts, w1), lvl("matched statistics", 1, w1, end));
     let _ = writeln!(
         o,
-        "{k}. **East level axis after the turn with the matched log σ (found, not fixed).** With the default log σ \
-         (0.1 m/s, twice the truth) the level axes are conservative; with the simulator's 0.05 m/s φ_E becomes optimistic \
-         after the turn, and its RMS error doubles (diagnosis runs, 8 seeds, `sinsd-paper --diagnose main --seeds 8 \
-         --variants maneuver,matched [--truth …]`: φ_E RMS / σ in the window 0.16′ / 0.22′ with σ_log 0.1, 0.30′ / 0.25′ \
-         with 0.05; after the window 0.11′ / 0.14′ and 0.30′ / 0.20′). The error is noise, not a fixed part (its mean \
-         over the seeds is 0.02′), and it scales with the log's noise (truth log σ 0.025 with the filter at 0.05: 0.21′ \
-         / 0.24′). It needs the pitch oscillation: without the ship's pitch (2°, 12 s) φ_E is consistent (0.22′ / 0.22′ \
-         in the window), without roll or heave nothing changes, without yaw it halves. A consistent filter with the \
-         right R cannot be less accurate than the same filter with a wrong R, so a model term that depends on the pitch \
-         motion is wrong or missing between the log update and the level axis; the interval-mean C_b^n and f_n of the \
-         error model (pipeline interval_means.rs), the log's Jacobian (estimator measurement.rs) and the simulator's log \
-         geometry were checked and are not it. Open (issue 17)."
+        "{k}. **Level axes with the matched statistics: consistent in the NEES, φ_E less accurate, φ_N conservative \
+         (found, not fixed).** With the simulator's log σ the east level axis is consistent over the {n} seeds (table \
+         above), but its error is larger than with the default log σ, which is twice the truth: φ_E RMS error / σ in the \
+         window {:.2}′ / {:.2}′ (default {:.2}′ / {:.2}′), after it {:.2}′ / {:.2}′ (default {:.2}′ / {:.2}′). A filter \
+         with the right R is not less accurate than the same filter with a wrong R unless its model is wrong, so some \
+         term is. φ_N stays conservative ({:.2}′ / {:.2}′ in the window, {:.2}′ / {:.2}′ after). Diagnosis runs (8 \
+         seeds, `sinsd-paper --diagnose main --seeds 8 --variants matched --truth …`): the extra φ_E error is noise, not \
+         a part common to the seeds (0.02′), and it scales with the log's noise (truth log σ 0.025 m/s: 0.21′ instead of \
+         0.30′). It needs the ship's pitch oscillation (2°, 12 s): without it φ_E is 0.22′ / 0.22′ in the window; without \
+         roll or heave nothing changes; without yaw it halves. Checked and not the cause: the interval-mean C_b^n and \
+         f_n of the error model (pipeline interval_means.rs), the log's Jacobian (estimator measurement.rs, including \
+         its pitch term V sin ψ, far too weak to matter), the simulator's log geometry, the constant current σ. Open \
+         (issue 17).",
+        mw.0, mw.1, dw.0, dw.1, ma.0, ma.1, da.0, da.1, nw.0, nw.1, na.0, na.1
     );
     k += 1;
     let _ = writeln!(

@@ -648,9 +648,13 @@ fn second_case_section(o: &mut String, res: &StudyResults) {
     let _ = writeln!(
         o,
         "\n## Second Monte Carlo case ({n} seeds): {}\n\n\
-         Scenario `scenarios/paper-90deg-1dps.toml` with `heading_deg = 150`, the turn `angle_deg = −90` (port), \
-         `gyro_drift_dph = [−0.012, 0.018, 0.02]`, `accel_bias_mps2 = [0.002, −0.004, −0.001]`, seeds 1001…{} \
-         (`paper::cases::second_case`). 95 % bounds: attitude [{:.2}, {:.2}], drift [{:.2}, {:.2}].\n\n\
+         Scenario `scenarios/paper-90deg-1dps.toml` with `heading_deg = 150` and the turn `angle_deg = −90` (port); in \
+         every seed the constant gyro drifts and accelerometer biases are drawn from N(0, σ₀²) with the filter's initial \
+         σ (0.02 °/h, 0.01 m/s²) and the navigator starts with pitch and roll errors drawn from its initial level σ \
+         (0.05°), the heading true; seeds 1001…{} (`paper::cases::second_case`; until issue 17's fourth session this \
+         case had the fixed drifts [−0.012, 0.018, 0.02] °/h and biases [0.002, −0.004, −0.001] m/s²: a Monte Carlo \
+         of one fixed value measures that value against σ, not the filter). σ / RMS error: the RMS of 24 errors is \
+         itself uncertain by about ±14 % (1/√(2·24)); on 48 seeds (`sinsd-paper --diagnose second --seeds 48 --variants matched`) the matched filter's σ / RMS error at t_e + 3 h is 1.07 / 1.12, attitude NEES inside its bounds in 97 % of the epochs, drift NEES in 96 %. 95 % bounds: attitude [{:.2}, {:.2}], drift [{:.2}, {:.2}].\n\n\
          | filter | phase | mean attitude NEES | inside bounds | mean drift NEES | inside bounds |\n|---|---|---|---|---|---|",
         c.case.label,
         1000 + n,
