@@ -83,6 +83,9 @@ fn case_of(which: DiagnoseCase, truth: TruthEdit, seed: u64) -> Result<Case, Stu
     Ok(c)
 }
 
+/// One seed's runs, with the seed's index.
+type Indexed = (usize, Result<Vec<RunResult>, StudyError>);
+
 /// Run `seeds` seeds of `which` with `variants` on `jobs` threads and return
 /// the text report.
 ///
@@ -98,7 +101,7 @@ pub fn diagnose(
 ) -> Result<String, StudyError> {
     let cases: Vec<Case> = (1..=seeds.max(1)).map(|s| case_of(which, truth, s)).collect::<Result<_, _>>()?;
     let next = AtomicUsize::new(0);
-    let out: Mutex<Vec<(usize, Result<Vec<RunResult>, StudyError>)>> = Mutex::new(Vec::new());
+    let out: Mutex<Vec<Indexed>> = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..jobs.max(1) {
             s.spawn(|| {
