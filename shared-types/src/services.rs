@@ -154,3 +154,53 @@ mod tests {
         assert_eq!(layout_hash_text(u64::MAX), "ffffffffffffffff");
     }
 }
+
+/// Lockstep batch services (issue 19: a filter epoch's worth of samples per
+/// message; `crate::messages::ImuBatch` and the others). Real time keeps the
+/// per-sample services above.
+pub mod batches {
+    use super::Topic;
+    use crate::messages::{ImuBatch, ManeuverStateBatch, NavStateBatch};
+
+    /// [`ImuBatch`] publish-subscribe service (sinsd-imu → integrator).
+    pub const IMU_BATCH: &str = "sinsd/imu_batch/v1";
+    /// [`NavStateBatch`] publish-subscribe service (integrator → supervisor, recorder).
+    pub const NAV_STATE_BATCH: &str = "sinsd/nav_state_batch/v1";
+    /// [`ManeuverStateBatch`] publish-subscribe service (supervisor → estimator, recorder).
+    pub const MANEUVER_BATCH: &str = "sinsd/maneuver_batch/v1";
+
+    /// The lockstep batch topics.
+    pub const BATCH_TOPICS: [Topic; 3] = [
+        topic!(IMU_BATCH, IMU_BATCH_EVENT, ImuBatch),
+        topic!(NAV_STATE_BATCH, NAV_STATE_BATCH_EVENT, NavStateBatch),
+        topic!(MANEUVER_BATCH, MANEUVER_BATCH_EVENT, ManeuverStateBatch),
+    ];
+    /// Event service notified after each [`IMU_BATCH`].
+    pub const IMU_BATCH_EVENT: &str = "sinsd/imu_batch/v1/event";
+    /// Event service notified after each [`NAV_STATE_BATCH`].
+    pub const NAV_STATE_BATCH_EVENT: &str = "sinsd/nav_state_batch/v1/event";
+    /// Event service notified after each [`MANEUVER_BATCH`].
+    pub const MANEUVER_BATCH_EVENT: &str = "sinsd/maneuver_batch/v1/event";
+
+    /// IMU batches injected by a lockstep `sinsctl replay` (sinsd-imu reads them).
+    pub const INJECT_IMU_BATCH: Topic = Topic {
+        service: "sinsd/inject/imu_batch/v1",
+        event: "sinsd/inject/imu_batch/v1/event",
+        ..BATCH_TOPICS[0]
+    };
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn batch_names_are_versioned_paired_and_new() {
+            for t in BATCH_TOPICS.iter().chain([&INJECT_IMU_BATCH]) {
+                assert!(t.service.starts_with("sinsd/") && t.service.ends_with("/v1"), "{}", t.service);
+                assert_eq!(t.event, format!("{}/event", t.service));
+                assert!(t.type_name.ends_with(".v1"));
+                assert!(!super::super::TOPICS.iter().any(|o| o.service == t.service || o.event == t.event));
+            }
+        }
+    }
+}

@@ -25,6 +25,7 @@
 //! Every port uses `iceoryx2::service::ipc::Service` ([`Svc`]): its ports are
 //! `!Send`, so a daemon creates and uses them on one thread.
 
+pub mod batch;
 pub mod clock;
 pub mod config;
 pub mod daemon;
@@ -41,6 +42,7 @@ pub mod timing;
 /// The iceoryx2 service type of all sinsd ports (inter-process, single-threaded ports).
 pub type Svc = iceoryx2::service::ipc::Service;
 
+pub use batch::{Batch, BatchPublisher, ItemPublisher, ItemSubscriber, batch_ports};
 pub use config::{CommonArgs, ConfigError, IpcConfig, JournaldMode, LogConfig, Owner, load_toml};
 pub use daemon::{Cx, Daemon, Inputs, Node, Schedule, StartError, Totals};
 pub use event_loop::{EventLoop, Exit, Flow, Input, LoopError, LoopOptions, Wake, WatchdogInputs};

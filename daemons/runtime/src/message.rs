@@ -102,3 +102,56 @@ mod tests {
         }
     }
 }
+
+/// The lockstep batch messages (issue 19; `crate::batch`).
+mod batch_messages {
+    use shared_types::messages::{Header, ImuBatch, ManeuverStateBatch, NavStateBatch};
+    use shared_types::services::Topic;
+    use shared_types::services::batches::BATCH_TOPICS;
+
+    use super::Message;
+
+    macro_rules! batch_message {
+        ($t:ident, $i:literal) => {
+            impl Message for $t {
+                const TOPIC: Topic = BATCH_TOPICS[$i];
+                fn header(&self) -> &Header {
+                    &self.header
+                }
+                fn header_mut(&mut self) -> &mut Header {
+                    &mut self.header
+                }
+            }
+        };
+    }
+
+    batch_message!(ImuBatch, 0);
+    batch_message!(NavStateBatch, 1);
+    batch_message!(ManeuverStateBatch, 2);
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn batch_topics_describe_their_payloads() {
+            for (t, name, size, hash) in [
+                (ImuBatch::TOPIC, ImuBatch::TYPE_NAME, size_of::<ImuBatch>(), ImuBatch::LAYOUT_HASH),
+                (
+                    NavStateBatch::TOPIC,
+                    NavStateBatch::TYPE_NAME,
+                    size_of::<NavStateBatch>(),
+                    NavStateBatch::LAYOUT_HASH,
+                ),
+                (
+                    ManeuverStateBatch::TOPIC,
+                    ManeuverStateBatch::TYPE_NAME,
+                    size_of::<ManeuverStateBatch>(),
+                    ManeuverStateBatch::LAYOUT_HASH,
+                ),
+            ] {
+                assert_eq!((t.type_name, t.size, t.layout_hash), (name, size, hash));
+            }
+        }
+    }
+}

@@ -13,12 +13,13 @@
 pub mod imu_frame;
 pub mod nmea;
 mod node;
+pub mod ports;
 mod streams;
 pub mod transport;
 
 use std::time::{Duration, Instant};
 
-use runtime::{Message, Subscriber};
+use runtime::Message;
 use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 
 pub use node::body;
@@ -91,14 +92,19 @@ impl<M: Message> Source<M> for RecordingSource<M> {
 
 /// The injection service of a stream (its subscriber is owned by the daemon's
 /// loop, which waits on it).
-#[derive(Debug)]
 pub struct InjectSource<'a, M: Message> {
-    input: &'a Subscriber<M>,
+    input: &'a dyn ports::InjectIn<M>,
+}
+
+impl<M: Message> std::fmt::Debug for InjectSource<'_, M> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InjectSource").field("service", &self.input.service()).finish()
+    }
 }
 
 impl<'a, M: Message> InjectSource<'a, M> {
     /// Read from `input`.
-    pub fn new(input: &'a Subscriber<M>) -> Self {
+    pub fn new(input: &'a dyn ports::InjectIn<M>) -> Self {
         Self { input }
     }
 }

@@ -75,3 +75,7 @@ pub use text::{TextNotUtf8, TextTooLong};
 mod ipc_tests;
 #[cfg(test)]
 mod tests;
+
+// Lockstep batches of the 100 Hz streams (issue 19).
+mod batches;
+pub use batches::{BATCH_CAPACITY, ImuBatch, ManeuverStateBatch, NavStateBatch};

@@ -7,6 +7,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use runtime::{CommonArgs, Cx, Exit, Flow, Inputs, Message, Publisher, Subscriber, Totals, WatchdogInputs};
+
+use super::ports::{InjectIn, Out};
 use shared_types::messages::Header;
 
 use super::streams::{Kind, Stream};
@@ -17,7 +19,7 @@ use crate::daemon::{BadConfig, Daemon, launch};
 /// Checks and publishes what a source yields.
 struct Pump<'a, M: Message> {
     checker: Checker,
-    out: &'a Publisher<M>,
+    out: &'a dyn Out<M>,
     /// Messages the source delivered (published or dropped by the checks).
     delivered: u64,
     ended: bool,
@@ -93,16 +95,27 @@ pub fn body<S: Stream>(name: &'static str, args: &CommonArgs) -> ExitCode {
 }
 
 /// Open the source and serve it.
+///
+/// Lockstep: the IMU in batches (out, and in from the injection service;
+/// `Stream::lockstep_out`), GNSS and log one message each.
 fn start<S: Stream>(d: &mut Daemon<config::Ingest<S>>) -> anyhow::Result<()> {
-    let out = Publisher::<S::Msg>::create(d.node(), &d.ports())?;
-    let inject = match S::kind(&d.cfg.source) {
-        Kind::Inject => Some(Subscriber::<S::Msg>::create_on(d.node(), &d.ports(), S::INJECT)?),
+    let batch_out = if d.lockstep() { S::lockstep_out(d.node(), &d.ports())? } else { None };
+    let out: Box<dyn Out<S::Msg>> = match batch_out {
+        Some(out) => out,
+        None => Box::new(Publisher::<S::Msg>::create(d.node(), &d.ports())?),
+    };
+    let out = &*out;
+    let inject: Option<Box<dyn InjectIn<S::Msg>>> = match S::kind(&d.cfg.source) {
+        Kind::Inject => match if d.lockstep() { S::lockstep_inject(d.node(), &d.ports())? } else { None } {
+            Some(batched) => Some(batched),
+            None => Some(Box::new(Subscriber::<S::Msg>::create_on(d.node(), &d.ports(), S::INJECT)?)),
+        },
         Kind::Recording(_) | Kind::Live => None,
     };
     let (source, status, wait_for_consumer): (Box<dyn Source<S::Msg> + '_>, String, bool) =
         match (S::kind(&d.cfg.source), &inject) {
             (Kind::Inject, Some(input)) => (
-                Box::new(InjectSource::new(input)),
+                Box::new(InjectSource::new(&**input)),
                 format!("publishing {} from the injection service {}", S::NAME, S::INJECT.service),
                 false,
             ),
@@ -120,8 +133,8 @@ fn start<S: Stream>(d: &mut Daemon<config::Ingest<S>>) -> anyhow::Result<()> {
         };
     let mut node = Ingest::<S> {
         source,
-        inject: inject.as_ref(),
-        pump: Pump { checker: Checker::default(), out: &out, delivered: 0, ended: false, last_warning: None },
+        inject: inject.as_deref(),
+        pump: Pump { checker: Checker::default(), out, delivered: 0, ended: false, last_warning: None },
         lockstep: d.lockstep(),
         wait_for_consumer,
         due: None,
@@ -135,7 +148,7 @@ fn start<S: Stream>(d: &mut Daemon<config::Ingest<S>>) -> anyhow::Result<()> {
 struct Ingest<'p, S: Stream> {
     source: Box<dyn Source<S::Msg> + 'p>,
     /// The injection service, the one source the loop waits on.
-    inject: Option<&'p Subscriber<S::Msg>>,
+    inject: Option<&'p dyn InjectIn<S::Msg>>,
     pump: Pump<'p, S::Msg>,
     lockstep: bool,
     /// A lockstep recording waits for its consumer before the first sample.
@@ -149,7 +162,7 @@ impl<'p, S: Stream> runtime::Node<'p> for Ingest<'p, S> {
 
     fn inputs(&self) -> Inputs<'p> {
         match self.inject {
-            Some(input) => Inputs::Ports(vec![input]),
+            Some(input) => Inputs::Ports(vec![input as &dyn runtime::Input]),
             None => Inputs::Paced,
         }
     }
@@ -199,7 +212,7 @@ impl<'p, S: Stream> runtime::Node<'p> for Ingest<'p, S> {
         Totals {
             inputs: self.pump.delivered,
             outputs: self.pump.out.sent(),
-            drops: self.pump.checker.dropped() + self.inject.map_or(0, Subscriber::drops),
+            drops: self.pump.checker.dropped() + self.inject.map_or(0, InjectIn::drops),
             gate_rejections: 0,
         }
     }

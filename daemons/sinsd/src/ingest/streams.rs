@@ -11,6 +11,7 @@ use serde::de::DeserializeOwned;
 use shared_types::messages::{GnssFix, ImuSample, LogSpeed};
 use shared_types::services::{INJECT_GNSS, INJECT_IMU, INJECT_LOG, Topic};
 
+use super::ports::{InjectIn, Out};
 use super::{Messages, Source, StampDt, imu_frame, nmea, transport};
 use crate::config::{
     self, FrameTransport, ImuFrameSourceConfig, ImuSource, MeasurementSource, NmeaSourceConfig,
@@ -43,6 +44,21 @@ pub trait Stream: std::fmt::Debug + 'static {
     /// Open a live source ([`Kind::Live`]): the source and what it reads, for the
     /// status (paths relative to the config file `file`).
     fn live(src: &Self::Source, file: &Path) -> anyhow::Result<Live<Self::Msg>>;
+    /// Lockstep: the output in batches, if the stream has them (the IMU's 100 Hz;
+    /// GNSS and log at 1 Hz keep one message each). `None`: one message per sample.
+    fn lockstep_out(
+        _node: &iceoryx2::prelude::Node<runtime::Svc>,
+        _ports: &runtime::PortConfig,
+    ) -> Result<Option<Box<dyn Out<Self::Msg>>>, runtime::PortError> {
+        Ok(None)
+    }
+    /// Lockstep: the injection service in batches, if the stream has them.
+    fn lockstep_inject(
+        _node: &iceoryx2::prelude::Node<runtime::Svc>,
+        _ports: &runtime::PortConfig,
+    ) -> Result<Option<Box<dyn InjectIn<Self::Msg>>>, runtime::PortError> {
+        Ok(None)
+    }
 }
 
 /// The kinds of source every stream has, and its live one.
@@ -107,6 +123,18 @@ impl Stream for Imu {
         let t = open_frame_transport(cfg)?;
         let what = format!("binary IMU frames over {}", format!("{:?}", cfg.transport).to_lowercase());
         Ok((Box::new(imu_frame::FrameSource::new(t, cfg.latency_s, cfg.max_slew_ppm)), what))
+    }
+    fn lockstep_out(
+        node: &iceoryx2::prelude::Node<runtime::Svc>,
+        ports: &runtime::PortConfig,
+    ) -> Result<Option<Box<dyn Out<ImuSample>>>, runtime::PortError> {
+        super::ports::imu_batch_out(node, ports).map(Some)
+    }
+    fn lockstep_inject(
+        node: &iceoryx2::prelude::Node<runtime::Svc>,
+        ports: &runtime::PortConfig,
+    ) -> Result<Option<Box<dyn InjectIn<ImuSample>>>, runtime::PortError> {
+        super::ports::imu_batch_inject(node, ports).map(Some)
     }
 }
 

@@ -35,9 +35,9 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use nmea0183::iec450::DatagramWriter;
 use nmea0183::{Decimals, Talker};
-use runtime::{CommonArgs, Cx, Exit, Flow, Inputs, Subscriber, Totals};
+use runtime::{CommonArgs, Cx, Exit, Flow, Inputs, ItemSubscriber, Subscriber, Totals};
 use serde::Deserialize;
-use shared_types::messages::{Header, NavState};
+use shared_types::messages::{Header, NavState, NavStateBatch};
 
 use crate::config;
 use crate::daemon::{BadConfig, Daemon, launch};
@@ -248,7 +248,12 @@ pub fn body(name: &'static str, args: &CommonArgs) -> ExitCode {
 fn start(d: &mut Daemon<config::NmeaOut>) -> anyhow::Result<()> {
     let plan = d.cfg.output.plan().map_err(|e| BadConfig(e.context(d.file.display().to_string())))?;
     let sinks = Sinks::open(&d.cfg.output).map_err(BadConfig)?;
-    let input = Subscriber::<NavState>::create(d.node(), &d.ports())?;
+    // Lockstep: the integrator's `NavStateBatch`es (issue 19).
+    let input = if d.lockstep() {
+        ItemSubscriber::<NavStateBatch>::batched(d.node(), &d.ports())?
+    } else {
+        ItemSubscriber::Each(Subscriber::<NavState>::create(d.node(), &d.ports())?)
+    };
     let mut out = NmeaOut {
         input: &input,
         sched: Scheduler::new(plan),
@@ -265,7 +270,7 @@ fn start(d: &mut Daemon<config::NmeaOut>) -> anyhow::Result<()> {
 
 /// The node: each navigation sample's due sentences to the sinks.
 struct NmeaOut<'p> {
-    input: &'p Subscriber<NavState>,
+    input: &'p ItemSubscriber<NavStateBatch>,
     sched: Scheduler,
     sinks: Sinks,
     utc: HostUtc,

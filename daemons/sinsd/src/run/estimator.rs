@@ -23,10 +23,12 @@ use std::collections::VecDeque;
 use std::process::ExitCode;
 
 use runtime::{
-    CommonArgs, Cx, Delivery, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals, WatchdogInputs,
+    CommonArgs, Cx, Delivery, Flow, Input, Inputs, ItemSubscriber, PortConfig, Publisher, Subscriber, Totals,
+    WatchdogInputs,
 };
 use shared_types::messages::{
     AlignmentPhase, AlignmentState, Correction, Covariance, Estimates, FilterEpoch, Header, ManeuverState,
+    ManeuverStateBatch,
 };
 
 use super::wake;
@@ -87,7 +89,7 @@ struct Ports {
     cov_out: Publisher<Covariance>,
     corr_out: Publisher<Correction>,
     epochs: Subscriber<FilterEpoch>,
-    maneuvers: Subscriber<ManeuverState>,
+    maneuvers: ItemSubscriber<ManeuverStateBatch>,
     alignment: Subscriber<AlignmentState>,
 }
 
@@ -101,10 +103,11 @@ impl Ports {
             corr_out: Publisher::create(node, &ports)?,
             epochs: Subscriber::create(node, &ports)?,
             // Real time: read at each epoch and tick, never woken by them (run/wake.rs).
+            // Lockstep: the supervisor's batches (issue 19).
             maneuvers: if d.lockstep() {
-                Subscriber::create(node, &ports)?
+                ItemSubscriber::batched(node, &ports)?
             } else {
-                Subscriber::create_batched(node, &ports, wake::READ_AT_EPOCH)?
+                ItemSubscriber::Each(Subscriber::create_batched(node, &ports, wake::READ_AT_EPOCH)?)
             },
             alignment: Subscriber::create(node, &ports)?,
         })

@@ -7,7 +7,10 @@
 //! Lockstep: before integrating a sample it waits until it knows every GNSS fix
 //! and log sample due at or before it (the next one has arrived, or the stream
 //! ended), and after a filter epoch it holds until that epoch's correction has
-//! arrived — the in-process order of `sinsctl run`, hence the same bits.
+//! arrived — the in-process order of `sinsctl run`, hence the same bits. The
+//! lockstep IMU samples come in batches (`ImuBatch`) and the `NavState`s go out
+//! in batches (`NavStateBatch`), each ended at a filter epoch and before the
+//! integrator waits (issue 19: one message per epoch instead of per sample).
 //!
 //! With `[initial] align = "quay" | "sea"` (docs/alignment.md) the samples first go
 //! to the alignment (`pipeline::alignment_phase::AlignmentStage`, the stage the
@@ -22,10 +25,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use pipeline::alignment_phase::AlignmentStage;
-use runtime::{CommonArgs, Cx, Flow, Input, Inputs, Publisher, Subscriber, Totals, WatchdogInputs};
+use runtime::{
+    CommonArgs, Cx, Flow, Input, Inputs, ItemPublisher, ItemSubscriber, Publisher, Subscriber, Totals,
+    WatchdogInputs,
+};
 use shared_types::messages::{
-    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, ImuSample, LogSpeed, NavMode,
-    NavState,
+    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, ImuBatch, ImuSample, LogSpeed,
+    NavMode, NavState, NavStateBatch,
 };
 
 use super::wake;
@@ -88,10 +94,10 @@ fn resume(node: &mut pipeline::IntegratorNode, state_file: Option<&PathBuf>) -> 
 
 /// The integrator's ports (the node borrows them; the loop holds their listeners).
 struct Ports {
-    nav_out: Publisher<NavState>,
+    nav_out: ItemPublisher<NavStateBatch>,
     epoch_out: Publisher<FilterEpoch>,
     align_out: Publisher<AlignmentState>,
-    imu_in: Subscriber<ImuSample>,
+    imu_in: ItemSubscriber<ImuBatch>,
     gnss_in: Subscriber<GnssFix>,
     log_in: Subscriber<LogSpeed>,
     corr_in: Subscriber<Correction>,
@@ -103,18 +109,24 @@ impl Ports {
         // Real time: attitude consumers are woken per sample, the supervisor once
         // per `NAV_BATCH_EVERY` samples (run/wake.rs), sinsd-web once per 10
         // samples (sparse notifier).
-        let nav_out = if d.lockstep() {
-            Publisher::<NavState>::create(node, &ports)?
+        // Lockstep: batches of `NavState`s, of IMU samples in (issue 19).
+        let (nav_out, imu_in) = if d.lockstep() {
+            (ItemPublisher::batched(node, &ports)?, ItemSubscriber::batched(node, &ports)?)
         } else {
-            Publisher::<NavState>::create(node, &ports)?
-                .with_sparse_notifier(node, &ports, NAV_SPARSE_EVERY)?
-                .with_batch_notifier(node, &ports, wake::NAV_BATCH_EVENT, wake::NAV_BATCH_EVERY)?
+            (
+                ItemPublisher::Each(
+                    Publisher::<NavState>::create(node, &ports)?
+                        .with_sparse_notifier(node, &ports, NAV_SPARSE_EVERY)?
+                        .with_batch_notifier(node, &ports, wake::NAV_BATCH_EVENT, wake::NAV_BATCH_EVERY)?,
+                ),
+                ItemSubscriber::Each(Subscriber::create(node, &ports)?),
+            )
         };
         Ok(Self {
             nav_out,
             epoch_out: Publisher::create(node, &ports)?,
             align_out: Publisher::create(node, &ports)?,
-            imu_in: Subscriber::create(node, &ports)?,
+            imu_in,
             gnss_in: Subscriber::create(node, &ports)?,
             log_in: Subscriber::create(node, &ports)?,
             corr_in: Subscriber::create(node, &ports)?,
@@ -170,10 +182,10 @@ struct Integrator<'a> {
     rejected_imu: u64,
     /// The `IMU sample refused` warning, once per `LOG_INTERVAL_S` of sensor time.
     refused_log: RefusedLog,
-    nav_out: &'a Publisher<NavState>,
+    nav_out: &'a ItemPublisher<NavStateBatch>,
     epoch_out: &'a Publisher<FilterEpoch>,
     align_out: &'a Publisher<AlignmentState>,
-    imu_in: &'a Subscriber<ImuSample>,
+    imu_in: &'a ItemSubscriber<ImuBatch>,
     gnss_in: &'a Subscriber<GnssFix>,
     log_in: &'a Subscriber<LogSpeed>,
     corr_in: &'a Subscriber<Correction>,
@@ -455,6 +467,11 @@ impl<'a> Integrator<'a> {
     fn publish_next_epoch(&mut self) -> anyhow::Result<bool> {
         let Some(mut e) = self.node.next_epoch() else { return Ok(false) };
         e.nav_sequence = e.nav_sequence.wrapping_add(self.sequence_offset);
+        if self.lockstep {
+            // The batch ends with the epoch's own sample: the supervisor's
+            // maneuver state of it, which the estimator waits for, follows at once.
+            self.nav_out.flush()?;
+        }
         self.epoch_out.send_keep_sequence(e)?;
         if self.lockstep {
             self.waiting = Some(e);
@@ -657,10 +674,10 @@ impl RefusedLog {
 }
 
 /// Receive at most `max` messages.
-fn receive_n<T: runtime::Message>(
-    input: &Subscriber<T>,
+fn receive_n<B: runtime::Batch>(
+    input: &ItemSubscriber<B>,
     max: usize,
-    mut f: impl FnMut(T),
+    mut f: impl FnMut(B::Item),
 ) -> Result<usize, runtime::PortError> {
     let mut n = 0;
     while n < max {

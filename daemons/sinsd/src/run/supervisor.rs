@@ -7,17 +7,20 @@
 //! the detector smooths the heading rate over minutes (five 15 s lags) and its
 //! turn flag feeds a 1 Hz filter, so 0.2 s of delay changes nothing, while a
 //! wake-up per sample would cost ≈ 0.5 % of a core (docs/benchmarks.md).
-//! Lockstep: woken per batch of 64 and at
-//! each epoch, as fast as the replay runs.
+//! Lockstep: reads the integrator's `NavStateBatch`es (one per filter epoch)
+//! and answers each with one `ManeuverStateBatch` (issue 19), as fast as the
+//! replay runs.
 
 use std::process::ExitCode;
 use std::time::Duration;
 
 use runtime::{
-    CommonArgs, Cx, Delivery, Exit, Flow, Input, Inputs, PortConfig, Publisher, Subscriber, Totals,
-    WatchdogInputs,
+    CommonArgs, Cx, Delivery, Exit, Flow, Input, Inputs, ItemPublisher, ItemSubscriber, PortConfig,
+    Publisher, Subscriber, Totals, WatchdogInputs,
 };
-use shared_types::messages::{Advice, Covariance, Header, ManeuverState, NavMode, NavState};
+use shared_types::messages::{
+    Advice, Covariance, Header, ManeuverState, ManeuverStateBatch, NavMode, NavState, NavStateBatch,
+};
 
 use super::advisor::Advisor;
 use super::wake;
@@ -63,8 +66,8 @@ fn start(d: &mut Daemon<config::Supervisor>) -> anyhow::Result<()> {
 
 /// The supervisor's ports.
 struct Ports {
-    out: Publisher<ManeuverState>,
-    input: Subscriber<NavState>,
+    out: ItemPublisher<ManeuverStateBatch>,
+    input: ItemSubscriber<NavStateBatch>,
     /// The advisor's input and output (only with the advisor: a covariance
     /// subscriber that is never drained would, in lockstep (back-pressure), block
     /// the estimator after 256 covariances).
@@ -76,11 +79,17 @@ impl Ports {
         let (node, ports) = (d.node(), d.ports());
         // One notification per batch read (the flush after each drain), not per
         // message: the estimator wakes once per batch.
-        let out = Publisher::create(node, &PortConfig { notify_every: u32::MAX, ..ports })?;
-        let input = if d.lockstep() {
-            Subscriber::<NavState>::create(node, &ports)?
+        // Lockstep: one batch out per batch read (issue 19).
+        let (out, input) = if d.lockstep() {
+            (ItemPublisher::batched(node, &ports)?, ItemSubscriber::batched(node, &ports)?)
         } else {
-            Subscriber::<NavState>::create_batched(node, &ports, wake::NAV_BATCH_EVENT)?
+            (
+                ItemPublisher::Each(Publisher::create(
+                    node,
+                    &PortConfig { notify_every: u32::MAX, ..ports },
+                )?),
+                ItemSubscriber::Each(Subscriber::create_batched(node, &ports, wake::NAV_BATCH_EVENT)?),
+            )
         };
         let advisory = if d.cfg.advisor.enabled {
             // Advisory topics never hold the replay back: safe overflow in both

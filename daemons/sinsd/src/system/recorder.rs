@@ -8,6 +8,10 @@
 //! and the integrator publishes sample k+1 only after that correction: so when
 //! sample k+1 has been received, every estimate it must show has been delivered
 //! to this recorder's queue — drained after the navigation states, it is there.
+//!
+//! Lockstep: navigation and maneuver states come in batches (`NavStateBatch`,
+//! `ManeuverStateBatch`, one per filter epoch; issue 19), handed out item by
+//! item (runtime `ItemSubscriber`), so the join is the same code.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -15,9 +19,10 @@ use std::time::{Duration, Instant};
 use iceoryx2::prelude::Node;
 use pipeline::{NavSink, OutputJoin};
 use runtime::{
-    EventLoop, Exit, Flow, Input, LoopOptions, PortConfig, Signals, Subscriber, Svc, Systemd, Wake,
+    EventLoop, Exit, Flow, Input, ItemSubscriber, LoopOptions, PortConfig, Signals, Subscriber, Svc, Systemd,
+    Wake,
 };
-use shared_types::messages::{Estimates, Header, ManeuverState, NavState};
+use shared_types::messages::{Estimates, Header, ManeuverState, ManeuverStateBatch, NavState, NavStateBatch};
 
 /// A run ended by SIGTERM or SIGINT before its streams ended.
 #[derive(Debug, Clone, Copy, thiserror::Error)]
@@ -27,8 +32,8 @@ pub struct StoppedBySignal;
 /// The three subscriptions of a recorder (create them before the daemons start).
 #[derive(Debug)]
 pub struct Recorder {
-    nav: Subscriber<NavState>,
-    man: Subscriber<ManeuverState>,
+    nav: ItemSubscriber<NavStateBatch>,
+    man: ItemSubscriber<ManeuverStateBatch>,
     est: Subscriber<Estimates>,
     spin: Option<Duration>,
 }
@@ -49,12 +54,21 @@ pub struct Recorded {
 impl Recorder {
     /// Subscribe.
     pub fn new(node: &Node<Svc>, ports: &PortConfig) -> anyhow::Result<Self> {
+        let lockstep = ports.delivery == runtime::Delivery::Backpressure;
+        let (nav, man) = if lockstep {
+            (ItemSubscriber::batched(node, ports)?, ItemSubscriber::batched(node, ports)?)
+        } else {
+            (
+                ItemSubscriber::Each(Subscriber::create(node, ports)?),
+                ItemSubscriber::Each(Subscriber::create(node, ports)?),
+            )
+        };
         Ok(Self {
-            nav: Subscriber::create(node, ports)?,
-            man: Subscriber::create(node, ports)?,
+            nav,
+            man,
             est: Subscriber::create(node, ports)?,
             // Lockstep: poll a little before sleeping, as the daemons do.
-            spin: (ports.delivery == runtime::Delivery::Backpressure).then_some(Duration::from_micros(300)),
+            spin: lockstep.then_some(Duration::from_micros(300)),
         })
     }
 

@@ -2,6 +2,11 @@
 //! thread (and iceoryx2 node) per stream, so that a stream waiting on
 //! back-pressure never holds the others back (the integrator of a lockstep system
 //! needs the next GNSS fix before it integrates the IMU samples up to it).
+//!
+//! Lockstep (back-pressure ports): the IMU samples go out in batches
+//! (`ImuBatch` on `sinsd/inject/imu_batch/v1`, runtime `ItemPublisher`), one
+//! message per 128 samples instead of one per sample; sinsd-imu reads them there
+//! (issue 19, docs/daemons.md). GNSS and log (1 Hz) stay one message each.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -9,10 +14,59 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use iceoryx2::config::Config as IoxConfig;
-use runtime::{Message, PortConfig, Publisher, create_node};
-use shared_types::messages::Header;
+use iceoryx2::prelude::Node;
+use runtime::{Delivery, ItemPublisher, Message, PortConfig, Publisher, Svc, create_node};
+use shared_types::messages::{Header, ImuBatch, ImuSample};
+use shared_types::services::batches::INJECT_IMU_BATCH;
 
 use crate::ingest::{Gnss, Imu, Log, Stream};
+
+/// Where a stream thread sends (its injection topic `topic`).
+type OpenOut<M> =
+    fn(&Node<Svc>, &PortConfig, shared_types::services::Topic) -> anyhow::Result<Box<dyn Out<M>>>;
+
+/// A stream thread's output: one message per sample, or batches.
+trait Out<M> {
+    fn send(&self, m: M) -> anyhow::Result<()>;
+    /// Send what is collected and notify (before sleeping, and at the end).
+    fn flush(&self) -> anyhow::Result<()>;
+}
+
+impl<M: Message> Out<M> for Publisher<M> {
+    fn send(&self, m: M) -> anyhow::Result<()> {
+        Publisher::send(self, m)?;
+        Ok(())
+    }
+    fn flush(&self) -> anyhow::Result<()> {
+        Ok(Publisher::flush(self)?)
+    }
+}
+
+impl Out<ImuSample> for ItemPublisher<ImuBatch> {
+    fn send(&self, m: ImuSample) -> anyhow::Result<()> {
+        Ok(ItemPublisher::send(self, m)?)
+    }
+    fn flush(&self) -> anyhow::Result<()> {
+        Ok(ItemPublisher::flush(self)?)
+    }
+}
+
+fn per_message<M: Message>(
+    node: &Node<Svc>,
+    ports: &PortConfig,
+    topic: shared_types::services::Topic,
+) -> anyhow::Result<Box<dyn Out<M>>> {
+    Ok(Box::new(Publisher::<M>::create_on(node, ports, topic)?))
+}
+
+/// Lockstep: the IMU samples in batches on the batch injection service.
+fn imu_batches(
+    node: &Node<Svc>,
+    ports: &PortConfig,
+    _per_sample: shared_types::services::Topic,
+) -> anyhow::Result<Box<dyn Out<ImuSample>>> {
+    Ok(Box::new(ItemPublisher::<ImuBatch>::batched_on(node, ports, INJECT_IMU_BATCH)?))
+}
 
 /// Pacing of a replay.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,9 +110,13 @@ impl Replay {
     /// wait until they exist. Nothing is sent before [`Replay::go`].
     pub fn prepare(dir: &Path, iox: &IoxConfig, ports: PortConfig, speed: Speed) -> anyhow::Result<Self> {
         let mut replay = Self { go: Vec::new(), threads: Vec::new(), cancel: Default::default() };
-        replay.spawn::<Imu>(dir, iox, ports, speed)?;
-        replay.spawn::<Gnss>(dir, iox, ports, speed)?;
-        replay.spawn::<Log>(dir, iox, ports, speed)?;
+        if ports.delivery == Delivery::Backpressure {
+            replay.spawn::<Imu>(dir, iox, ports, speed, imu_batches)?;
+        } else {
+            replay.spawn::<Imu>(dir, iox, ports, speed, per_message::<ImuSample>)?;
+        }
+        replay.spawn::<Gnss>(dir, iox, ports, speed, per_message)?;
+        replay.spawn::<Log>(dir, iox, ports, speed, per_message)?;
         Ok(replay)
     }
 
@@ -68,6 +126,7 @@ impl Replay {
         iox: &IoxConfig,
         ports: PortConfig,
         speed: Speed,
+        open: OpenOut<S::Msg>,
     ) -> anyhow::Result<()> {
         let (ready_tx, ready_rx) = mpsc::channel::<anyhow::Result<()>>();
         let (go_tx, go_rx) = mpsc::channel::<Instant>();
@@ -77,7 +136,7 @@ impl Replay {
         let handle = std::thread::Builder::new().name(format!("replay-{}", S::NAME)).spawn(move || {
             let setup = (|| -> anyhow::Result<_> {
                 let (node, _) = create_node(&format!("sinsctl-replay-{}", S::NAME), &iox)?;
-                let out = Publisher::<S::Msg>::create_on(&node, &ports, S::INJECT)?;
+                let out = open(&node, &ports, S::INJECT)?;
                 let messages = S::read(&dir)?;
                 Ok((node, out, messages))
             })();

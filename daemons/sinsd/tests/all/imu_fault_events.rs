@@ -152,7 +152,12 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
     let (thread_iox, thread_rows) = (iox.clone(), rows.clone());
     let sender = std::thread::spawn(move || -> anyhow::Result<()> {
         let (node, _) = create_node("imuev-imu", &thread_iox)?;
-        let out = Publisher::<ImuSample>::create_on(&node, &PortConfig::lockstep(), Imu::INJECT)?;
+        // Lockstep injects the IMU in batches (issue 19; `sinsctl replay` does the same).
+        let out = runtime::ItemPublisher::<shared_types::messages::ImuBatch>::batched_on(
+            &node,
+            &PortConfig::lockstep(),
+            shared_types::services::batches::INJECT_IMU_BATCH,
+        )?;
         let _ = ready_tx.send(());
         if go_rx.recv().is_err() {
             return Ok(());
@@ -175,7 +180,8 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
         let (node, _) = create_node("imuev-test", &iox)?;
         let gnss_out = Publisher::<GnssFix>::create_on(&node, &ports, Gnss::INJECT)?;
         let log_out = Publisher::<LogSpeed>::create_on(&node, &ports, Log::INJECT)?;
-        let nav_in = Subscriber::<NavState>::create(&node, &ports)?;
+        let nav_in =
+            runtime::ItemSubscriber::<shared_types::messages::NavStateBatch>::batched(&node, &ports)?;
         let health = health_subscriber(&node)?;
         let spec = SystemSpec {
             work: work.clone(),
