@@ -109,11 +109,12 @@ impl<B: Batch> ItemSubscriber<B> {
             Self::Each(s) => s.receive(),
             Self::Batched { input, unread, received } => {
                 let mut unread = unread.borrow_mut();
-                if unread.is_empty()
-                    && let Some(b) = input.receive()?
-                {
-                    unread.extend(b.items().iter().copied());
-                    if b.header().has(Header::END_OF_STREAM) {
+                if unread.is_empty() {
+                    let ended = input.receive_with(|b| {
+                        unread.extend(b.items().iter().copied());
+                        b.header().has(Header::END_OF_STREAM)
+                    })?;
+                    if ended == Some(true) {
                         let mut end = B::Item::default();
                         end.header_mut().set(Header::END_OF_STREAM, true);
                         unread.push_back(end);
@@ -189,6 +190,9 @@ impl<B: Batch> Input for ItemSubscriber<B> {
             return Ok(true);
         }
         self.input().has_pending()
+    }
+    fn received(&self) -> u64 {
+        ItemSubscriber::received(self)
     }
 }
 

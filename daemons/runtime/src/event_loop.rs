@@ -32,6 +32,9 @@ pub trait Input {
     fn connect(&self) -> Result<(), PortError>;
     /// Samples are waiting (connects first).
     fn has_pending(&self) -> Result<bool, PortError>;
+    /// Messages received so far (the lockstep poll tells a handler that read
+    /// an input from one that left it waiting).
+    fn received(&self) -> u64;
 }
 
 impl<T: Message> Input for Subscriber<T> {
@@ -52,6 +55,9 @@ impl<T: Message> Input for Subscriber<T> {
     }
     fn has_pending(&self) -> Result<bool, PortError> {
         Subscriber::has_pending(self)
+    }
+    fn received(&self) -> u64 {
+        Subscriber::received(self)
     }
 }
 
@@ -220,19 +226,33 @@ impl EventLoop {
             if let Some(spin) = self.options.spin.filter(|_| active) {
                 let until = std::time::Instant::now() + spin;
                 let mut stop = false;
+                // Inputs with data the handler left waiting (a lockstep integrator
+                // holding IMU samples until its correction): not polled again until
+                // some input is read. Polling them kept the daemon busy in
+                // `consume_notifications` (a system call each) on the CPU that the
+                // correction's round trip needs (docs/benchmarks.md, "Lockstep
+                // batches": a quarter of all the run's CPU).
+                let mut waiting = vec![false; inputs.len()];
+                let received = |inputs: &[&dyn Input]| inputs.iter().map(|i| i.received()).sum::<u64>();
                 while std::time::Instant::now() < until && !stop {
                     let mut handled = false;
                     for (i, input) in inputs.iter().enumerate() {
-                        if input.has_pending()? {
+                        if !waiting[i] && input.has_pending()? {
                             input.consume_notifications()?;
                             if matches!(watchdog, WatchdogInputs::Any) || watchdog == WatchdogInputs::Only(i)
                             {
                                 gate.input_seen();
                             }
-                            handled = true;
+                            let before = received(inputs);
                             if on(Wake::Input(i)) == Flow::Stop {
                                 stop = true;
                                 break;
+                            }
+                            if received(inputs) == before {
+                                waiting[i] = true;
+                            } else {
+                                handled = true;
+                                waiting.fill(false);
                             }
                         }
                     }

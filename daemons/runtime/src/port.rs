@@ -699,6 +699,23 @@ impl<T: Message> Subscriber<T> {
         Ok(Some(msg))
     }
 
+    /// The next message, read in place in shared memory by `f` (no copy of the
+    /// whole payload: a lockstep batch is up to 34 KB, of which a reader wants
+    /// the valid items only).
+    pub fn receive_with<R>(&self, f: impl FnOnce(&T) -> R) -> Result<Option<R>, PortError> {
+        let service = self.topic.service;
+        let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| PortError::Receive { service, message: format!("{e:?}") })?
+        else {
+            return Ok(None);
+        };
+        let msg = sample.payload();
+        self.count(sample.origin(), msg.header());
+        Ok(Some(f(msg)))
+    }
+
     /// Receive every queued message into `f`; returns how many.
     pub fn drain(&self, mut f: impl FnMut(T)) -> Result<usize, PortError> {
         let mut n = 0;

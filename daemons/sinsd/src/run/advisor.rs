@@ -26,6 +26,24 @@ use shared_types::units::ns_to_seconds;
 /// minute of sensor time; in a fast replay that is many per second).
 pub const MIN_WALL_INTERVAL: Duration = Duration::from_secs(60);
 
+/// Nice value of the worker thread: it yields the CPU to every daemon of the
+/// navigation path. One advice is ≈ 0.6 s of CPU; at the default priority, on
+/// the 2-core target it took a third of all the CPU of a lockstep replay and a
+/// CPU from the epoch round trip it overlapped (docs/benchmarks.md, "Lockstep
+/// batches"); in real time it is the same competition for the 100 Hz path. An
+/// advice looks hours ahead: a few seconds later is no loss.
+pub const WORKER_NICE: i32 = 10;
+
+/// Lower the calling thread's priority to [`WORKER_NICE`]. `setpriority(2)` on
+/// "the calling process" (`who = 0`) changes only the calling thread on Linux
+/// (NPTL: the nice value is per thread; man 2 setpriority, "Bugs"). A refusal is
+/// logged and the worker runs at the daemon's priority.
+fn lower_priority() {
+    if let Err(e) = rustix::process::setpriority_process(None, WORKER_NICE) {
+        tracing::warn!(error = %e, "advisor worker: cannot lower its priority; it runs at the daemon's");
+    }
+}
+
 /// `[advisor]` of the supervisor's daemon config.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -100,9 +118,10 @@ impl Advisor {
         let candidates = standard_candidates(cfg.turn_rate_dps, &[0.0]);
         let (requests, rx) = bounded::<Request>(1);
         let (tx, results) = bounded::<Option<Advice>>(4);
-        std::thread::Builder::new()
-            .name("advisor".into())
-            .spawn(move || worker(&pc, &candidates, &rx, &tx))?;
+        std::thread::Builder::new().name("advisor".into()).spawn(move || {
+            lower_priority();
+            worker(&pc, &candidates, &rx, &tx);
+        })?;
         Ok(Self { requests, results, in_flight: 0, last_request: None, latest: None })
     }
 
@@ -234,5 +253,27 @@ fn worker(
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The worker's nice value goes up by `WORKER_NICE` (clamped at 19, the
+    /// kernel's maximum), and only on its own thread: the supervisor's
+    /// detector thread keeps its priority (Linux: nice is per thread).
+    #[test]
+    fn the_worker_priority_is_lowered_on_its_own_thread_only() {
+        let main_before = rustix::process::getpriority_process(None).expect("getpriority");
+        let worker = std::thread::spawn(move || {
+            let before = rustix::process::getpriority_process(None).expect("getpriority");
+            lower_priority();
+            (before, rustix::process::getpriority_process(None).expect("getpriority"))
+        })
+        .join()
+        .expect("worker thread");
+        assert_eq!(worker.1, (worker.0 + WORKER_NICE).min(19), "worker nice before/after {worker:?}");
+        assert_eq!(rustix::process::getpriority_process(None).expect("getpriority"), main_before);
     }
 }
