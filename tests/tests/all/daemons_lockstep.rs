@@ -264,3 +264,44 @@ fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
     let row = nav.lines().find(|l| l.starts_with("100.0,")).expect("row at 100 s");
     assert!(row.ends_with(",0.0"), "{row}");
 }
+
+/// IMU gaps through the lockstep batches (issue 19: a gap may fall inside a
+/// batch or across two) give the bytes of `sinsctl run`: a short gap bridged
+/// (5 samples missing after 150.00 s) and a 3 s gap carried across (rows after
+/// 300.00 s up to 303.00 s removed; docs/faults-imu.md, "Gap recovery"). The
+/// expected values: equality with the in-process run, whose events.csv shows
+/// both gaps handled (one `imu_gap_bridged`, one gap beyond the bridge).
+#[test]
+fn lockstep_daemons_handle_imu_gaps_like_sinsctl_run() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let rec = tmp.path().join("rec");
+    simulate(&Scenario { duration_s: 600.0, ..Scenario::default() }, &rec).expect("simulate");
+    let imu = std::fs::read_to_string(rec.join("imu.csv")).expect("imu.csv");
+    let mut removed = 0;
+    let lines: Vec<&str> = imu
+        .lines()
+        .filter(|l| {
+            let t = l.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            let cut = t.is_some_and(|t| {
+                (t > 150.0 + 1e-6 && t < 150.05 + 1e-6) || (t > 300.0 + 1e-6 && t < 303.0 + 1e-6)
+            });
+            removed += usize::from(cut);
+            !cut
+        })
+        .collect();
+    assert_eq!(removed, 5 + 300, "5 samples and 3 s at 100 Hz");
+    std::fs::write(rec.join("imu.csv"), lines.join("\n") + "\n").expect("write");
+    let nav_toml = tmp.path().join("nav.toml");
+    let text = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml")
+        + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
+    std::fs::write(&nav_toml, text).expect("write nav.toml");
+    let batch = tmp.path().join("batch");
+    sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
+    let events = std::fs::read_to_string(batch.join("events.csv")).expect("events.csv");
+    assert_eq!(events.matches(",imu_gap_bridged,").count(), 1, "{events}");
+    assert!(events.contains(",imu_gap_too_long,") || events.contains(",imu_gap_recovered,"), "{events}");
+    let sys = tmp.path().join("daemons");
+    let s = run_daemons(&rec, &nav_toml, &sys, Timing::Lockstep, Speed::Max);
+    assert_eq!(s.imu_samples, 60_001 - 305, "every IMU row replayed");
+    assert_same_outputs(&batch, &sys);
+}

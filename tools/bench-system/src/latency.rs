@@ -438,6 +438,10 @@ struct PathSummary {
     after: Stats,
     others: Stats,
     at_epoch: Stats,
+    /// IMU published → `NavState` published (wake-up of the integrator / relay and its work).
+    hop1: Stats,
+    /// `NavState` published → received (wake-up of the consumer).
+    hop2: Stats,
     received: u64,
     unmatched: u64,
     drops: u64,
@@ -449,11 +453,14 @@ struct PathSummary {
 fn summarize(blocks: &[&Block], path: usize) -> PathSummary {
     let mut all = Vec::new();
     let (mut second, mut after, mut others, mut at_epoch) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut hop1, mut hop2) = (Vec::new(), Vec::new());
     let (mut received, mut unmatched, mut drops, mut epochs, mut estimates, mut ended) = (0, 0, 0, 0, 0, 0);
     for b in blocks {
         let p = &b.paths[path];
         let epoch_set: std::collections::HashSet<i64> = p.epochs.iter().copied().collect();
-        for &(t, l) in p.samples.iter().skip(WARMUP) {
+        for (&(t, l), &h2) in p.samples.iter().zip(&p.second_hop).skip(WARMUP) {
+            hop1.push(l - h2);
+            hop2.push(h2);
             all.push(l);
             match phase(t) {
                 0 => second.push(l),
@@ -477,6 +484,8 @@ fn summarize(blocks: &[&Block], path: usize) -> PathSummary {
         after: Stats::of(&mut after),
         others: Stats::of(&mut others),
         at_epoch: Stats::of(&mut at_epoch),
+        hop1: Stats::of(&mut hop1),
+        hop2: Stats::of(&mut hop2),
         received,
         unmatched,
         drops,
@@ -520,6 +529,8 @@ fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::
                 p.unmatched
             );
             for (g, st) in [
+                ("hop 1: IMU published → NavState published", &p.hop1),
+                ("hop 2: NavState published → received", &p.hop2),
                 ("sample on a whole second", &p.second),
                 ("the sample after it", &p.after),
                 ("other samples", &p.others),
@@ -546,6 +557,8 @@ fn report(a: &Args, per_block: u64, started: &str, blocks: &[Block]) -> anyhow::
                 ("after_whole_second", p.after.json()),
                 ("others", p.others.json()),
                 ("at_filter_epoch", p.at_epoch.json()),
+                ("hop1_imu_to_nav_published", p.hop1.json()),
+                ("hop2_nav_published_to_received", p.hop2.json()),
                 ("nav_received", p.received.to_string()),
                 ("unmatched", p.unmatched.to_string()),
                 ("drops", p.drops.to_string()),

@@ -34,6 +34,11 @@ pub const PERIOD_NS: i64 = 10_000_000;
 pub struct ProbeResult {
     /// (sensor time, latency) per `NavState` matched with its `ImuSample`, in receipt order [ns].
     pub samples: Vec<(i64, i64)>,
+    /// Per entry of `samples`: the second hop alone, `NavState` published (its
+    /// `header.publish_time_ns`, stamped by the integrator / relay) → received [ns];
+    /// the first hop (IMU published → woken, received, worked, `NavState`
+    /// published) is the latency minus this.
+    pub second_hop: Vec<i64>,
     /// `NavState`s without a matching `ImuSample` (lost or never seen).
     pub unmatched: u64,
     /// `ImuSample`s received.
@@ -128,7 +133,10 @@ pub fn spawn_probe(
                     r.nav_received += 1;
                     let t = n.header.sensor_time_ns;
                     match published.remove(&t) {
-                        Some(p) => r.samples.push((t, now - p)),
+                        Some(p) => {
+                            r.samples.push((t, now - p));
+                            r.second_hop.push(now - n.header.publish_time_ns);
+                        }
                         None => r.unmatched += 1,
                     }
                     // IMU samples whose NavState never came (lost): forget them.

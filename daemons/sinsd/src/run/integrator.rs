@@ -190,6 +190,9 @@ struct Integrator<'a> {
     log_in: &'a Subscriber<LogSpeed>,
     corr_in: &'a Subscriber<Correction>,
     state_file: Option<PathBuf>,
+    /// A correction was applied: save the state once this wake-up's `NavState`s
+    /// are out (the file write is not on the 100 Hz path's latency).
+    save_due: bool,
     last_saved_ns: Option<i64>,
     /// At most one fsynced save per wall second (persist.rs).
     durable: crate::persist::DurableEvery,
@@ -289,6 +292,7 @@ impl<'a> Integrator<'a> {
             log_in: &ports.log_in,
             corr_in: &ports.corr_in,
             state_file,
+            save_due: false,
             last_saved_ns: None,
             durable: crate::persist::DurableEvery::default(),
             resumed_at_ns: None,
@@ -324,6 +328,9 @@ impl<'a> Integrator<'a> {
         self.nav_out.flush()?;
         self.epoch_out.flush()?;
         self.align_out.flush()?;
+        if std::mem::take(&mut self.save_due) {
+            self.save_state_now()?;
+        }
         Ok(())
     }
 
@@ -427,9 +434,12 @@ impl<'a> Integrator<'a> {
         if !self.node.apply(c) {
             tracing::warn!(nav_sequence = c.nav_sequence, "correction with a non-finite value refused");
         }
-        // The corrected state at once: a restart must not lose a correction the
-        // estimator counts as applied.
-        self.save_state_now()?;
+        // The corrected state before this wake-up ends: a restart must not lose
+        // a correction the estimator counts as applied. Saved after the sample
+        // that arrived with it is integrated and published (`receive_and_integrate`):
+        // the file write took the correction's sample, 1.3 % of all, off the
+        // latency of the others (docs/benchmarks.md, "Latency breakdown").
+        self.save_due = true;
         Ok(())
     }
 
