@@ -301,8 +301,10 @@ impl<'a> Integrator<'a> {
         }
     }
 
-    /// Corrections first (they unblock a held epoch), then the IMU, then the
-    /// measurements (they move the watermarks); all before integrating.
+    /// Lockstep: corrections first (they unblock a held epoch), then the IMU,
+    /// then the measurements (they move the watermarks); all before integrating.
+    /// Real time: the IMU and the measurements, the integration, then the
+    /// corrections.
     ///
     /// Lockstep: at most [`LOCKSTEP_IMU_QUEUE`] samples held here, and the
     /// measurements only as far as they need (to one past the newest), so neither
@@ -312,7 +314,15 @@ impl<'a> Integrator<'a> {
     /// back-pressure on the ingest daemons. Loop until nothing more can be
     /// received (the integration waits for a correction, a measurement or the IMU).
     fn receive_and_integrate(&mut self) -> anyhow::Result<()> {
-        self.apply_corrections()?;
+        // Lockstep: the correction first, it releases the held epoch. Real time:
+        // after this wake-up's samples are integrated and their `NavState`s
+        // published, so that the attitude consumers are not kept waiting by it
+        // (the correction's own work, its state save); the next sample is the
+        // first it corrects, 10 ms later, which the errors it removes do not
+        // notice (docs/daemons.md, "Two timing modes").
+        if self.lockstep {
+            self.apply_corrections()?;
+        }
         loop {
             let got_imu = self.receive_imu()?;
             let horizon = (self.lockstep && !self.imu_ended)
@@ -328,6 +338,9 @@ impl<'a> Integrator<'a> {
         self.nav_out.flush()?;
         self.epoch_out.flush()?;
         self.align_out.flush()?;
+        if !self.lockstep {
+            self.apply_corrections()?;
+        }
         if std::mem::take(&mut self.save_due) {
             self.save_state_now()?;
         }
