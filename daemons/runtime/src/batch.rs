@@ -157,6 +157,11 @@ impl<B: Batch> ItemSubscriber<B> {
         }
     }
 
+    /// Connect to the publishers that exist now (see [`Subscriber::connect`]).
+    pub fn connect(&self) -> Result<(), PortError> {
+        self.input().connect()
+    }
+
     fn input(&self) -> &dyn Input {
         match self {
             Self::Each(s) => s,

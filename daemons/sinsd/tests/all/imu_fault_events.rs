@@ -22,10 +22,10 @@ use std::time::{Duration, Instant};
 
 use pipeline::{MemorySink, Navigator, RunConfig};
 use recording::ImuRow;
-use runtime::{IpcConfig, PortConfig, Publisher, Subscriber, create_node, remove_global_segment};
-use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed, NavState};
+use runtime::{IpcConfig, PortConfig, Publisher, create_node, remove_global_segment};
+use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 use sinsd::config::{Sensors, Timing};
-use sinsd::ingest::{Gnss, Imu, Log, Stream};
+use sinsd::ingest::{Gnss, Log, Stream};
 use sinsd::system::launch::{DaemonCommand, System, SystemSpec, health_subscriber};
 use sinsd::system::unique_prefix;
 
