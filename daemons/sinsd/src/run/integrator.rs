@@ -7,7 +7,10 @@
 //! Lockstep: before integrating a sample it waits until it knows every GNSS fix
 //! and log sample due at or before it (the next one has arrived, or the stream
 //! ended), and after a filter epoch it holds until that epoch's correction has
-//! arrived — the in-process order of `sinsctl run`, hence the same bits.
+//! arrived — the in-process order of `sinsctl run`, hence the same bits. The
+//! lockstep IMU samples come in batches (`ImuBatch`) and the `NavState`s go out
+//! in batches (`NavStateBatch`), each ended at a filter epoch and before the
+//! integrator waits (issue 19: one message per epoch instead of per sample).
 //!
 //! With `[initial] align = "quay" | "sea"` (docs/alignment.md) the samples first go
 //! to the alignment (`pipeline::alignment_phase::AlignmentStage`, the stage the
@@ -22,10 +25,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use pipeline::alignment_phase::AlignmentStage;
-use runtime::{CommonArgs, Cx, Flow, Input, Inputs, Publisher, Subscriber, Totals, WatchdogInputs};
+use runtime::{
+    CommonArgs, Cx, Flow, Input, Inputs, ItemPublisher, ItemSubscriber, Publisher, Subscriber, Totals,
+    WatchdogInputs,
+};
 use shared_types::messages::{
-    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, ImuSample, LogSpeed, NavMode,
-    NavState,
+    AlignmentPhase, AlignmentState, Correction, FilterEpoch, GnssFix, Header, ImuBatch, ImuSample, LogSpeed,
+    NavMode, NavState, NavStateBatch,
 };
 
 use super::wake;
@@ -88,10 +94,10 @@ fn resume(node: &mut pipeline::IntegratorNode, state_file: Option<&PathBuf>) -> 
 
 /// The integrator's ports (the node borrows them; the loop holds their listeners).
 struct Ports {
-    nav_out: Publisher<NavState>,
+    nav_out: ItemPublisher<NavStateBatch>,
     epoch_out: Publisher<FilterEpoch>,
     align_out: Publisher<AlignmentState>,
-    imu_in: Subscriber<ImuSample>,
+    imu_in: ItemSubscriber<ImuBatch>,
     gnss_in: Subscriber<GnssFix>,
     log_in: Subscriber<LogSpeed>,
     corr_in: Subscriber<Correction>,
@@ -103,18 +109,24 @@ impl Ports {
         // Real time: attitude consumers are woken per sample, the supervisor once
         // per `NAV_BATCH_EVERY` samples (run/wake.rs), sinsd-web once per 10
         // samples (sparse notifier).
-        let nav_out = if d.lockstep() {
-            Publisher::<NavState>::create(node, &ports)?
+        // Lockstep: batches of `NavState`s, of IMU samples in (issue 19).
+        let (nav_out, imu_in) = if d.lockstep() {
+            (ItemPublisher::batched(node, &ports)?, ItemSubscriber::batched(node, &ports)?)
         } else {
-            Publisher::<NavState>::create(node, &ports)?
-                .with_sparse_notifier(node, &ports, NAV_SPARSE_EVERY)?
-                .with_batch_notifier(node, &ports, wake::NAV_BATCH_EVENT, wake::NAV_BATCH_EVERY)?
+            (
+                ItemPublisher::Each(
+                    Publisher::<NavState>::create(node, &ports)?
+                        .with_sparse_notifier(node, &ports, NAV_SPARSE_EVERY)?
+                        .with_batch_notifier(node, &ports, wake::NAV_BATCH_EVENT, wake::NAV_BATCH_EVERY)?,
+                ),
+                ItemSubscriber::Each(Subscriber::create(node, &ports)?),
+            )
         };
         Ok(Self {
             nav_out,
             epoch_out: Publisher::create(node, &ports)?,
             align_out: Publisher::create(node, &ports)?,
-            imu_in: Subscriber::create(node, &ports)?,
+            imu_in,
             gnss_in: Subscriber::create(node, &ports)?,
             log_in: Subscriber::create(node, &ports)?,
             corr_in: Subscriber::create(node, &ports)?,
@@ -170,14 +182,17 @@ struct Integrator<'a> {
     rejected_imu: u64,
     /// The `IMU sample refused` warning, once per `LOG_INTERVAL_S` of sensor time.
     refused_log: RefusedLog,
-    nav_out: &'a Publisher<NavState>,
+    nav_out: &'a ItemPublisher<NavStateBatch>,
     epoch_out: &'a Publisher<FilterEpoch>,
     align_out: &'a Publisher<AlignmentState>,
-    imu_in: &'a Subscriber<ImuSample>,
+    imu_in: &'a ItemSubscriber<ImuBatch>,
     gnss_in: &'a Subscriber<GnssFix>,
     log_in: &'a Subscriber<LogSpeed>,
     corr_in: &'a Subscriber<Correction>,
     state_file: Option<PathBuf>,
+    /// A correction was applied: save the state once this wake-up's `NavState`s
+    /// are out (the file write is not on the 100 Hz path's latency).
+    save_due: bool,
     last_saved_ns: Option<i64>,
     /// At most one fsynced save per wall second (persist.rs).
     durable: crate::persist::DurableEvery,
@@ -277,6 +292,7 @@ impl<'a> Integrator<'a> {
             log_in: &ports.log_in,
             corr_in: &ports.corr_in,
             state_file,
+            save_due: false,
             last_saved_ns: None,
             durable: crate::persist::DurableEvery::default(),
             resumed_at_ns: None,
@@ -285,8 +301,10 @@ impl<'a> Integrator<'a> {
         }
     }
 
-    /// Corrections first (they unblock a held epoch), then the IMU, then the
-    /// measurements (they move the watermarks); all before integrating.
+    /// Lockstep: corrections first (they unblock a held epoch), then the IMU,
+    /// then the measurements (they move the watermarks); all before integrating.
+    /// Real time: the IMU and the measurements, the integration, then the
+    /// corrections.
     ///
     /// Lockstep: at most [`LOCKSTEP_IMU_QUEUE`] samples held here, and the
     /// measurements only as far as they need (to one past the newest), so neither
@@ -296,7 +314,15 @@ impl<'a> Integrator<'a> {
     /// back-pressure on the ingest daemons. Loop until nothing more can be
     /// received (the integration waits for a correction, a measurement or the IMU).
     fn receive_and_integrate(&mut self) -> anyhow::Result<()> {
-        self.apply_corrections()?;
+        // Lockstep: the correction first, it releases the held epoch. Real time:
+        // after this wake-up's samples are integrated and their `NavState`s
+        // published, so that the attitude consumers are not kept waiting by it
+        // (the correction's own work, its state save); the next sample is the
+        // first it corrects, 10 ms later, which the errors it removes do not
+        // notice (docs/daemons.md, "Two timing modes").
+        if self.lockstep {
+            self.apply_corrections()?;
+        }
         loop {
             let got_imu = self.receive_imu()?;
             let horizon = (self.lockstep && !self.imu_ended)
@@ -312,6 +338,12 @@ impl<'a> Integrator<'a> {
         self.nav_out.flush()?;
         self.epoch_out.flush()?;
         self.align_out.flush()?;
+        if !self.lockstep {
+            self.apply_corrections()?;
+        }
+        if std::mem::take(&mut self.save_due) {
+            self.save_state_now()?;
+        }
         Ok(())
     }
 
@@ -415,9 +447,12 @@ impl<'a> Integrator<'a> {
         if !self.node.apply(c) {
             tracing::warn!(nav_sequence = c.nav_sequence, "correction with a non-finite value refused");
         }
-        // The corrected state at once: a restart must not lose a correction the
-        // estimator counts as applied.
-        self.save_state_now()?;
+        // The corrected state before this wake-up ends: a restart must not lose
+        // a correction the estimator counts as applied. Saved after the sample
+        // that arrived with it is integrated and published (`receive_and_integrate`):
+        // the file write took the correction's sample, 1.3 % of all, off the
+        // latency of the others (docs/benchmarks.md, "Latency breakdown").
+        self.save_due = true;
         Ok(())
     }
 
@@ -455,6 +490,11 @@ impl<'a> Integrator<'a> {
     fn publish_next_epoch(&mut self) -> anyhow::Result<bool> {
         let Some(mut e) = self.node.next_epoch() else { return Ok(false) };
         e.nav_sequence = e.nav_sequence.wrapping_add(self.sequence_offset);
+        if self.lockstep {
+            // The batch ends with the epoch's own sample: the supervisor's
+            // maneuver state of it, which the estimator waits for, follows at once.
+            self.nav_out.flush()?;
+        }
         self.epoch_out.send_keep_sequence(e)?;
         if self.lockstep {
             self.waiting = Some(e);
@@ -657,10 +697,10 @@ impl RefusedLog {
 }
 
 /// Receive at most `max` messages.
-fn receive_n<T: runtime::Message>(
-    input: &Subscriber<T>,
+fn receive_n<B: runtime::Batch>(
+    input: &ItemSubscriber<B>,
     max: usize,
-    mut f: impl FnMut(T),
+    mut f: impl FnMut(B::Item),
 ) -> Result<usize, runtime::PortError> {
     let mut n = 0;
     while n < max {

@@ -22,10 +22,10 @@ use std::time::{Duration, Instant};
 
 use pipeline::{MemorySink, Navigator, RunConfig};
 use recording::ImuRow;
-use runtime::{IpcConfig, PortConfig, Publisher, Subscriber, create_node, remove_global_segment};
-use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed, NavState};
+use runtime::{IpcConfig, PortConfig, Publisher, create_node, remove_global_segment};
+use shared_types::messages::{GnssFix, Header, ImuSample, LogSpeed};
 use sinsd::config::{Sensors, Timing};
-use sinsd::ingest::{Gnss, Imu, Log, Stream};
+use sinsd::ingest::{Gnss, Log, Stream};
 use sinsd::system::launch::{DaemonCommand, System, SystemSpec, health_subscriber};
 use sinsd::system::unique_prefix;
 
@@ -152,7 +152,12 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
     let (thread_iox, thread_rows) = (iox.clone(), rows.clone());
     let sender = std::thread::spawn(move || -> anyhow::Result<()> {
         let (node, _) = create_node("imuev-imu", &thread_iox)?;
-        let out = Publisher::<ImuSample>::create_on(&node, &PortConfig::lockstep(), Imu::INJECT)?;
+        // Lockstep injects the IMU in batches (issue 19; `sinsctl replay` does the same).
+        let out = runtime::ItemPublisher::<shared_types::messages::ImuBatch>::batched_on(
+            &node,
+            &PortConfig::lockstep(),
+            shared_types::services::batches::INJECT_IMU_BATCH,
+        )?;
         let _ = ready_tx.send(());
         if go_rx.recv().is_err() {
             return Ok(());
@@ -175,7 +180,8 @@ fn integrator_daemon_logs_the_imu_fault_events_of_the_in_process_run() {
         let (node, _) = create_node("imuev-test", &iox)?;
         let gnss_out = Publisher::<GnssFix>::create_on(&node, &ports, Gnss::INJECT)?;
         let log_out = Publisher::<LogSpeed>::create_on(&node, &ports, Log::INJECT)?;
-        let nav_in = Subscriber::<NavState>::create(&node, &ports)?;
+        let nav_in =
+            runtime::ItemSubscriber::<shared_types::messages::NavStateBatch>::batched(&node, &ports)?;
         let health = health_subscriber(&node)?;
         let spec = SystemSpec {
             work: work.clone(),
