@@ -686,17 +686,7 @@ impl<T: Message> Subscriber<T> {
 
     /// The next message, if any (copied out of shared memory; ≤ 328 bytes).
     pub fn receive(&self) -> Result<Option<T>, PortError> {
-        let service = self.topic.service;
-        let Some(sample) = self
-            .subscriber
-            .receive()
-            .map_err(|e| PortError::Receive { service, message: format!("{e:?}") })?
-        else {
-            return Ok(None);
-        };
-        let msg = *sample.payload();
-        self.count(sample.origin(), msg.header());
-        Ok(Some(msg))
+        self.receive_with(|msg| *msg)
     }
 
     /// The next message, read in place in shared memory by `f` (no copy of the

@@ -64,12 +64,18 @@ fn recording(tmp: &Path) -> (PathBuf, PathBuf) {
     s.gnss.available_until_s = Some(600.0);
     let rec = tmp.join("rec");
     simulate(&s, &rec).expect("simulate");
-    // Outputs at 10 Hz: more rows compared than the default.
-    let nav_toml = tmp.join("nav.toml");
+    let nav_toml = nav_toml_at_10_hz(&rec, tmp);
+    (rec, nav_toml)
+}
+
+/// The recording's nav.toml with outputs at 10 Hz (more rows compared than the
+/// default), written into `dir`.
+fn nav_toml_at_10_hz(rec: &Path, dir: &Path) -> PathBuf {
+    let nav_toml = dir.join("nav.toml");
     let text = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml")
         + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
     std::fs::write(&nav_toml, text).expect("write nav.toml");
-    (rec, nav_toml)
+    nav_toml
 }
 
 #[test]
@@ -247,10 +253,7 @@ fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
         .collect();
     assert_eq!(replaced, 2);
     std::fs::write(rec.join("imu.csv"), lines.join("\n") + "\n").expect("write");
-    let nav_toml = tmp.path().join("nav.toml");
-    let text = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml")
-        + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
-    std::fs::write(&nav_toml, text).expect("write nav.toml");
+    let nav_toml = nav_toml_at_10_hz(&rec, tmp.path());
     let batch = tmp.path().join("batch");
     sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     let events = std::fs::read_to_string(batch.join("events.csv")).expect("events.csv");
@@ -291,10 +294,7 @@ fn lockstep_daemons_handle_imu_gaps_like_sinsctl_run() {
         .collect();
     assert_eq!(removed, 5 + 300, "5 samples and 3 s at 100 Hz");
     std::fs::write(rec.join("imu.csv"), lines.join("\n") + "\n").expect("write");
-    let nav_toml = tmp.path().join("nav.toml");
-    let text = std::fs::read_to_string(rec.join("nav.toml")).expect("nav.toml")
-        + "\n[output]\nnav_rate_hz = 10\nestimates_rate_hz = 1\n";
-    std::fs::write(&nav_toml, text).expect("write nav.toml");
+    let nav_toml = nav_toml_at_10_hz(&rec, tmp.path());
     let batch = tmp.path().join("batch");
     sinsctl_commands::run::run_with_config_file(&rec, Some(&nav_toml), &batch).expect("batch run");
     let events = std::fs::read_to_string(batch.join("events.csv")).expect("events.csv");
