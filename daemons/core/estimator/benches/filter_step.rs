@@ -6,17 +6,22 @@ use estimator::{EstimationMask, Estimator, EstimatorConfig, Measurement, NavSnap
 use nalgebra::{Matrix3, Vector3};
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
-    let nav = NavSnapshot {
+/// A ship at 60° N, 30° E, 10 m/s on a course of 30°, with attitude `c_b_n`.
+fn ship_at_60n(c_b_n: Matrix3<f64>) -> NavSnapshot {
+    NavSnapshot {
         t: 0.0,
         lat: 60f64.to_radians(),
         lon: 30f64.to_radians(),
         h: 0.0,
         v_n: Vector3::new(5.0, 8.66, 0.0),
-        c_b_n: Matrix3::identity(),
+        c_b_n,
         f_n: Vector3::new(0.0, 0.0, 9.819),
         w_ib_b: Vector3::zeros(),
-    };
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let nav = ship_at_60n(Matrix3::identity());
     let meas = Measurement::GnssPosition { lat: nav.lat, lon: nav.lon, h: 0.0, sigma_m: None };
     let Ok(mut est) = Estimator::new(EstimatorConfig::default()) else {
         return;
@@ -38,16 +43,7 @@ fn products(c: &mut Criterion) {
     use estimator::error_model::{augmented_system_matrix, continuous_noise, discretize};
     use estimator::exact_product::{report_covariance, top_rows_congruence};
     use estimator::state::{AugMatrix, report_matrix};
-    let nav = NavSnapshot {
-        t: 0.0,
-        lat: 60f64.to_radians(),
-        lon: 30f64.to_radians(),
-        h: 0.0,
-        v_n: Vector3::new(5.0, 8.66, 0.0),
-        c_b_n: Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0),
-        f_n: Vector3::new(0.0, 0.0, 9.819),
-        w_ib_b: Vector3::zeros(),
-    };
+    let nav = ship_at_60n(Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0));
     let Ok(mut est) = Estimator::new(EstimatorConfig::default()) else {
         return;
     };

@@ -7,6 +7,21 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use shared_types::conventions::skew;
 use shared_types::earth;
 
+/// Level ship heading north, IMU axes = ENU, 10 m/s: the one-component log is
+/// then exactly `z = δv_N + c_N` (bow = north, heading term zero), a 2-state toy.
+pub fn north_nav() -> NavSnapshot {
+    NavSnapshot {
+        t: 0.0,
+        lat: 1.0,
+        lon: 0.0,
+        h: 0.0,
+        v_n: Vector3::new(0.0, 10.0, 0.0),
+        c_b_n: Matrix3::identity(),
+        f_n: Vector3::new(0.0, 0.0, 9.8),
+        w_ib_b: Vector3::zeros(),
+    }
+}
+
 /// Navigation state of the test mechanization.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Nav {

@@ -2,24 +2,10 @@
 //! independent consider-covariance computation.
 
 use crate::common::Rng;
+use crate::common::north_nav;
 use estimator::state::{BIAS, CUR, DRIFT, N, VEL};
 use estimator::{EstimationMask, Estimator, EstimatorConfig, Measurement, NavSnapshot, UpdateOutcome};
-use nalgebra::{DMatrix, Matrix3, Vector3};
-
-/// Level ship heading north, IMU axes = ENU, 10 m/s: the one-component log is
-/// then exactly `z = δv_N + c_N` (bow = north, heading term zero), a 2-state toy.
-fn north_nav() -> NavSnapshot {
-    NavSnapshot {
-        t: 0.0,
-        lat: 1.0,
-        lon: 0.0,
-        h: 0.0,
-        v_n: Vector3::new(0.0, 10.0, 0.0),
-        c_b_n: Matrix3::identity(),
-        f_n: Vector3::new(0.0, 0.0, 9.8),
-        w_ib_b: Vector3::zeros(),
-    }
-}
+use nalgebra::{DMatrix, Vector3};
 
 const FROZEN_CURRENT: EstimationMask =
     EstimationMask { gyro_drift: [true; 3], accel_bias: [true; 3], current: false };

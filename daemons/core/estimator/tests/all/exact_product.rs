@@ -101,21 +101,27 @@ fn non_finite_inputs_give_nalgebras_nan_and_inf() {
     assert!(x.iter().zip(y.iter()).all(|(p, q)| p.to_bits() == q.to_bits() || (p.is_nan() && q.is_nan())));
 }
 
-#[test]
-fn the_filters_own_matrices_give_the_dense_bits() {
-    // Φ, Q_c of the augmented model at a moving ship, a full random symmetric P
-    // and one with the zero rows of an unobserved state: Φ P, T P Tᵀ, Φ Q_c Φᵀ.
-    let c = Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0);
-    let nav = NavSnapshot {
+/// A ship under way at 59.9° N (course ≈ 30°, body axes turned 36.9° about the
+/// vertical), body rate `w_ib_b`:
+/// every block of the augmented Φ is populated.
+fn moving_ship(w_ib_b: Vector3<f64>) -> NavSnapshot {
+    NavSnapshot {
         t: 0.0,
         lat: 59.9f64.to_radians(),
         lon: 30.3f64.to_radians(),
         h: 3.0,
         v_n: Vector3::new(4.8, 8.4, 0.01),
-        c_b_n: c,
+        c_b_n: Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0),
         f_n: Vector3::new(0.01, -0.02, 9.819),
-        w_ib_b: Vector3::new(1e-5, 2e-5, 1e-3),
-    };
+        w_ib_b,
+    }
+}
+
+#[test]
+fn the_filters_own_matrices_give_the_dense_bits() {
+    // Φ, Q_c of the augmented model at a moving ship, a full random symmetric P
+    // and one with the zero rows of an unobserved state: Φ P, T P Tᵀ, Φ Q_c Φᵀ.
+    let nav = moving_ship(Vector3::new(1e-5, 2e-5, 1e-3));
     let q = EstimatorConfig::default().process_noise;
     let (phi, _) = discretize_augmented(&nav, &q, 1.0);
     let f = augmented_system_matrix(&nav, &q);
@@ -186,16 +192,7 @@ fn top_rows_products_are_nalgebras_bit_for_bit() {
         );
     }
     // The filter's own Φ (moving ship) against a covariance with a zero state.
-    let nav = NavSnapshot {
-        t: 0.0,
-        lat: 59.9f64.to_radians(),
-        lon: 30.3f64.to_radians(),
-        h: 3.0,
-        v_n: Vector3::new(4.8, 8.4, 0.01),
-        c_b_n: Matrix3::new(0.8, -0.6, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 1.0),
-        f_n: Vector3::new(0.01, -0.02, 9.819),
-        w_ib_b: Vector3::zeros(),
-    };
+    let nav = moving_ship(Vector3::zeros());
     let (phi, _) = discretize_augmented(&nav, &EstimatorConfig::default().process_noise, 1.0);
     let m: AugMatrix = rng.matrix(0.0);
     let mut p = m * m.transpose();

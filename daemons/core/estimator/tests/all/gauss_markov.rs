@@ -3,29 +3,16 @@
 //! augmented layout and its reported (17-state) face, the decay of the fed-back
 //! Markov compensation and the constant part that does not decay while frozen.
 
+use crate::common::north_nav;
 use estimator::config::GaussMarkov;
 use estimator::error_model::{augmented_system_matrix, system_matrix};
 use estimator::state::{
     AugMatrix, AugVector, BIAS, BIAS_GM, CUR, CUR_GM, DRIFT, DRIFT_GM, N, N_AUG, SPLITS, StateMatrix,
     StateVector,
 };
-use estimator::{EstimationMask, Estimator, EstimatorConfig, FileConfig, Measurement, NavSnapshot};
-use nalgebra::{Matrix3, Vector3};
+use estimator::{EstimationMask, Estimator, EstimatorConfig, FileConfig, Measurement};
 use shared_types::units::{DEG_PER_HOUR, HOUR};
 use std::path::Path;
-
-fn level_north() -> NavSnapshot {
-    NavSnapshot {
-        t: 0.0,
-        lat: 1.0,
-        lon: 0.0,
-        h: 0.0,
-        v_n: Vector3::new(0.0, 10.0, 0.0),
-        c_b_n: Matrix3::identity(),
-        f_n: Vector3::new(0.0, 0.0, 9.8),
-        w_ib_b: Vector3::zeros(),
-    }
-}
 
 #[test]
 fn exact_discretisation_composes_to_the_closed_form_variance_after_t() {
@@ -85,7 +72,7 @@ fn markov_parts_enter_the_error_dynamics_like_their_constant_parts() {
     // Gauss–Markov column of the augmented F equals its constant part's column
     // on the 17 navigation/sensor rows, and its diagonal is −1/τ.
     let cfg = EstimatorConfig::default();
-    let mut nav = level_north();
+    let mut nav = north_nav();
     nav.c_b_n = shared_types::conventions::Attitude { heading: 0.7, pitch: 0.03, roll: -0.1 }.c_o_n();
     let f = system_matrix(&nav);
     let fa = augmented_system_matrix(&nav, &cfg.process_noise);
@@ -123,7 +110,7 @@ fn a_markov_drift_started_at_zero_reaches_the_closed_form_variance_in_the_filter
         p[(i, i)] = 0.0;
     }
     est.set_augmented_state(AugVector::zeros(), p, AugVector::zeros()).expect("valid");
-    let nav = level_north();
+    let nav = north_nav();
     for _ in 0..720 {
         est.predict(10.0, &nav).expect("predict");
     }
@@ -159,7 +146,7 @@ fn fed_back_markov_compensation_decays_and_the_constant_part_stays_while_frozen(
     x[BIAS.at(1)] = bb;
     let p = *est.augmented_covariance();
     est.set_augmented_state(x, p, AugVector::zeros()).expect("valid");
-    let nav = level_north();
+    let nav = north_nav();
     est.predict(0.0, &nav).expect("predict");
     let first = est.take_correction();
     assert!((first.gyro_drift_b.x - (a + b)).abs() < 1e-20);
@@ -200,7 +187,7 @@ fn old_random_walk_keys_reproduce_the_random_walk_model_of_the_totals() {
                 initial_current_sigma_mps = 0.3";
     let cfg = EstimatorConfig::from_toml_str(text, Path::new("old.toml")).expect("old keys");
     let mut est = Estimator::new(cfg).expect("valid");
-    let nav = level_north();
+    let nav = north_nav();
     for _ in 0..360 {
         est.predict(10.0, &nav).expect("predict");
     }
@@ -273,7 +260,7 @@ fn lifting_a_reported_state_is_exact_and_its_parts_follow_the_prior() {
     // the total drift splits by the prior variances σ₀² : σ_gm².
     let cfg = EstimatorConfig::default();
     let mut est = Estimator::new(cfg).expect("valid");
-    let nav = level_north();
+    let nav = north_nav();
     for _ in 0..50 {
         est.predict(1.0, &nav).expect("predict");
         est.update(&Measurement::LogOneComponent { v_long: 10.05 }, &nav, &EstimationMask::ALL);
