@@ -225,6 +225,20 @@ fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
     );
 }
 
+/// 10 min of the simulator's default scenario recorded in `dir/rec`, with the
+/// text of its imu.csv (for the tests that edit rows).
+fn ten_minutes_of_the_default_scenario(dir: &Path) -> (PathBuf, String) {
+    let rec = dir.join("rec");
+    simulate(&Scenario { duration_s: 600.0, ..Scenario::default() }, &rec).expect("simulate");
+    let imu = std::fs::read_to_string(rec.join("imu.csv")).expect("imu.csv");
+    (rec, imu)
+}
+
+/// The time column of a CSV row (`None` for the header).
+fn row_time(line: &str) -> Option<f64> {
+    line.split(',').next().and_then(|t| t.parse::<f64>().ok())
+}
+
 /// A `NaN` increment in `imu.csv` is an unusable sample (docs/formats.md,
 /// docs/faults-imu.md): both paths hold the state over it, publish it invalid and
 /// bridge the hole at the next sample, so the daemons still write the same bytes
@@ -234,14 +248,12 @@ fn realtime_daemons_at_30x_match_the_batch_run_within_tolerance() {
 #[test]
 fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let rec = tmp.path().join("rec");
-    simulate(&Scenario { duration_s: 600.0, ..Scenario::default() }, &rec).expect("simulate");
-    let imu = std::fs::read_to_string(rec.join("imu.csv")).expect("imu.csv");
+    let (rec, imu) = ten_minutes_of_the_default_scenario(tmp.path());
     let mut replaced = 0;
     let lines: Vec<String> = imu
         .lines()
         .map(|l| {
-            let t = l.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            let t = row_time(l);
             match t {
                 Some(t) if (t - 100.0).abs() < 1e-6 || (t - 200.03).abs() < 1e-6 => {
                     replaced += 1;
@@ -277,14 +289,12 @@ fn lockstep_daemons_handle_nan_imu_samples_like_sinsctl_run() {
 #[test]
 fn lockstep_daemons_handle_imu_gaps_like_sinsctl_run() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let rec = tmp.path().join("rec");
-    simulate(&Scenario { duration_s: 600.0, ..Scenario::default() }, &rec).expect("simulate");
-    let imu = std::fs::read_to_string(rec.join("imu.csv")).expect("imu.csv");
+    let (rec, imu) = ten_minutes_of_the_default_scenario(tmp.path());
     let mut removed = 0;
     let lines: Vec<&str> = imu
         .lines()
         .filter(|l| {
-            let t = l.split(',').next().and_then(|t| t.parse::<f64>().ok());
+            let t = row_time(l);
             let cut = t.is_some_and(|t| {
                 (t > 150.0 + 1e-6 && t < 150.05 + 1e-6) || (t > 300.0 + 1e-6 && t < 303.0 + 1e-6)
             });
